@@ -1,0 +1,130 @@
+"""Benchmark the synthesis job end to end: candidates/s, accepted grasps/s, acceptance per type.
+
+Runs ``dexfactory.synth.pipeline.run_job`` into a fresh directory and writes a JSON result
+(device named) to ``benchmarks/results/synth-<device>.json`` unless ``--out`` says otherwise.
+
+    python benchmarks/synth.py --engine cpu --n 200
+    python benchmarks/synth.py --engine mjx --impl warp --n 20000 --candidates-per-round 40000   # on a GPU
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import re
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def device_name(engine: str) -> str:
+    """The accelerator (mjx) or the CPU model (cpu), for the result file name and record."""
+    if engine == "mjx":
+        import jax
+
+        dev = jax.devices()[0]
+        return f"{dev.platform}-{getattr(dev, 'device_kind', 'unknown')}"
+    model = platform.processor() or "cpu"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import os
+
+    return f"cpu-{os.cpu_count()}core-{model}"
+
+
+def slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9]+", "-", text).strip("-").lower()[:60]
+
+
+def gpu_peak_bytes() -> int | None:
+    try:
+        import jax
+
+        stats = jax.devices()[0].memory_stats() or {}
+        return int(stats.get("peak_bytes_in_use", 0)) or None
+    except Exception:
+        return None
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--engine", choices=("cpu", "mjx"), default="cpu")
+    ap.add_argument("--impl", choices=("jax", "warp"), default=None)
+    ap.add_argument("--n", type=int, default=200, help="validated grasps to produce")
+    ap.add_argument("--hand", default="allegro")
+    ap.add_argument("--objects", default="household")
+    ap.add_argument("--types", default="all")
+    ap.add_argument("--replicas", type=int, default=None)
+    ap.add_argument("--candidates-per-round", type=int, default=None)
+    ap.add_argument("--max-chunk", type=int, default=None)
+    ap.add_argument("--rounds", type=int, default=None)
+    ap.add_argument("--no-tactile", action="store_true")
+    ap.add_argument("--job-dir", type=Path, default=None, help="where the shards go (default: a temp dir)")
+    ap.add_argument("--out", type=Path, default=None, help="result JSON (default benchmarks/results/synth-<device>.json)")
+    args = ap.parse_args(argv)
+
+    from dexfactory.data import load_manifest
+    from dexfactory.synth.config import load_config
+    from dexfactory.synth.pipeline import run_job
+    from dexfactory.synth.report import summarize
+
+    cfg = load_config(None, hand=args.hand, objects=args.objects, types=args.types, n=args.n, engine=args.engine,
+                      impl=args.impl, replicas=args.replicas, candidates_per_round=args.candidates_per_round,
+                      max_chunk=args.max_chunk, max_rounds=args.rounds, tactile=False if args.no_tactile else None)
+    device = device_name(args.engine)
+    job_dir = args.job_dir or Path(tempfile.mkdtemp(prefix="synth-bench-"))
+    t0 = time.perf_counter()
+    summary = run_job(cfg, job_dir)
+    wall = time.perf_counter() - t0
+    manifest = load_manifest(job_dir)
+    s = summarize(manifest)
+    per_type = {
+        str(t): {
+            "candidates": int(e["candidates"]), "refined": int(e["refined"]), "success": int(e["success"]),
+            "acceptance": e["success"] / e["candidates"] if e["candidates"] else 0.0,
+            "soft_success": e["soft_success_sum"] / e["refined"] if e["refined"] else 0.0,
+        }
+        for t, e in sorted(s["per_type"].items())
+    }
+    result = {
+        "benchmark": "synth",
+        "device": device,
+        "engine": args.engine,
+        "impl": args.impl,
+        "python": sys.version.split()[0],
+        "config": manifest["config"],
+        "wall_seconds": wall,
+        "stage_seconds": {"align": s["align_seconds"], **s["stage"]},
+        "candidates": s["candidates"],
+        "refined": s["rows"],
+        "accepted_grasps": s["success"],
+        "candidates_per_s": s["candidates"] / wall,
+        "accepted_grasps_per_s": s["success"] / wall,
+        "physics_steps_per_s": s["steps"] / max(s["seconds"], 1e-9),
+        "types_with_success": len(s["types_with_success"]),
+        "acceptance_per_type": per_type,
+        "replicas": manifest["config"]["replicas"],
+        "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+        "peak_device_bytes": gpu_peak_bytes() if args.engine == "mjx" else None,
+        "job_dir": str(job_dir),
+        "complete": summary.complete,
+    }
+    out = args.out or Path(__file__).resolve().parent / "results" / f"synth-{slug(device)}-{args.engine}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=1))
+    print(json.dumps({k: result[k] for k in ("device", "engine", "accepted_grasps", "accepted_grasps_per_s",
+                                              "candidates_per_s", "wall_seconds")}, indent=1))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

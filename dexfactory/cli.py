@@ -1,0 +1,203 @@
+"""The ``dexfactory`` command.
+
+Every stage contributes its commands from its own module; this file wires them together and
+turns a :class:`~dexfactory.errors.DexfactoryError` into one message and exit status 2.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import sys
+from pathlib import Path
+
+# MuJoCo picks its GL backend when first imported: headless by default for the CLI.
+if not os.environ.get("DISPLAY"):
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from dexfactory.errors import DexfactoryError, UnknownNameError
+
+app = typer.Typer(
+    help="dexfactory: taxonomy grasp synthesis, physical validation, tactile proxies and real-robot collection for dexterous hands.",
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+)
+scenes_app = typer.Typer(help="The scene library: hands and objects.", no_args_is_help=True)
+app.add_typer(scenes_app, name="scenes")
+console = Console()
+
+
+@scenes_app.command("list")
+def scenes_list() -> None:
+    """List the hands and object sets shipped with dexfactory."""
+    from dexfactory.scene.hands import list_hands, load_hand
+    from dexfactory.scene.objects import list_object_sets, load_object_set
+
+    table = Table(title="hands")
+    for col in ("name", "dof", "fingers", "tactile sensors"):
+        table.add_column(col)
+    for name in list_hands():
+        h = load_hand(name)
+        table.add_row(name, str(h.dof), ", ".join(h.config.fingers), ", ".join(s.finger for s in h.config.tactile_sensors))
+    console.print(table)
+    for set_name in list_object_sets():
+        objs = load_object_set(set_name)
+        t = Table(title=f"object set '{set_name}' ({len(objs)} objects)")
+        for col in ("id", "category", "size (m)", "mass (kg)", "parts"):
+            t.add_column(col)
+        for o in objs:
+            t.add_row(o.id, o.category, f"{o.nominal_size:.3f}", f"{o.mass:.3f}", ", ".join(p.kind for p in o.parts))
+        console.print(t)
+
+
+@scenes_app.command("show")
+def scenes_show(
+    name: str = typer.Argument(..., help="a hand (allegro, leap, a hand directory, menagerie:<name>), an object id, or a mesh file (OBJ/STL/GLB)"),
+    out: Path = typer.Option(None, help="PNG to write (default: <name>.png)"),
+    object_set: str = typer.Option("household", help="object set to look the object up in"),
+) -> None:
+    """Describe a hand or an object and write a PNG rendered headless."""
+    import mujoco
+
+    from dexfactory.scene.hands import list_hands, load_hand
+    from dexfactory.scene.objects import get_object
+    from dexfactory.viz.render import render_views, save_png
+
+    out = out or Path(f"{name.replace(':', '_').replace('/', '_')}.png")
+    if name in list_hands() or name.startswith("menagerie:") or Path(name).is_dir():
+        hand = load_hand(name)
+        model = hand.model()
+        data = mujoco.MjData(model)
+        mid = 0.5 * (hand.safe_lower + hand.safe_upper)
+        data.qpos[: hand.dof] = 0.0
+        qadr = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in hand.joint_names]
+        data.qpos[qadr] = np.clip(0.3 * mid, hand.lower, hand.upper)
+        mujoco.mj_forward(model, data)
+        table = Table(title=f"hand {hand.name}: {hand.dof} joints (hand.yaml order)")
+        for col in ("joint", "lower", "upper", "safe lower", "safe upper"):
+            table.add_column(col)
+        for i, j in enumerate(hand.joint_names):
+            table.add_row(j, *(f"{v[i]:+.3f}" for v in (hand.lower, hand.upper, hand.safe_lower, hand.safe_upper)))
+        console.print(table)
+        image = render_views(model, data, lookat=(0.02, 0.0, 0.0), distance=0.45)
+    else:
+        if Path(name).suffix.lower() in (".obj", ".stl", ".glb", ".gltf", ".ply", ".off"):
+            from dexfactory.scene.meshes import import_mesh
+
+            obj = import_mesh(name)
+        else:
+            obj = None
+        try:
+            obj = obj or get_object(name, set=object_set)
+        except UnknownNameError as exc:
+            raise UnknownNameError(f"{name!r} is neither a hand ({', '.join(list_hands())}) nor an object: {exc}") from exc
+        spec = mujoco.MjSpec()
+        spec.worldbody.add_light(pos=[0.3, -0.3, 0.8], dir=[-0.3, 0.3, -0.8])
+        obj.add_to_body(spec, spec.worldbody.add_body(name="object"), scale=1.0)
+        for g in spec.geoms:
+            g.group = 1
+        model = spec.compile()
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        console.print(f"object [bold]{obj.id}[/] ({obj.category}): size {obj.nominal_size:.3f} m, mass {obj.mass:.3f} kg, parts: " + ", ".join(p.kind for p in obj.parts))
+        image = render_views(model, data, distance=max(3.0 * obj.nominal_size, 0.08))
+    console.print(f"wrote {save_png(image, out)}")
+
+
+@app.command("validate")
+def validate_cmd(
+    grasps: str = typer.Argument("examples", help="YAML grasp list, or 'examples' for the bundled examples"),
+    engine: str = typer.Option("cpu", help="cpu | mjx"),
+    impl: str = typer.Option(None, help="mjx implementation: jax | warp"),
+    replicas: int = typer.Option(4, min=0, help="randomised replicas per grasp (soft success)"),
+    randomization: str = typer.Option("default", help="randomisation preset name or YAML path"),
+    hard: bool = typer.Option(False, help="Dexonomy 'hard' variant: half friction"),
+    seed: int = typer.Option(0),
+    out: Path = typer.Option(None, help="write per-grasp results as JSON here"),
+) -> None:
+    """Run the six-direction disturbance test on grasps and print per-grasp results."""
+    from dexfactory.scene.hands import load_hand
+    from dexfactory.scene.objects import get_object
+    from dexfactory.sim import make_backend
+    from dexfactory.validate import DIRECTION_NAMES, ValidationProtocol, disturbance_test
+    from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
+
+    path = resolve_grasp_file(grasps)
+    groups = load_grasp_file(path)
+    backend = make_backend(engine, impl=impl)
+    protocol = ValidationProtocol(hard=hard)
+    table = Table(title=f"six-direction test of {path.name} on {backend.name}" + (" (hard)" if hard else ""))
+    for col in ("#", "hand", "object", "success", "soft", "max disp (mm)", "max rot (deg)", "worst push", "expected"):
+        table.add_column(col)
+    rows, n_ok, n_agree, n_expected, i = [], 0, 0, 0, 0
+    for g in groups:
+        hand = load_hand(g.hand)
+        obj = get_object(g.object, set=g.object_set)
+        res = disturbance_test(hand, obj, g.grasps, engine=backend, replicas=replicas, randomization=randomization, protocol=protocol, seed=seed)
+        for k, entry in enumerate(g.entries):
+            i += 1
+            worst = int(np.argmax(res.disp[k]))
+            n_ok += bool(res.success[k])
+            if entry.expected_success is not None:
+                n_expected += 1
+                n_agree += bool(res.success[k]) == entry.expected_success
+            table.add_row(
+                str(i), g.hand, g.object,
+                "[green]pass[/]" if res.success[k] else "[red]fail[/]",
+                f"{res.soft_success[k]:.2f}",
+                f"{1000 * res.disp[k].max():.1f}", f"{res.rot_deg[k].max():.1f}",
+                DIRECTION_NAMES[worst],
+                "" if entry.expected_success is None else ("pass" if entry.expected_success else "fail"),
+            )
+            rows.append({
+                "hand": g.hand, "object": g.object, "success": bool(res.success[k]), "soft_success": float(res.soft_success[k]),
+                "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": entry.expected_success,
+            })
+    console.print(table)
+    console.print(f"{n_ok}/{i} grasps pass" + (f"; {n_agree}/{n_expected} match their expected label" if n_expected else ""))
+    if out:
+        tmp = out.with_suffix(".tmp")
+        tmp.write_text(json.dumps({"file": str(path), "engine": backend.name, "replicas": replicas, "results": rows}, indent=1))
+        tmp.replace(out)
+        console.print(f"wrote {out}")
+
+
+def _add_stage_apps() -> None:
+    """Wire the stage sub-commands that are installed (each lives in its stage's package)."""
+    for module, name, help_text in (
+        ("dexfactory.synth.cli", "synth", "Grasp synthesis"),
+        ("dexfactory.tactile.cli", "tactile", "Tactile proxies"),
+        ("dexfactory.real.cli", "real", "Real-robot collection"),
+    ):
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as exc:
+            if exc.name == module:
+                continue
+            raise
+        sub = getattr(mod, "app", None)
+        if isinstance(sub, typer.Typer):
+            app.add_typer(sub, name=name, help=help_text)
+        elif callable(getattr(mod, name, None)):
+            app.command(name)(getattr(mod, name))
+
+
+def main() -> None:
+    """Entry point: run the app; user errors print one line and exit 2."""
+    try:
+        _add_stage_apps()
+        app()
+    except DexfactoryError as exc:
+        Console(stderr=True).print(f"[bold red]error:[/] {exc}", highlight=False)
+        sys.exit(2)
+
+
+if __name__ == "__main__":
+    main()

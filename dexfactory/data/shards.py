@@ -1,0 +1,403 @@
+"""Columnar grasp shards + manifest (DESIGN.md "Shards").
+
+A synthesis job writes its grasps as ``grasps-NNNNN.h5`` files, one HDF5 dataset per column
+(arrays over the N rows of the shard; the randomised physics of each validation replica under
+the group ``params/``). Every shard is written to a temporary name and renamed when complete;
+``manifest.json`` is written last (temporary name + rename) and lists the shards, their row
+counts, the counts per (grasp_type, object_category), the job config and its hash. A reader only
+trusts shards the manifest lists, so a killed job never exposes a partial shard, and a restart
+with the same config resumes from the manifest (:class:`ShardStore`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from dexfactory.errors import DataError
+
+MANIFEST = "manifest.json"
+FORMAT = "dexfactory-grasps"
+FORMAT_VERSION = 1
+SHARD_PATTERN = "grasps-{index:05d}.h5"
+
+# Grasp record columns (DESIGN.md "Grasp record"): name -> (numpy dtype, trailing shape rank).
+# String columns use dtype "str". Trailing shapes depend on the hand (dof) and the tactile
+# config, so only their rank is fixed here.
+STRING = "str"
+GRASP_COLUMNS: dict[str, tuple[str, int]] = {
+    "hand": (STRING, 0),
+    "object_id": (STRING, 0),
+    "object_category": (STRING, 0),
+    "object_scale": ("float32", 0),
+    "grasp_type": ("int16", 0),
+    "root_pos": ("float32", 1),
+    "root_quat": ("float32", 1),
+    "pregrasp_q": ("float32", 1),
+    "grasp_q": ("float32", 1),
+    "squeeze_q": ("float32", 1),
+    "success": ("bool", 0),
+    "soft_success": ("float32", 0),
+    "disp": ("float32", 1),
+    "rot_deg": ("float32", 1),
+    "q1": ("float32", 0),
+    "n_contacts": ("int16", 0),
+    "finger_contacts": ("uint8", 0),
+    "max_penetration": ("float32", 0),
+    "qp_residual": ("float32", 0),
+    "tactile_depth": ("float32", 3),
+    "tactile_contact": ("bool", 3),
+    "seed": ("int64", 0),
+    "template_id": (STRING, 0),
+    "generation": ("int32", 0),
+    "code_version": (STRING, 0),
+}
+PARAMS_GROUP = "params"
+
+
+def config_hash(config: Mapping) -> str:
+    """sha256 of the config as canonical JSON (sorted keys), the identity of a job."""
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _fsync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _atomic_write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+
+
+def _check_columns(columns: Mapping[str, np.ndarray], params: Mapping[str, np.ndarray]) -> int:
+    """Check a batch of grasp rows against the record schema; returns the row count."""
+    missing = [c for c in GRASP_COLUMNS if c not in columns]
+    if missing:
+        raise DataError(f"grasp batch lacks record columns {missing}; every column of DESIGN.md's grasp record is required")
+    lengths = {name: len(np.asarray(col)) for name, col in columns.items()}
+    lengths.update({f"{PARAMS_GROUP}/{k}": len(np.asarray(v)) for k, v in params.items()})
+    if len(set(lengths.values())) > 1:
+        raise DataError(f"grasp batch columns have different row counts: {lengths}")
+    for name, (dtype, rank) in GRASP_COLUMNS.items():
+        arr = np.asarray(columns[name])
+        if arr.ndim != rank + 1:
+            raise DataError(f"grasp column '{name}' must have {rank + 1} dims (rows, ...), got shape {arr.shape}")
+    return next(iter(lengths.values())) if lengths else 0
+
+
+def _write_dataset(group: h5py.Group, name: str, values, dtype: str | None) -> None:
+    arr = np.asarray(values)
+    if dtype == STRING or arr.dtype.kind in "UOS":
+        group.create_dataset(name, data=np.asarray(arr, dtype=object).astype(str).tolist() if arr.ndim else str(arr),
+                             dtype=h5py.string_dtype())
+        return
+    if dtype is not None:
+        arr = arr.astype(dtype)
+    # lzf: fast, built into h5py, worthwhile for the (rows, fingers, H, W) tactile maps.
+    kwargs = {"compression": "lzf", "chunks": True} if arr.ndim >= 2 and arr.size > 0 else {}
+    group.create_dataset(name, data=arr, **kwargs)
+
+
+def write_shard(path: str | Path, columns: Mapping[str, np.ndarray], params: Mapping[str, np.ndarray] | None = None,
+                attrs: Mapping | None = None) -> int:
+    """Write one complete shard atomically (temporary name, fsync, rename). Returns its row count.
+
+    ``columns`` must hold every grasp record column; extra columns are stored as they are.
+    ``params`` holds the randomised physics per replica, each ``(rows, replicas, ...)``.
+    """
+    path = Path(path)
+    params = dict(params or {})
+    rows = _check_columns(columns, params)
+    tmp = path.with_name(path.name + ".tmp")
+    with h5py.File(tmp, "w") as fh:
+        fh.attrs["format"] = FORMAT
+        fh.attrs["format_version"] = FORMAT_VERSION
+        fh.attrs["rows"] = rows
+        for key, value in (attrs or {}).items():
+            fh.attrs[key] = value if isinstance(value, (int, float, str)) else json.dumps(value, default=str)
+        for name, values in columns.items():
+            _write_dataset(fh, name, values, GRASP_COLUMNS.get(name, (None, 0))[0])
+        group = fh.create_group(PARAMS_GROUP)
+        for name, values in params.items():
+            _write_dataset(group, name, values, None)
+    with open(tmp, "rb+") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+    _fsync_dir(path.parent)
+    return rows
+
+
+def read_shard(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Read every column (and ``params/``) of one shard into numpy arrays."""
+    path = Path(path)
+    try:
+        with h5py.File(path, "r") as fh:
+            if fh.attrs.get("format") != FORMAT:
+                raise DataError(f"{path}: not a dexfactory grasp shard (format attribute {fh.attrs.get('format')!r})")
+            columns = {}
+            for name, ds in fh.items():
+                if isinstance(ds, h5py.Dataset):
+                    columns[name] = _read_dataset(ds)
+            params = {name: _read_dataset(ds) for name, ds in fh[PARAMS_GROUP].items()} if PARAMS_GROUP in fh else {}
+    except OSError as exc:
+        raise DataError(f"{path}: cannot read the shard ({exc}); it is missing or corrupt — rerun the job to rewrite it") from exc
+    return columns, params
+
+
+def _read_dataset(ds: h5py.Dataset) -> np.ndarray:
+    if h5py.check_string_dtype(ds.dtype) is not None:
+        return np.asarray(ds.asstr()[...], dtype=str)
+    return ds[...]
+
+
+# ---------------------------------------------------------------------------------------------
+# Manifest + resumable store
+
+
+def _count_pairs(grasp_type: np.ndarray, category: np.ndarray, success: np.ndarray) -> list[dict]:
+    out: dict[tuple[int, str], list[int]] = {}
+    for t, c, s in zip(np.asarray(grasp_type).tolist(), np.asarray(category).tolist(), np.asarray(success).tolist()):
+        entry = out.setdefault((int(t), str(c)), [0, 0])
+        entry[0] += 1
+        entry[1] += int(bool(s))
+    return [{"grasp_type": t, "object_category": c, "rows": n, "success": s} for (t, c), (n, s) in sorted(out.items())]
+
+
+def _merge_counts(lists: Iterable[list[dict]]) -> list[dict]:
+    total: dict[tuple[int, str], list[int]] = {}
+    for entries in lists:
+        for e in entries:
+            acc = total.setdefault((e["grasp_type"], e["object_category"]), [0, 0])
+            acc[0] += e["rows"]
+            acc[1] += e["success"]
+    return [{"grasp_type": t, "object_category": c, "rows": n, "success": s} for (t, c), (n, s) in sorted(total.items())]
+
+
+@dataclass
+class ShardStore:
+    """A job's output directory: shards + manifest, resumable and guarded by the config hash.
+
+    Opening a directory that already has a manifest resumes it when the config hash matches and
+    raises :class:`DataError` otherwise. Files the manifest does not list (a temporary file, or a
+    shard renamed just before the job was killed and before the manifest caught up) are deleted:
+    the job regenerates that chunk deterministically, so nothing is lost or duplicated.
+    """
+
+    out_dir: Path
+    config: dict
+    code_version: str = ""
+    manifest: dict = field(default_factory=dict)
+
+    @classmethod
+    def open(cls, out_dir: str | Path, config: Mapping, *, code_version: str = "") -> "ShardStore":
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        config = json.loads(json.dumps(dict(config), default=str))
+        digest = config_hash(config)
+        manifest_path = out_dir / MANIFEST
+        if manifest_path.exists():
+            manifest = load_manifest(out_dir)
+            if manifest.get("config_hash") != digest:
+                changed = sorted(k for k in set(config) | set(manifest.get("config", {}))
+                                 if config.get(k) != manifest.get("config", {}).get(k))
+                raise DataError(
+                    f"{manifest_path}: this directory holds a job with a different config "
+                    f"(fields that differ: {', '.join(changed) or 'unknown'}). Rerun with the original "
+                    f"settings to resume, or pass a new --out directory."
+                )
+        else:
+            manifest = {
+                "format": FORMAT,
+                "format_version": FORMAT_VERSION,
+                "code_version": code_version,
+                "config": config,
+                "config_hash": digest,
+                "shards": [],
+                "total_rows": 0,
+                "total_success": 0,
+                "counts": [],
+                "state": {},
+                "complete": False,
+            }
+        store = cls(out_dir=out_dir, config=config, code_version=code_version, manifest=manifest)
+        store._remove_unlisted()
+        if not manifest_path.exists():
+            store._write_manifest()
+        return store
+
+    @property
+    def config_hash(self) -> str:
+        return self.manifest["config_hash"]
+
+    def _remove_unlisted(self) -> None:
+        listed = {s["file"] for s in self.manifest["shards"]}
+        for path in list(self.out_dir.glob("grasps-*.h5")) + list(self.out_dir.glob("grasps-*.h5.tmp")):
+            if path.name not in listed:
+                path.unlink()
+        for path in self.out_dir.glob(MANIFEST + ".tmp"):
+            path.unlink()
+
+    def completed_chunks(self) -> set[tuple[int, int]]:
+        """(round, chunk) of every shard already stored."""
+        return {(s["round"], s["chunk"]) for s in self.manifest["shards"]}
+
+    def shard_paths(self) -> list[Path]:
+        return [self.out_dir / s["file"] for s in self.manifest["shards"] if s["file"]]
+
+    def append(self, columns: Mapping[str, np.ndarray], params: Mapping[str, np.ndarray] | None = None, *,
+               round: int, chunk: int, stats: Mapping | None = None, state: Mapping | None = None) -> Path | None:
+        """Write the next shard, then rewrite the manifest to list it (and any job ``state``).
+
+        ``stats`` (JSON-able, e.g. per-type candidate counts and timing of this chunk) is kept in
+        the shard's manifest entry, so job statistics survive a resume.
+        """
+        if (round, chunk) in self.completed_chunks():
+            raise DataError(f"{self.out_dir}: round {round} chunk {chunk} is already stored; refusing to duplicate it")
+        rows = len(np.asarray(columns["grasp_type"]))
+        path = None
+        if rows:
+            index = sum(1 for s in self.manifest["shards"] if s["file"])
+            path = self.out_dir / SHARD_PATTERN.format(index=index)
+            write_shard(path, columns, params, attrs={"round": round, "chunk": chunk,
+                                                      "config_hash": self.config_hash,
+                                                      "code_version": self.code_version})
+        # A chunk with no surviving candidates is still recorded (file null) so a resume skips it.
+        counts = _count_pairs(columns["grasp_type"], columns["object_category"], columns["success"]) if rows else []
+        self.manifest["shards"].append({
+            "file": path.name if path else None, "rows": rows, "success": int(np.sum(columns["success"])),
+            "round": round, "chunk": chunk, "counts": counts,
+            "stats": json.loads(json.dumps(dict(stats or {}), default=str)),
+        })
+        if state:
+            self.manifest["state"].update(json.loads(json.dumps(dict(state), default=str)))
+        self._refresh_totals()
+        self._write_manifest()
+        return path
+
+    def update_state(self, complete: bool | None = None, **state) -> None:
+        """Record job-level state (round statistics, timing) in the manifest."""
+        self.manifest["state"].update(json.loads(json.dumps(state, default=str)))
+        if complete is not None:
+            self.manifest["complete"] = bool(complete)
+        self._write_manifest()
+
+    def _refresh_totals(self) -> None:
+        shards = self.manifest["shards"]
+        self.manifest["total_rows"] = int(sum(s["rows"] for s in shards))
+        self.manifest["total_success"] = int(sum(s["success"] for s in shards))
+        self.manifest["counts"] = _merge_counts(s["counts"] for s in shards)
+
+    def _write_manifest(self) -> None:
+        _atomic_write_text(self.out_dir / MANIFEST, json.dumps(self.manifest, indent=1, sort_keys=True))
+
+
+def load_manifest(path: str | Path) -> dict:
+    """Read ``manifest.json`` of a job directory (or the manifest file itself)."""
+    path = Path(path)
+    manifest_path = path / MANIFEST if path.is_dir() else path
+    try:
+        manifest = json.loads(manifest_path.read_text())
+    except FileNotFoundError as exc:
+        raise DataError(f"{manifest_path}: no manifest; point at a directory written by `dexfactory synth`") from exc
+    except json.JSONDecodeError as exc:
+        raise DataError(f"{manifest_path}: manifest is not valid JSON ({exc}); rerun the job to rewrite it") from exc
+    if manifest.get("format") != FORMAT:
+        raise DataError(f"{manifest_path}: not a dexfactory grasp manifest (format {manifest.get('format')!r})")
+    return manifest
+
+
+# ---------------------------------------------------------------------------------------------
+# Reading grasps back
+
+
+@dataclass
+class GraspTable:
+    """Grasp rows read from shards: ``columns[name]`` is an array over rows, ``params`` per replica."""
+
+    columns: dict[str, np.ndarray]
+    params: dict[str, np.ndarray]
+    manifest: dict | None = None
+
+    def __len__(self) -> int:
+        return len(self.columns["grasp_type"]) if "grasp_type" in self.columns else 0
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.columns
+
+    def select(self, mask_or_index) -> "GraspTable":
+        """Rows by boolean mask or index array."""
+        return GraspTable({k: v[mask_or_index] for k, v in self.columns.items()},
+                          {k: v[mask_or_index] for k, v in self.params.items()}, self.manifest)
+
+
+def _type_ids(grasp_type) -> set[int]:
+    values = grasp_type if isinstance(grasp_type, (list, tuple, set)) else [grasp_type]
+    ids = set()
+    for v in values:
+        if isinstance(v, (int, np.integer)):
+            ids.add(int(v))
+        else:
+            from dexfactory.taxonomy import grasp_type as lookup  # names -> Feix ids
+
+            ids.add(int(lookup(v).id))
+    return ids
+
+
+def open_grasps(path: str | Path, *, grasp_type=None, category=None, success: bool | None = None,
+                columns: Iterable[str] | None = None) -> GraspTable:
+    """Read grasps from a job directory (shards listed in its manifest) or from one shard file.
+
+    Filters: ``grasp_type`` (Feix id, name, or a list of them), ``category`` (object category or
+    list), ``success`` (True/False). ``columns`` limits which columns are kept.
+    """
+    path = Path(path)
+    if path.is_dir():
+        manifest = load_manifest(path)
+        files = [path / s["file"] for s in manifest["shards"] if s["file"]]
+        for f in files:
+            if not f.exists():
+                raise DataError(f"{f}: listed in {path / MANIFEST} but missing; the dataset is incomplete")
+    elif path.suffix == ".h5" and path.exists():
+        manifest, files = None, [path]
+    else:
+        raise DataError(f"{path}: neither a grasp job directory nor a grasps-*.h5 shard")
+    keep = set(columns) if columns is not None else None
+    parts_c: list[dict] = []
+    parts_p: list[dict] = []
+    for f in files:
+        cols, params = read_shard(f)
+        mask = np.ones(len(cols["grasp_type"]), dtype=bool)
+        if grasp_type is not None:
+            mask &= np.isin(cols["grasp_type"], sorted(_type_ids(grasp_type)))
+        if category is not None:
+            cats = [category] if isinstance(category, str) else list(category)
+            mask &= np.isin(cols["object_category"], cats)
+        if success is not None:
+            mask &= cols["success"].astype(bool) == bool(success)
+        parts_c.append({k: v[mask] for k, v in cols.items() if keep is None or k in keep})
+        parts_p.append({k: v[mask] for k, v in params.items()})
+    if not parts_c:
+        return GraspTable({}, {}, manifest)
+    merged = {k: np.concatenate([p[k] for p in parts_c]) for k in parts_c[0]}
+    merged_p = {k: np.concatenate([p[k] for p in parts_p]) for k in parts_p[0]} if parts_p and parts_p[0] else {}
+    return GraspTable(merged, merged_p, manifest)

@@ -1,0 +1,157 @@
+"""Run a collection session end to end: plan → (warm-up, production) episodes → QA → coverage.
+
+``robot="sim"`` drives the MuJoCo stand-in (:class:`SimRig`) with the scripted operator; the
+real stations use the same :class:`Recorder` with a :class:`WallClockStation` and a live
+teleop source.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from dexfactory.data.episodes import EpisodeData
+from dexfactory.errors import ConfigError
+from dexfactory.real.profiles import HardwareProfile, QAThresholds, RealityProfile, load_hardware, load_qa, load_reality
+from dexfactory.real.recorder import EpisodeResult, Recorder
+from dexfactory.real.retarget import Retargeter
+from dexfactory.real.sessions import SessionPlan, coverage
+from dexfactory.real.teleop import OPEN_POSE, PollingSource, ScriptedOperator, blend, grasp_posture
+
+PALM_DOWN = np.diag([1.0, -1.0, -1.0])                        # wrist z (out of the palm) -> world -z
+PALM_SIDE = np.column_stack([[0, -1, 0], [0, 0, -1], [1, 0, 0]]).astype(float)   # palm faces +x, thumb up
+
+
+def _mat_quat(m: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.asarray(m, float).ravel())
+    return q
+
+
+def approach_pose(grasp, retargeter: Retargeter, operator: ScriptedOperator, rig, closure: float = 1.0):
+    """Where the scripted operator puts the wrist: power grasps from the side, others from above,
+    so that the object centre sits between the thumb and the opposing fingertips of the closed grasp."""
+    from dexfactory.real.recorder import robot_root_pose  # noqa: F401,PLC0415  (same mapping, inverted here)
+    from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
+
+    g = grasp_type(grasp)
+    kp = operator.model.keypoints(blend(OPEN_POSE, grasp_posture(g.id), closure))
+    retargeter.reset()
+    for _ in range(8):
+        _, _, q = retargeter.step(kp)
+    tips, _ = retargeter.robot_points(q)
+    th = retargeter.fingers.index("thumb")
+    opposing = [i for i in range(len(tips)) if i != th]
+    centre = 0.5 * (tips[th] + tips[opposing].mean(0))
+    side = g.category == "power" and rig.obj.bounds(rig.scale)[1][2] * 2 > 0.06
+    r_wrist = PALM_SIDE if side else PALM_DOWN
+    r_root = r_wrist @ retargeter.calibration.rotation.T
+    z = rig.object_rest[2]
+    grasp_point = np.array([0.0, 0.0, max(z, 0.045) if side else z])
+    root = grasp_point - r_root @ centre
+    palm_r = np.asarray(retargeter.hand.config.palm_frame.pos)
+    wrist = root - r_wrist @ operator.model.palm_center() + r_root @ palm_r
+    retargeter.reset()
+    return wrist, _mat_quat(r_wrist)
+
+
+def sim_success(data: EpisodeData, lift_height: float) -> dict:
+    """Task success in the twin: the object ends at least ``lift_height`` above where it started."""
+    obj = data.extras.get("object_pos")
+    if obj is None or len(obj) == 0:
+        return {"success": False}
+    dz = float(obj[-1, 2] - obj[0, 2])
+    return {"success": bool(dz >= lift_height), "object_lift_m": dz}
+
+
+@dataclass
+class SessionResult:
+    out_dir: str
+    recorded: int
+    practice: int
+    aborted: int
+    accepted: int
+    rejected: int
+    wall_s: float
+    record_wall_s: float
+    qa_wall_s: float
+    qa_report: str
+    coverage: list
+
+
+def run_session(plan: SessionPlan, out_dir: str | Path, *, robot: str = "sim", operator: str = "scripted",
+                hardware: str | Path | HardwareProfile = "sim", reality: str | Path | RealityProfile = "default",
+                qa: str | Path | QAThresholds = "default", cameras: bool = True, seed: int = 0,
+                operator_skill: dict[str, float] | None = None, noise_mm: float = 1.0,
+                progress=None) -> SessionResult:
+    """Record every demo of ``plan`` into ``out_dir`` (practice ones under ``practice/``), then QA and coverage."""
+    from dexfactory.real.qa import qa_directory  # noqa: PLC0415
+    from dexfactory.real.sim import SimRig  # noqa: PLC0415
+    from dexfactory.scene.hands import load_hand  # noqa: PLC0415
+    from dexfactory.scene.objects import get_object  # noqa: PLC0415
+
+    if robot != "sim":
+        raise ConfigError(f"--robot {robot!r}: only the simulated stand-in runs here; real stations need "
+                          f"their drivers (dexfactory.real.adapters) and a live teleop source")
+    if operator != "scripted":
+        raise ConfigError(f"--operator {operator!r}: the sim session runs the scripted operator; "
+                          f"record live operators with Recorder + VRStream/GloveSource")
+    t0 = time.perf_counter()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    plan.save(out_dir / "session_plan.json")
+    profile = hardware if isinstance(hardware, HardwareProfile) else load_hardware(hardware)
+    reality = reality if isinstance(reality, RealityProfile) else load_reality(reality)
+    thresholds = qa if isinstance(qa, QAThresholds) else load_qa(qa)
+    hand = load_hand(profile.hand)
+    if hand.name != plan.hand and plan.hand != profile.hand:
+        raise ConfigError(f"session plan is for hand {plan.hand!r} but hardware profile {profile.name!r} "
+                          f"drives {profile.hand!r}; pick a matching profile (e.g. --hardware sim_allegro)")
+    retargeter = Retargeter(hand)
+    operators: dict[str, ScriptedOperator] = {}
+    rigs: dict[str, SimRig] = {}
+    results: list[EpisodeResult] = []
+    skills = operator_skill or {}
+    for i, demo in enumerate(plan.demos):
+        op = operators.get(demo.operator_id)
+        if op is None:
+            op = operators[demo.operator_id] = ScriptedOperator(
+                demo.operator_id, skill=skills.get(demo.operator_id, 0.9), noise_mm=noise_mm,
+                seed=seed + len(operators))
+        retargeter.calibrate(op.open_keypoints())      # per-operator hand-size calibration
+        rig = rigs.get(demo.object_id)
+        if rig is None:
+            rig = rigs[demo.object_id] = SimRig(hand, get_object(demo.object_id), profile, reality, cameras=cameras)
+        rig.reset()
+        rec = Recorder(rig, retargeter, rig.limits, out_dir, control_hz=profile.control_hz,
+                       camera_fps=profile.cameras[0].fps if profile.cameras else 30.0,
+                       tactile_fps=profile.tactile.fps, human_model=op.model)
+        wrist, quat = approach_pose(demo.grasp_type, retargeter, op, rig)
+        frames, _ = op.episode(demo.grasp_type, wrist, rate_hz=60.0, wrist_quat=quat)
+        meta = {"grasp_type": demo.grasp_type, "grasp_name": demo.grasp_name, "object_id": demo.object_id,
+                "object_category": demo.object_category, "operator_id": demo.operator_id, "success": False,
+                "session": plan.name, "block": demo.block, "robot": f"sim:{profile.name}",
+                "reality": reality.name, "operator_video": None, "operator_skill": op.skill,
+                "operator_fatigue": op.fatigue}
+        res = rec.record(demo.episode_id, PollingSource(frames), meta, duration=op.script.duration,
+                         phases=op.script.phase_at, practice=demo.practice,
+                         label=lambda d: sim_success(d, thresholds.lift_height_m))
+        results.append(res)
+        if progress is not None:
+            progress(i + 1, len(plan.demos), demo, res)
+    for rig in rigs.values():
+        rig.close()
+    t_rec = time.perf_counter() - t0
+    report = qa_directory(out_dir, thresholds)
+    cov = coverage(report["episodes"], plan.split_targets)
+    (out_dir / "coverage.json").write_text(json.dumps([asdict(c) for c in cov], indent=1))
+    wall = time.perf_counter() - t0
+    return SessionResult(str(out_dir), sum(r.status == "complete" for r in results),
+                         sum(d.practice for d in plan.demos), sum(r.status == "aborted" for r in results),
+                         report["summary"]["accepted"], report["summary"]["rejected"], wall, t_rec,
+                         wall - t_rec, str(out_dir / "qa_report.json"), [asdict(c) for c in cov])

@@ -1,0 +1,203 @@
+"""Episode QA: the first seed's filters plus grasp stability and smoothness, with reasons.
+
+Rejected when any of (thresholds from ``real_finetune/qa/<name>.yaml``):
+- retargeting residual > 5 mm at any step
+- fewer than 3 fingers in contact during the stable grasp phase (fewer for grasp types that
+  use fewer fingers: a tip pinch is thumb + index)
+- a joint-velocity spike > 5 rad/s (from the raw 100 Hz joint stream)
+- tactile dropout > 2 % of the frames of any sensor
+- the grasp not held (required contacts) for ≥ 2 s
+- mean jerk above the smoothness threshold
+Task success (object lifted / goal reached) is reported, and stratified per operator, object,
+grasp type and (operator, object), but it is the label, not a filter.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from dexfactory.data.episodes import check_episode, list_episodes, list_incomplete, read_sidecar
+from dexfactory.real.profiles import QAThresholds
+
+
+def required_fingers(grasp, default: int = 3) -> int:
+    """Fingers (thumb included, palm not) a grasp type uses, capped at the seed's 3."""
+    from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
+
+    try:
+        g = grasp_type(grasp)
+    except Exception:  # noqa: BLE001 - an unknown label falls back to the seed's rule
+        return default
+    n = 0
+    for vf in g.virtual_fingers:
+        if vf == "palm":
+            continue
+        lo, _, hi = vf.partition("-")
+        n += int(hi or lo) - int(lo) + 1
+    return max(1, min(default, n))
+
+
+def _longest_run(flags: np.ndarray) -> int:
+    best = cur = 0
+    for f in flags:
+        cur = cur + 1 if f else 0
+        best = max(best, cur)
+    return best
+
+
+def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> dict:
+    """QA record of one episode file: metrics, ``accepted`` and the list of ``reasons``."""
+    path = Path(path)
+    problems = check_episode(path)
+    base = {"episode_id": path.stem, "path": str(path)}
+    if problems:
+        return {**base, "accepted": False, "schema_ok": False, "reasons": [f"schema: {p}" for p in problems],
+                "grasp_type": -1, "object_category": "?", "metrics": {}}
+    reasons: list[str] = []
+    with h5py.File(path, "r") as f:
+        meta = json.loads(f["metadata"][()])
+        t = f["timestamps"][()]
+        dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.05
+        bounds = read_sidecar(path.parent)
+        q = bounds.denormalize(f["observations/joint_positions"][()])
+        residual = f["retarget/residual_mm"][()] if "retarget/residual_mm" in f else np.zeros(len(t))
+        phase = f["extras/phase"][()] if "extras/phase" in f else np.full(len(t), -1)
+        phases = meta.get("phases", [])
+        contact_cols = f["extras/finger_contact"][()].astype(bool) if "extras/finger_contact" in f else None
+        tactile = {k: v[()] for k, v in f["observations/tactile"].items()}
+        raw_q = f["extras/raw/joint_position"][()] if "extras/raw/joint_position" in f else None
+        raw_t = f["extras/raw/joint_t"][()] if "extras/raw/joint_t" in f else None
+        raw_tac = {}
+        if "raw/tactile" in f:
+            for finger, grp in f["raw/tactile"].items():
+                raw_tac[finger] = (grp["t"][()], grp["values"][()])
+        tactile_t = {k.split("/")[-1]: f[f"extras/raw/tactile_t/{k}"][()] for k in
+                     (f["extras/raw/tactile_t"].keys() if "extras/raw/tactile_t" in f else [])}
+    fingers = meta.get("fingers", [])
+    # ---- residual
+    worst = int(np.argmax(residual)) if len(residual) else 0
+    max_res = float(residual[worst]) if len(residual) else 0.0
+    if max_res > thresholds.max_residual_mm:
+        reasons.append(f"retargeting residual {max_res:.1f} mm > {thresholds.max_residual_mm:g} mm "
+                       f"at step {worst} (t={t[worst]:.2f} s)")
+    # ---- contacts in the stable grasp phase: physics/torque contacts where recorded, else tactile
+    per_step = np.zeros((len(t), 0), bool)
+    if contact_cols is not None:
+        per_step = contact_cols
+    level = thresholds.contact_depth_m / 0.003 * 255.0    # uint8 tactile scale: 255 = pad thickness (3 mm)
+    if tactile:
+        tac = np.stack([(img.reshape(len(t), -1) > level).any(axis=1) for img in tactile.values()], axis=1)
+        if contact_cols is not None and fingers:
+            idx = [fingers.index(k) for k in tactile if k in fingers]
+            merged = per_step.copy()
+            merged[:, idx] |= tac[:, : len(idx)]
+            per_step = merged
+        else:
+            per_step = tac
+    n_contacts = per_step.sum(axis=1) if per_step.size else np.zeros(len(t), int)
+    stable_ids = [phases.index(p) for p in thresholds.stable_phases if p in phases]
+    stable = np.isin(phase, stable_ids) if stable_ids else np.ones(len(t), bool)
+    need = required_fingers(meta.get("grasp_type"), thresholds.min_finger_contacts)
+    max_stable_contacts = int(n_contacts[stable].max()) if stable.any() else 0
+    if max_stable_contacts < need:
+        reasons.append(f"only {max_stable_contacts} finger contacts in the stable grasp phase (< {need})")
+    held_s = _longest_run((n_contacts >= need) & stable) * dt
+    if held_s < thresholds.min_stable_grasp_s:
+        reasons.append(f"grasp held {held_s:.2f} s with >= {need} contacts (< {thresholds.min_stable_grasp_s:g} s)")
+    # ---- joint velocity spikes (raw 100 Hz stream where present)
+    if raw_q is not None and raw_t is not None and len(raw_t) > 1:
+        vel = np.abs(np.diff(raw_q, axis=0)) / np.maximum(np.diff(raw_t), 1e-6)[:, None]
+        vt = raw_t[1:]
+    else:
+        vel = np.abs(np.diff(q, axis=0)) / dt
+        vt = t[1:]
+    max_vel = float(vel.max()) if vel.size else 0.0
+    if max_vel > thresholds.max_joint_velocity:
+        i, j = np.unravel_index(int(np.argmax(vel)), vel.shape)
+        reasons.append(f"joint velocity spike {max_vel:.1f} rad/s > {thresholds.max_joint_velocity:g} rad/s "
+                       f"on {bounds.joint_names[j]} at t={vt[i]:.2f} s")
+    # ---- tactile dropout and health
+    dropout, health = {}, {}
+    expected_fps = float(meta.get("rates_hz", {}).get("tactile") or 30.0)
+    duration = float(t[-1] - t[0] + dt) if len(t) else 0.0
+    for finger in sorted(set(tactile) | set(tactile_t)):
+        ts = tactile_t.get(finger, raw_tac.get(finger, (np.zeros(0), None))[0])
+        expected = max(1, int(np.floor(duration * expected_fps + 1e-6)))
+        dropout[finger] = float(max(0.0, 1.0 - len(ts) / expected))
+        if dropout[finger] > thresholds.max_tactile_dropout:
+            reasons.append(f"tactile dropout on {finger}: {100 * dropout[finger]:.1f}% of frames "
+                           f"(> {100 * thresholds.max_tactile_dropout:g}%)")
+        if finger in raw_tac and len(raw_tac[finger][0]) > 1:
+            health[finger] = _health(raw_tac[finger][1], raw_tac[finger][0], expected_fps)
+    # ---- smoothness
+    jerk = np.abs(np.diff(q, n=3, axis=0)) / dt ** 3 if len(q) > 3 else np.zeros((0,))
+    mean_jerk = float(jerk.mean()) if jerk.size else 0.0
+    if mean_jerk > thresholds.max_mean_jerk:
+        reasons.append(f"trajectory not smooth: mean jerk {mean_jerk:.0f} rad/s^3 > {thresholds.max_mean_jerk:g}")
+    metrics = {"max_residual_mm": max_res, "mean_residual_mm": float(np.mean(residual)) if len(residual) else 0.0,
+               "max_stable_contacts": max_stable_contacts, "required_contacts": need, "grasp_held_s": held_s,
+               "max_joint_velocity": max_vel, "tactile_dropout": dropout, "mean_jerk": mean_jerk,
+               "object_lift_m": meta.get("object_lift_m")}
+    return {**base, "accepted": not reasons, "schema_ok": True, "reasons": reasons, "metrics": metrics,
+            "tactile_health": health, "success": bool(meta.get("success")), "grasp_type": meta.get("grasp_type"),
+            "grasp_name": meta.get("grasp_name", str(meta.get("grasp_type"))), "object_id": meta.get("object_id"),
+            "object_category": meta.get("object_category", "?"), "operator_id": meta.get("operator_id"),
+            "practice": bool(meta.get("practice")), "n_steps": int(len(t))}
+
+
+def _health(frames, timestamps, fps) -> dict:
+    """Flat-line / saturation / dropout features of a raw tactile stream (tactile team's checker)."""
+    from dexfactory.tactile.health import sensor_health  # noqa: PLC0415
+
+    h = sensor_health(frames, timestamps, fps)
+    return {"healthy": bool(h.healthy), "dropout_fraction": float(h.dropout_fraction), "flat_line": bool(h.flat_line),
+            "saturation_fraction": float(h.saturation_fraction), "reasons": list(h.reasons)}
+
+
+def _rate(records, key) -> dict:
+    groups = defaultdict(list)
+    for r in records:
+        groups[key(r)].append(r)
+    return {str(k): {"n": len(v), "accepted": sum(r["accepted"] for r in v),
+                     "success": sum(r.get("success", False) for r in v),
+                     "success_rate": sum(r.get("success", False) for r in v) / len(v)} for k, v in sorted(groups.items(), key=lambda kv: str(kv[0]))}
+
+
+def qa_directory(directory: str | Path, thresholds: QAThresholds = QAThresholds(), write: bool = True) -> dict:
+    """QA every complete episode of ``directory``; write ``qa_report.json`` (atomically) and return it."""
+    t0 = time.perf_counter()
+    directory = Path(directory)
+    records = [qa_episode(p, thresholds) for p in list_episodes(directory)]
+    records = [r for r in records if not r.get("practice")]
+    incomplete = [p.name for p in list_incomplete(directory)]
+    accepted = sum(r["accepted"] for r in records)
+    reasons = defaultdict(int)
+    for r in records:
+        for why in r["reasons"]:
+            reasons[why.split(" ")[0] + " " + why.split(" ")[1]] += 1
+    report = {
+        "directory": str(directory), "thresholds": thresholds.model_dump(),
+        "summary": {"episodes": len(records), "accepted": accepted, "rejected": len(records) - accepted,
+                    "rejected_fraction": (len(records) - accepted) / len(records) if records else 0.0,
+                    "incomplete_files": len(incomplete), "schema_failures": sum(not r["schema_ok"] for r in records),
+                    "success": sum(r.get("success", False) for r in records),
+                    "reason_counts": dict(reasons), "qa_wall_s": time.perf_counter() - t0},
+        "incomplete": incomplete,
+        "by_operator": _rate(records, lambda r: r.get("operator_id")),
+        "by_object": _rate(records, lambda r: r.get("object_id")),
+        "by_grasp_type": _rate(records, lambda r: r.get("grasp_name")),
+        "by_operator_object": _rate(records, lambda r: f"{r.get('operator_id')}/{r.get('object_id')}"),
+        "episodes": records,
+    }
+    if write:
+        tmp = directory / "qa_report.json.partial"
+        tmp.write_text(json.dumps(report, indent=1, default=float))
+        os.replace(tmp, directory / "qa_report.json")
+    return report

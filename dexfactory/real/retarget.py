@@ -1,0 +1,214 @@
+"""DexPilot-style retargeting: human hand keypoints → robot joint targets, one optimisation per frame.
+
+Cost (units: mm and degrees, so the weights compare like for like — 1° of a finger joint
+moves its tip about 1 mm):
+
+    10 · Σ_f ‖tip_f(q) − target_f‖²  +  1 · ‖q − q_prev‖²  +  100 · Σ_pairs relu(margin − ‖tip_i − tip_j‖)²
+
+subject to the safe joint limits, warm-started from the previous frame's solution. The target
+of each robot fingertip is the matching human fingertip mapped into the robot root frame by a
+similarity transform fitted once per operator (:func:`calibrate`, the "hand-size calibration").
+The solution is smoothed with an EMA (α = 0.7 on the new solution) and the residual — the mean
+mean fingertip error of the solved pose, mm — is reported every step as a quality signal.
+
+The solver is a projected Gauss–Newton / Levenberg–Marquardt iteration written in JAX: the
+problem is a 16-variable nonlinear least squares, which converges in a handful of
+damped-normal-equation steps; first-order optax optimisers would need ~100 steps per frame to
+reach the same residual and the 20 Hz budget would go to dispatch.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from dexfactory.errors import ConfigError
+from dexfactory.real.kinematics import JaxKinematics
+from dexfactory.real.teleop import KEYPOINT_NAMES, TIP_INDEX
+
+jax.config.update("jax_enable_x64", False)
+
+
+@dataclass(frozen=True)
+class RetargetConfig:
+    tip_weight: float = 10.0             # per mm², relative to …
+    joint_weight: float = 1.0            # … per deg² of change from the previous frame
+    collision_weight: float = 100.0
+    collision_margin_mm: float = 4.0     # fingertips kept ≥ this far apart (3–5 mm)
+    ema_alpha: float = 0.7               # weight of the new solution
+    iterations: int = 6
+    damping: float = 1e-2
+
+    def __post_init__(self):
+        if not 3.0 <= self.collision_margin_mm <= 5.0:
+            raise ConfigError(f"retarget: collision_margin_mm {self.collision_margin_mm} outside 3-5 mm")
+        if not 0.0 < self.ema_alpha <= 1.0:
+            raise ConfigError(f"retarget: ema_alpha {self.ema_alpha} must be in (0, 1]")
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Similarity transform human wrist frame → robot root frame: p_robot = scale · R p_human + t.
+
+    ``tip_offsets`` (per finger) make the operator's open hand land exactly on the robot's open
+    pose, so what is retargeted is each fingertip's motion, not the two hands' shape difference.
+    """
+
+    scale: float
+    rotation: np.ndarray
+    translation: np.ndarray
+    tip_offsets: np.ndarray | None = None
+    open_points: np.ndarray | None = None       # human open-hand tips (k, 3)
+    finger_scale: np.ndarray | None = None      # (k,) robot / human finger length
+
+    def apply(self, points: np.ndarray) -> np.ndarray:
+        points = np.asarray(points)
+        if self.open_points is None:
+            return self.scale * points @ self.rotation.T + self.translation
+        # per-finger: the open hand maps onto the robot's open pose, motion scaled by finger length
+        moved = (points - self.open_points) * self.finger_scale[:, None]
+        return (self.scale * self.open_points @ self.rotation.T + self.translation + self.tip_offsets
+                + moved @ self.rotation.T)
+
+
+def umeyama(src: np.ndarray, dst: np.ndarray) -> Calibration:
+    """Least-squares similarity transform src → dst (Umeyama 1991), rotation without reflection."""
+    mu_s, mu_d = src.mean(0), dst.mean(0)
+    xs, xd = src - mu_s, dst - mu_d
+    cov = xd.T @ xs / len(src)
+    u, sig, vt = np.linalg.svd(cov)
+    sign = np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))])
+    rot = u @ sign @ vt
+    scale = float(np.trace(np.diag(sig) @ sign) / xs.var(0).sum())
+    return Calibration(scale, rot, mu_d - scale * rot @ mu_s)
+
+
+class Retargeter:
+    """Per-frame DexPilot-style retargeting for one hand (see module docstring)."""
+
+    def __init__(self, hand, config: RetargetConfig = RetargetConfig(), model=None):
+        self.hand = hand
+        self.config = config
+        model = model if model is not None else hand.model()
+        self.fingers = tuple(f for f in hand.fingers if f in TIP_INDEX)   # robot fingers with a human match
+        if len(self.fingers) < 2:
+            raise ConfigError(f"hand {hand.name}: needs >= 2 fingers named like the human ones {tuple(TIP_INDEX)}")
+        cfgs = hand.config.fingers
+        self.kin = JaxKinematics(model, hand.joint_names, hand.config.root_body)
+        self._tips = self.kin.site_ids([cfgs[f].tip_site for f in self.fingers])
+        first_joint_body = [model.jnt_bodyid[model.joint(cfgs[f].joints[0]).id] for f in self.fingers]
+        self._bases = np.asarray(first_joint_body)
+        self._human_tips = np.array([TIP_INDEX[f] for f in self.fingers])
+        base_name = {f: ("thumb_metacarpal" if f == "thumb" else f"{f}_proximal") for f in self.fingers}
+        self._human_bases = np.array([KEYPOINT_NAMES.index(base_name[f]) for f in self.fingers])
+        self.lower = jnp.asarray(hand.safe_lower, jnp.float32)
+        self.upper = jnp.asarray(hand.safe_upper, jnp.float32)
+        self.q_open = np.clip(np.zeros(hand.dof), hand.safe_lower, hand.safe_upper)
+        pairs = [(i, j) for i in range(len(self.fingers)) for j in range(i + 1, len(self.fingers))]
+        self._pairs = np.asarray(pairs)
+        self.calibration: Calibration | None = None
+        self.pinch_near, self.pinch_far = 0.03, 0.08
+        self._solve = jax.jit(self._build_solver())
+        self.reset()
+
+    # -------------------------------------------------------------- calibration
+    def robot_points(self, q) -> tuple[np.ndarray, np.ndarray]:
+        """(tips, finger bases) of the robot at ``q`` in the root frame, mm → m."""
+        return np.asarray(self.kin.sites(jnp.asarray(q, jnp.float32), self._tips)), np.asarray(
+            self.kin.bodies(jnp.asarray(q, jnp.float32), self._bases))
+
+    def calibrate(self, open_keypoints: np.ndarray) -> Calibration:
+        """Fit the human→robot transform from the operator's open hand against the robot's open pose."""
+        tips, bases = self.robot_points(self.q_open)
+        src = np.concatenate([open_keypoints[self._human_tips], open_keypoints[self._human_bases]])
+        dst = np.concatenate([tips, bases])
+        fit = umeyama(src, dst)
+        human_tips = open_keypoints[self._human_tips]
+        offsets = tips - fit.apply(human_tips)
+        finger_scale = (np.linalg.norm(tips - bases, axis=1)
+                        / np.linalg.norm(human_tips - open_keypoints[self._human_bases], axis=1))
+        self.calibration = Calibration(fit.scale, fit.rotation, fit.translation, offsets, human_tips, finger_scale)
+        return self.calibration
+
+    def targets(self, keypoints: np.ndarray) -> np.ndarray:
+        """Robot fingertip targets (root frame, m) for one frame of human keypoints (25, 3).
+
+        Each tip follows its own human tip (offset-calibrated, motion scaled by finger length);
+        where the human thumb approaches a finger (DexPilot's pinch case: closer than
+        ``pinch_far`` m, fully below ``pinch_near``), the pair's targets are pulled together so the
+        robot thumb–finger vector equals the scaled human one, whatever the hands' shape difference.
+        """
+        if self.calibration is None:
+            raise ConfigError("retargeter not calibrated; call calibrate(open_hand_keypoints) first")
+        cal = self.calibration
+        human = np.asarray(keypoints)[self._human_tips]
+        target = cal.apply(human)
+        if "thumb" not in self.fingers:
+            return target
+        th = self.fingers.index("thumb")
+        shift = np.zeros_like(target)
+        thumb_shifts = []
+        for f in range(len(self.fingers)):
+            if f == th:
+                continue
+            v_h = human[f] - human[th]
+            a = np.clip((self.pinch_far - np.linalg.norm(v_h)) / (self.pinch_far - self.pinch_near), 0.0, 1.0)
+            if a == 0.0:
+                continue
+            gap = (target[f] - target[th]) - cal.scale * cal.rotation @ v_h
+            shift[f] -= 0.5 * a * gap
+            thumb_shifts.append(0.5 * a * gap)
+        if thumb_shifts:
+            shift[th] = np.mean(thumb_shifts, axis=0)
+        return target + shift
+
+    # -------------------------------------------------------------- solver
+    def _build_solver(self):
+        cfg, kin, tips, pairs = self.config, self.kin, self._tips, self._pairs
+        w_tip, w_joint, w_col = np.sqrt(cfg.tip_weight), np.sqrt(cfg.joint_weight), np.sqrt(cfg.collision_weight)
+        lower, upper = self.lower, self.upper
+        deg = 180.0 / np.pi
+
+        def residuals(q, target_mm, q_prev):
+            p = kin.sites(q, tips) * 1e3
+            r_tip = w_tip * (p - target_mm).ravel()
+            r_joint = w_joint * (q - q_prev) * deg
+            d = jnp.linalg.norm(p[pairs[:, 0]] - p[pairs[:, 1]] + 1e-9, axis=-1)
+            r_col = w_col * jax.nn.relu(cfg.collision_margin_mm - d)
+            return jnp.concatenate([r_tip, r_joint, r_col])
+
+        jac = jax.jacfwd(residuals)
+
+        def solve(q_prev, target_mm):
+            def step(_, q):
+                r = residuals(q, target_mm, q_prev)
+                J = jac(q, target_mm, q_prev)
+                JtJ = J.T @ J
+                dq = jnp.linalg.solve(JtJ + cfg.damping * (jnp.diag(jnp.diag(JtJ)) + jnp.eye(q.shape[0])), -J.T @ r)
+                return jnp.clip(q + dq, lower, upper)
+
+            q = jax.lax.fori_loop(0, cfg.iterations, step, jnp.clip(q_prev, lower, upper))
+            p = kin.sites(q, tips) * 1e3
+            residual = jnp.mean(jnp.linalg.norm(p - target_mm, axis=-1))
+            return q, residual
+
+        return solve
+
+    def reset(self, q0: np.ndarray | None = None) -> None:
+        """Start a new episode from ``q0`` (default: the open pose)."""
+        q0 = self.q_open if q0 is None else np.asarray(q0)
+        self._q_solved = jnp.asarray(q0, jnp.float32)
+        self._q_smooth = np.asarray(q0, float)
+
+    def step(self, keypoints: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+        """One frame: returns (smoothed joint targets (dof,), residual mm, raw solution)."""
+        target_mm = jnp.asarray(self.targets(keypoints) * 1e3, jnp.float32)
+        q, residual = self._solve(self._q_solved, target_mm)
+        self._q_solved = q
+        q_raw = np.asarray(q, float)
+        a = self.config.ema_alpha
+        self._q_smooth = a * q_raw + (1 - a) * self._q_smooth
+        return self._q_smooth.copy(), float(residual), q_raw

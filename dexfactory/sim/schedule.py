@@ -1,0 +1,197 @@
+"""What an engine executes: a schedule of phases over a batch of worlds, and its results.
+
+The schedule and the metrics computed from its records are written once; each engine
+(``cpu`` on ``mujoco.batch``, ``mjx`` on JAX) only executes it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+
+import mujoco
+import numpy as np
+
+from dexfactory.randomize import WorldParams
+
+
+@dataclass(frozen=True)
+class Phase:
+    """``steps`` physics steps with constant inputs, except ``ctrl`` which ramps linearly.
+
+    ``ctrl`` (W, nu) is the target reached at the phase's last step, interpolated from the
+    previous target; ``None`` holds it. ``object_force`` (W, 3) is a world-frame force at the
+    object's centre of mass; ``xfrc`` (W, nbody, 6) overrides all of ``xfrc_applied``.
+    ``mocap_pos`` (W, nmocap, 3) ramps the mocap (hand root) positions like ``ctrl`` (the lift).
+    ``record_every`` = k records every k steps; 0 records only the last step.
+    """
+
+    name: str
+    steps: int
+    ctrl: np.ndarray | None = None
+    mocap_pos: np.ndarray | None = None
+    object_force: np.ndarray | None = None
+    xfrc: np.ndarray | None = None
+    record_every: int = 0
+
+    def __post_init__(self):
+        if self.steps <= 0:
+            raise ValueError(f"phase {self.name!r}: steps must be positive, got {self.steps}")
+        if self.record_every and self.steps % self.record_every:
+            raise ValueError(f"phase {self.name!r}: steps ({self.steps}) must be a multiple of record_every ({self.record_every})")
+
+    @property
+    def chunk(self) -> int:
+        return self.record_every or self.steps
+
+    @property
+    def n_records(self) -> int:
+        return self.steps // self.chunk
+
+
+@dataclass(frozen=True)
+class Schedule:
+    phases: tuple[Phase, ...]
+
+    @property
+    def total_steps(self) -> int:
+        return sum(p.steps for p in self.phases)
+
+    @property
+    def record_phase(self) -> list[str]:
+        return [p.name for p in self.phases for _ in range(p.n_records)]
+
+
+@dataclass(frozen=True)
+class State:
+    """The state of W worlds between schedules (what forking copies)."""
+
+    qpos: np.ndarray  # (W, nq)
+    qvel: np.ndarray  # (W, nv)
+    act: np.ndarray  # (W, na)
+    ctrl: np.ndarray  # (W, nu) current targets
+    mocap_pos: np.ndarray  # (W, nmocap, 3)
+    mocap_quat: np.ndarray  # (W, nmocap, 4)
+
+    @property
+    def n_worlds(self) -> int:
+        return int(self.qpos.shape[0])
+
+    def take(self, index) -> "State":
+        """Rows ``index`` (an index array), e.g. to keep surviving worlds."""
+        return State(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
+
+    def repeat(self, k: int) -> "State":
+        """Each world repeated k times consecutively: world i -> rows i*k .. i*k+k-1."""
+        return self.take(np.repeat(np.arange(self.n_worlds), k))
+
+    @staticmethod
+    def initial(
+        model: mujoco.MjModel,
+        qpos: np.ndarray,
+        ctrl: np.ndarray,
+        mocap_pos: np.ndarray | None = None,
+        mocap_quat: np.ndarray | None = None,
+    ) -> "State":
+        """A state at rest: ``qpos`` (W, nq), ``ctrl`` (W, nu), mocap poses (W, nmocap, 3|4)."""
+        qpos = np.atleast_2d(np.asarray(qpos, dtype=float))
+        w = qpos.shape[0]
+        if mocap_pos is None:
+            mocap_pos = np.tile(model.body_pos[model.body_mocapid >= 0][None], (w, 1, 1))
+        if mocap_quat is None:
+            mocap_quat = np.tile(model.body_quat[model.body_mocapid >= 0][None], (w, 1, 1))
+        return State(
+            qpos=qpos.copy(),
+            qvel=np.zeros((w, model.nv)),
+            act=np.zeros((w, model.na)),
+            ctrl=np.broadcast_to(np.asarray(ctrl, dtype=float), (w, model.nu)).copy(),
+            mocap_pos=np.asarray(mocap_pos, dtype=float).reshape(w, model.nmocap, 3).copy(),
+            mocap_quat=np.asarray(mocap_quat, dtype=float).reshape(w, model.nmocap, 4).copy(),
+        )
+
+
+@dataclass
+class Rollout:
+    """What a run returns: records (W, R, ...) per field, the end state, and failed worlds."""
+
+    records: dict[str, np.ndarray]
+    record_phase: list[str]
+    final: State
+    diverged: np.ndarray  # (W,) bool
+    steps: int = 0  # physics steps per world executed
+    info: dict = field(default_factory=dict)
+
+
+def world_fields(scene, params: WorldParams | None) -> dict[str, np.ndarray]:
+    """Per-world model fields (W, ...) that realise ``params`` on ``scene``'s model.
+
+    Both engines apply exactly these arrays, so a world's physics is the same on either.
+    Object scale is geometry: the caller builds the scene at that scale (see
+    ``dexfactory.validate``), so it is not a field here.
+    """
+    if params is None:
+        return {}
+    m = scene.model
+    w = params.n_worlds
+    out: dict[str, np.ndarray] = {}
+
+    friction = np.tile(m.pair_friction[None], (w, 1, 1))
+    for pairs in (scene.hand_pairs, scene.table_pairs):
+        if len(pairs):
+            friction[:, pairs, 0] = params.friction[:, None]
+            friction[:, pairs, 1] = params.friction[:, None]
+    out["pair_friction"] = friction
+
+    ob = scene.object_body
+    body_mass = np.tile(m.body_mass[None], (w, 1))
+    body_inertia = np.tile(m.body_inertia[None], (w, 1, 1))
+    ratio = params.object_mass / max(m.body_mass[ob], 1e-12)
+    body_mass[:, ob] = params.object_mass
+    body_inertia[:, ob] = m.body_inertia[ob][None] * ratio[:, None]
+    out["body_mass"] = body_mass
+    out["body_inertia"] = body_inertia
+
+    gain = np.tile(m.actuator_gainprm[None], (w, 1, 1))
+    bias = np.tile(m.actuator_biasprm[None], (w, 1, 1))
+    act = scene.actuator_ids
+    kp = scene.nominal_kp[act][None] * params.actuator_gain[:, None]
+    gain[:, act, 0] = kp
+    bias[:, act, 1] = -kp
+    out["actuator_gainprm"] = gain
+    out["actuator_biasprm"] = bias
+
+    damping = np.tile(m.dof_damping[None], (w, 1))
+    damping[:, scene.hand_dof_adr] *= params.joint_damping[:, None]
+    out["dof_damping"] = damping
+
+    if scene.table:
+        table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
+        geom_pos = np.tile(m.geom_pos[None], (w, 1, 1))
+        geom_pos[:, table, 2] += params.table_height
+        out["geom_pos"] = geom_pos
+    return out
+
+
+def check_schedule(scene, schedule: Schedule, state: State) -> None:
+    """Shapes of every phase input against the model and the batch; ValueError if wrong."""
+    m, w = scene.model, state.n_worlds
+    for p in schedule.phases:
+        if p.ctrl is not None and p.ctrl.shape != (w, m.nu):
+            raise ValueError(f"phase {p.name!r}: ctrl has shape {p.ctrl.shape}, expected {(w, m.nu)}")
+        if p.mocap_pos is not None and p.mocap_pos.shape != (w, m.nmocap, 3):
+            raise ValueError(f"phase {p.name!r}: mocap_pos has shape {p.mocap_pos.shape}, expected {(w, m.nmocap, 3)}")
+        if p.object_force is not None and p.object_force.shape != (w, 3):
+            raise ValueError(f"phase {p.name!r}: object_force has shape {p.object_force.shape}, expected {(w, 3)}")
+        if p.xfrc is not None and p.xfrc.shape != (w, m.nbody, 6):
+            raise ValueError(f"phase {p.name!r}: xfrc has shape {p.xfrc.shape}, expected {(w, m.nbody, 6)}")
+
+
+def phase_xfrc(scene, phase: Phase, n_worlds: int) -> np.ndarray:
+    """The (W, nbody, 6) applied wrench a phase holds constant."""
+    xfrc = np.zeros((n_worlds, scene.model.nbody, 6)) if phase.xfrc is None else np.array(phase.xfrc, dtype=float)
+    if phase.object_force is not None:
+        xfrc[:, scene.object_body, :3] += phase.object_force
+    return xfrc
+
+
+def with_ctrl(state: State, ctrl: np.ndarray) -> State:
+    return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())

@@ -1,0 +1,534 @@
+"""Stage 1 — global object alignment (JAX + optax), batched over (template x object x seed).
+
+The hand stays fixed in the template pose (hand root frame = the frame of the template's
+contacts); the *object* pose and scale are optimised so every template contact lies on the
+object surface with the object's outward normal opposite to the template normal (template
+normals point from the hand into the object). Method after Dexonomy's ``init`` stage.
+
+Per candidate the parameters are a rotation vector ``w`` (R = exp(w) R0), a translation offset
+and a scale logit (s = lo + (hi - lo) sigmoid(u), so the scale never leaves ``scale_range``).
+The object maps into the hand frame as ``x_hand = R (s x_obj) + t``. Loss (Adam, cosine-decayed
+learning rate):
+
+    contact_weight * mean_j d_j^2 + normal_weight * mean_j ||R g_j + n_j||^2
+      + penetration_weight * mean_h relu(-d_h)^2
+
+with ``d_j`` the signed distance of contact j to the scaled object, ``g_j`` the object's outward
+normal (SDF gradient) there, and ``d_h`` the signed distance of hand collider sample points. The
+signed distance is a JAX port of :meth:`ObjectAsset.parts_arrays`' distance (sphere / box /
+capsule analytic, convex mesh = max over face planes), differentiated for normals.
+
+Seeds: object surface points (outward normal n_p) x ``in_plane_rotations`` angles about the
+template's approach axis ``a``: R0 turns n_p onto -a (the surface faces the palm), then rotates
+about ``a``; t0 puts that surface point on the approach line through the contact centroid, at the
+depth of the contact nearest the palm.
+
+Rejection (``AlignConfig``): max contact error > 1 mm, max normal error ``||n_obj + n_hand||``
+> 0.3, hand penetration (collider sample points inside the object) > ``max_penetration``, and the
+friction-cone QP residual of the aligned contacts (``metrics.qp_residual``, the six validation
+pushes) > ``max_qp_residual``. Survivors are thinned per (template, object) by farthest-point
+sampling in pose space (translation / object size, rotation matrix, scale).
+
+API (for stage 2)::
+
+    res = align(hand, templates, objects, n_seeds=64, seed=0, scale_range=(0.8, 1.2))
+    res.template_index, res.object_index, res.object_id       # (N,) per candidate
+    res.object_pos, res.object_quat, res.object_scale         # object pose in the hand root frame
+    res.contact_error, res.normal_error, res.penetration, res.qp_residual   # (N,)
+    res.accepted                                              # passed every filter
+    res.selected                                              # accepted and kept by FPS
+    kept = res.subset(res.selected)
+    root_pos, root_quat = kept.root_pose_in_object()          # what grasp records store
+    kept.contact_points_object()                              # (N, K, 3) contacts on the object
+
+``root_pose_in_object`` inverts the object pose: the hand root pose in the (scaled) object frame,
+which is how grasps are stored. ``object_*`` are what a scene with a fixed hand at the origin
+needs. Candidates are processed in fixed-size chunks (``AlignConfig.batch_size``) so one
+compilation serves every call with the same template/object padding.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from functools import partial
+from typing import Literal, Sequence
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+import pydantic
+
+from dexfactory.errors import ConfigError
+from dexfactory.validate import metrics
+
+
+class AlignConfig(pydantic.BaseModel):
+    """Stage-1 optimiser settings and rejection thresholds (defaults after Dexonomy ``init``)."""
+
+    model_config = pydantic.ConfigDict(extra="forbid")
+    optimizer: Literal["lbfgs", "adam"] = pydantic.Field(
+        "lbfgs", description="optax L-BFGS (zoom line search) or Adam with cosine-decayed rate")
+    steps: int = pydantic.Field(40, ge=1, description="optimiser iterations")
+    learning_rate: float = pydantic.Field(2e-2, gt=0, description="peak Adam learning rate (Adam only)")
+    translation_unit: float = pydantic.Field(0.05, gt=0, description="m per unit of the translation parameter")
+    contact_weight: float = pydantic.Field(1e4, ge=0, description="weight of mean squared contact distance (m^2)")
+    normal_weight: float = pydantic.Field(1.0, ge=0, description="weight of mean squared normal mismatch")
+    penetration_weight: float = pydantic.Field(1e4, ge=0, description="weight of mean squared hand penetration (m^2)")
+    loss_collider_points: int = pydantic.Field(96, ge=1, description="hand collider samples in the loss (all are checked)")
+    in_plane_rotations: int = pydantic.Field(8, ge=1, description="seed rotations about the approach axis per surface point")
+    max_contact_error: float = pydantic.Field(1e-3, gt=0, description="m, worst contact's distance to the surface")
+    max_normal_error: float = pydantic.Field(0.3, gt=0, description="worst ||n_obj + n_hand|| (0 = opposite normals)")
+    max_penetration: float = pydantic.Field(3e-3, ge=0, description="m, deepest hand collider sample inside the object")
+    max_qp_residual: float = pydantic.Field(0.05, gt=0, description="six-push friction-cone QP residual threshold")
+    qp_friction: float = pydantic.Field(0.6, gt=0, description="friction coefficient of the stage-1 QP")
+    qp_torsional: float = pydantic.Field(0.02, ge=0, description="m, torsional friction of the stage-1 QP (protocol: condim 4, 0.02)")
+    qp_iters: int = pydantic.Field(200, ge=1, description="FISTA iterations of the stage-1 QP")
+    keep_per_pair: int = pydantic.Field(16, ge=1, description="FPS survivors per (template, object)")
+    rotation_weight: float = pydantic.Field(0.5, ge=0, description="FPS pose metric: weight of rotation-matrix distance")
+    batch_size: int = pydantic.Field(512, ge=1, description="candidates per compiled chunk")
+
+
+@dataclass(frozen=True)
+class TemplateArrays:
+    """Padded template data for JAX: T templates, K contacts, H hand collider sample points."""
+
+    contacts: np.ndarray         # (T, K, 3) hand frame
+    normals: np.ndarray          # (T, K, 3) unit, from the hand into the object
+    mask: np.ndarray             # (T, K) bool
+    collider_points: np.ndarray  # (T, H, 3) hand collider surface samples at the template q
+    approach: np.ndarray         # (T, 3) unit, from the palm towards the object
+
+
+@dataclass(frozen=True)
+class ObjectArrays:
+    """``ObjectAsset.parts_arrays(1.0)`` of O objects, padded to common P parts and F planes."""
+
+    kind: np.ndarray      # (O, P) int32, -1 padding
+    size: np.ndarray      # (O, P, 3)
+    pos: np.ndarray       # (O, P, 3)
+    quat: np.ndarray      # (O, P, 4)
+    planes: np.ndarray    # (O, P, F, 4)
+    extent: np.ndarray    # (O,) largest bounding-box edge, m (unit scale)
+
+    @classmethod
+    def from_objects(cls, objects: Sequence) -> "ObjectArrays":
+        P = max(len(o.parts) for o in objects)
+        F = max(o.parts_arrays(1.0)["planes"].shape[1] for o in objects)
+        arrs = [o.parts_arrays(1.0, max_parts=P, max_planes=F) for o in objects]
+        return cls(
+            kind=np.stack([a["kind"] for a in arrs]),
+            size=np.stack([a["size"] for a in arrs]),
+            pos=np.stack([a["pos"] for a in arrs]),
+            quat=np.stack([a["quat"] for a in arrs]),
+            planes=np.stack([a["planes"] for a in arrs]),
+            extent=np.array([o.extent(1.0) for o in objects]),
+        )
+
+
+# ------------------------------------------------------------------------------------------
+# Rotation helpers
+# ------------------------------------------------------------------------------------------
+
+
+def _quat_to_mat_jax(q):
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return jnp.stack([
+        jnp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        jnp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        jnp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def _rotvec_to_mat(w):
+    """Rodrigues' formula, safe (and differentiable) at w = 0 (double-where trick)."""
+    theta2 = jnp.sum(w * w)
+    small = theta2 < 1e-8
+    safe2 = jnp.where(small, 1.0, theta2)
+    theta = jnp.sqrt(safe2)
+    a = jnp.where(small, 1.0 - theta2 / 6.0, jnp.sin(theta) / theta)
+    b = jnp.where(small, 0.5 - theta2 / 24.0, (1.0 - jnp.cos(theta)) / safe2)
+    K = jnp.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    return jnp.eye(3) + a * K + b * (K @ K)
+
+
+def mat_to_quat(R: np.ndarray) -> np.ndarray:
+    """Rotation matrices (..., 3, 3) -> unit quaternions (..., 4) wxyz, w >= 0."""
+    R = np.asarray(R, dtype=np.float64)
+    flat = R.reshape(-1, 3, 3)
+    out = np.empty((flat.shape[0], 4))
+    for i, m in enumerate(flat):
+        tr = np.trace(m)
+        if tr > 0:
+            s = np.sqrt(tr + 1.0) * 2
+            q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+        elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+            s = np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+            q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+        elif m[1, 1] > m[2, 2]:
+            s = np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+            q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+        else:
+            s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+            q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+        q = np.asarray(q)
+        out[i] = q / np.linalg.norm(q) * (1 if q[0] >= 0 else -1)
+    return out.reshape(*R.shape[:-2], 4)
+
+
+def quat_to_mat(q: np.ndarray) -> np.ndarray:
+    """Unit quaternions (..., 4) wxyz -> rotation matrices (..., 3, 3) (numpy)."""
+    q = np.asarray(q, dtype=np.float64)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def _rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Rotation matrices (N, 3, 3) taking unit vectors u (N, 3) onto v (N, 3)."""
+    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    c = np.sum(u * v, axis=-1)
+    axis = np.cross(u, v)
+    # Antiparallel: any axis orthogonal to u.
+    helper = np.where(np.abs(u[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    ortho = np.cross(u, helper)
+    ortho /= np.linalg.norm(ortho, axis=-1, keepdims=True)
+    s = np.linalg.norm(axis, axis=-1)
+    axis = np.where(s[:, None] > 1e-9, axis / np.maximum(s, 1e-12)[:, None], ortho)
+    angle = np.arctan2(s, c)
+    return _axis_angle(axis, angle)
+
+
+def _axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    K = np.zeros(axis.shape[:-1] + (3, 3))
+    K[..., 0, 1], K[..., 0, 2] = -axis[..., 2], axis[..., 1]
+    K[..., 1, 0], K[..., 1, 2] = axis[..., 2], -axis[..., 0]
+    K[..., 2, 0], K[..., 2, 1] = -axis[..., 1], axis[..., 0]
+    s, c = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+
+
+# ------------------------------------------------------------------------------------------
+# Signed distance in JAX (port of ObjectAsset.parts_arrays' documented distance)
+# ------------------------------------------------------------------------------------------
+
+
+def _safe_norm(v):
+    """|v| with a finite gradient at v = 0 (jnp.linalg.norm's is NaN there)."""
+    return jnp.sqrt(jnp.sum(v * v) + 1e-18)
+
+
+def _part_sdf(kind, size, pos, quat, planes, x):
+    """Signed distance of object-frame point x (3,) to one part (unit scale)."""
+    R = _quat_to_mat_jax(quat)
+    p = R.T @ (x - pos)
+    d_sphere = _safe_norm(p) - size[0]
+    q = jnp.abs(p) - size
+    d_box = _safe_norm(jnp.maximum(q, 0.0)) + jnp.minimum(jnp.max(q), 0.0)
+    axis_pt = jnp.array([0.0, 0.0, 1.0]) * jnp.clip(p[2], -size[1], size[1])
+    d_capsule = _safe_norm(p - axis_pt) - size[0]
+    d_mesh = jnp.max(planes[:, :3] @ p - planes[:, 3])
+    d = jnp.select([kind == 0, kind == 1, kind == 2, kind == 3], [d_sphere, d_box, d_capsule, d_mesh], 1e3)
+    return d
+
+
+def object_sdf(obj: dict, x):
+    """Signed distance (> 0 outside) of object-frame point x (3,) at unit scale: min over parts."""
+    d = jax.vmap(_part_sdf, in_axes=(0, 0, 0, 0, 0, None))(
+        obj["kind"], obj["size"], obj["pos"], obj["quat"], obj["planes"], x)
+    return jnp.min(d)
+
+
+def _sdf_and_normal(obj, x):
+    d, g = jax.value_and_grad(lambda y: object_sdf(obj, y))(x)
+    return d, g / (jnp.linalg.norm(g) + 1e-12)
+
+
+# ------------------------------------------------------------------------------------------
+# The optimisation
+# ------------------------------------------------------------------------------------------
+
+
+def _pose(params, R0, t0, lo, hi, unit):
+    R = _rotvec_to_mat(params["w"]) @ R0
+    t = t0 + unit * params["t"]
+    s = lo + (hi - lo) * jax.nn.sigmoid(params["u"])
+    return R, t, s
+
+
+def _terms(params, R0, t0, lo, hi, tpl, obj, unit, points_key="loss_points"):
+    """Per-contact distances (K,), normal mismatches (K,), collider distances (H,)."""
+    R, t, s = _pose(params, R0, t0, lo, hi, unit)
+
+    def contact(c):
+        x = R.T @ (c - t) / s
+        d, g = _sdf_and_normal(obj, x)
+        return d * s, R @ g
+
+    d, g_hand = jax.vmap(contact)(tpl["contacts"])
+    n_err2 = jnp.sum(jnp.square(g_hand + tpl["normals"]), axis=-1)  # squared: finite gradient at 0
+    d_h = jax.vmap(lambda h: object_sdf(obj, R.T @ (h - t) / s) * s)(tpl[points_key])
+    return d, n_err2, d_h, g_hand
+
+
+def _loss(params, R0, t0, lo, hi, tpl, obj, cfg):
+    d, n_err2, d_h, _ = _terms(params, R0, t0, lo, hi, tpl, obj, cfg["unit"])
+    m = tpl["mask"]
+    msum = jnp.maximum(jnp.sum(m), 1.0)
+    contact = jnp.sum(m * d * d) / msum
+    normal = jnp.sum(m * n_err2) / msum
+    pen = jnp.mean(jnp.square(jnp.maximum(-d_h, 0.0)))
+    return cfg["wc"] * contact + cfg["wn"] * normal + cfg["wp"] * pen
+
+
+def _make_optimizer(kind: str, steps: int, lr):
+    if kind == "lbfgs":
+        return optax.lbfgs()
+    return optax.adam(optax.cosine_decay_schedule(lr, steps, alpha=0.02))
+
+
+@partial(jax.jit, static_argnames=("steps", "optimizer"))
+def _optimise_chunk(R0, t0, lo, hi, tidx, oidx, tpls, objs, cfg, steps, optimizer):
+    """Optimise a chunk of candidates; returns final pose and per-candidate diagnostics."""
+
+    def gather(tree, i):
+        return jax.tree.map(lambda a: a[i], tree)
+
+    def run_one(R0_, t0_, lo_, hi_, ti, oi):
+        tpl = gather(tpls, ti)
+        obj = gather(objs, oi)
+        opt = _make_optimizer(optimizer, steps, cfg["lr"])
+        params = {"w": jnp.zeros(3), "t": jnp.zeros(3), "u": jnp.zeros(())}
+        state = opt.init(params)
+
+        def f(p):
+            return _loss(p, R0_, t0_, lo_, hi_, tpl, obj, cfg)
+
+        value_and_grad = optax.value_and_grad_from_state(f)
+
+        def step(carry, _):
+            p, st = carry
+            v, g = value_and_grad(p, state=st)
+            upd, st = opt.update(g, st, p, value=v, grad=g, value_fn=f)
+            return (optax.apply_updates(p, upd), st), None
+
+        (params, _), _ = jax.lax.scan(step, (params, state), None, length=steps)
+        R, t, s = _pose(params, R0_, t0_, lo_, hi_, cfg["unit"])
+        d, n_err2, d_h, g_hand = _terms(params, R0_, t0_, lo_, hi_, tpl, obj, cfg["unit"], "collider_points")
+        n_err = jnp.sqrt(n_err2)
+        m = tpl["mask"]
+        c_err = jnp.max(jnp.where(m, jnp.abs(d), 0.0))
+        nrm_err = jnp.max(jnp.where(m, n_err, 0.0))
+        pen = jnp.maximum(-jnp.min(d_h), 0.0)
+        surface = tpl["contacts"] - d[:, None] * g_hand  # closest object points, hand frame
+        return R, t, s, c_err, nrm_err, pen, surface, -g_hand
+
+    return jax.vmap(run_one)(R0, t0, lo, hi, tidx, oidx)
+
+
+@dataclass
+class AlignResult:
+    """Stage-1 candidates (numpy, one row each); see the module docstring."""
+
+    template_index: np.ndarray   # (N,) int, index into the templates passed to align()
+    object_index: np.ndarray     # (N,) int, index into the objects passed to align()
+    object_id: np.ndarray        # (N,) str
+    object_pos: np.ndarray       # (N, 3) object origin in the hand root frame
+    object_quat: np.ndarray      # (N, 4) wxyz, object frame -> hand root frame
+    object_scale: np.ndarray     # (N,)
+    contact_error: np.ndarray    # (N,) m, worst template contact's distance to the surface
+    normal_error: np.ndarray     # (N,) worst ||n_obj + n_hand||
+    penetration: np.ndarray      # (N,) m, deepest hand collider sample inside the object
+    qp_residual: np.ndarray      # (N,) six-push friction-cone residual of the aligned contacts
+    accepted: np.ndarray         # (N,) bool, passed every threshold
+    selected: np.ndarray         # (N,) bool, accepted and kept by farthest-point sampling
+    surface_points: np.ndarray   # (N, K, 3) closest object points to the contacts, hand frame
+    surface_normals: np.ndarray  # (N, K, 3) inward object normals there, hand frame
+    contact_mask: np.ndarray     # (N, K) bool, real (non-padding) contacts
+
+    def __len__(self) -> int:
+        return len(self.template_index)
+
+    def subset(self, mask_or_index) -> "AlignResult":
+        """Rows picked by a boolean mask or an index array."""
+        return AlignResult(**{f.name: getattr(self, f.name)[mask_or_index] for f in fields(self)})
+
+    def root_pose_in_object(self) -> tuple[np.ndarray, np.ndarray]:
+        """Hand root pose in the (scaled) object frame: ``(root_pos (N, 3), root_quat (N, 4))``."""
+        return invert_pose(self.object_pos, self.object_quat)
+
+    def contact_points_object(self) -> np.ndarray:
+        """Surface points of the contacts in the (scaled) object frame, (N, K, 3)."""
+        R = quat_to_mat(self.object_quat)
+        return np.einsum("nji,nkj->nki", R, self.surface_points - self.object_pos[:, None, :])
+
+
+def invert_pose(pos: np.ndarray, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Inverse of rigid poses (N, 3) + (N, 4) wxyz: returns ``(-R^T p, conj(q))``."""
+    R = quat_to_mat(quat)
+    inv_pos = -np.einsum("nji,nj->ni", R, pos)
+    inv_quat = np.asarray(quat, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
+    return inv_pos, inv_quat
+
+
+def farthest_point_indices(features: np.ndarray, k: int, start: int = 0) -> np.ndarray:
+    """Greedy farthest-point sampling: indices of up to ``k`` mutually far rows of ``features``."""
+    n = len(features)
+    if n <= k:
+        return np.arange(n)
+    chosen = [start]
+    dist = np.linalg.norm(features - features[start], axis=1)
+    for _ in range(k - 1):
+        nxt = int(np.argmax(dist))
+        chosen.append(nxt)
+        dist = np.minimum(dist, np.linalg.norm(features - features[nxt], axis=1))
+    return np.asarray(chosen)
+
+
+def pose_features(pos, quat, scale, size, rotation_weight=0.5) -> np.ndarray:
+    """Pose-space embedding for FPS: [pos / size, w * R (flattened), scale]."""
+    R = quat_to_mat(quat).reshape(len(pos), 9)
+    return np.concatenate([pos / np.asarray(size)[:, None], rotation_weight * R,
+                           np.asarray(scale)[:, None]], axis=1)
+
+
+def make_seeds(template_arrays: TemplateArrays, objects: Sequence, pairs: np.ndarray, n_seeds: int,
+               rng: np.random.Generator, scale: float, in_plane_rotations: int):
+    """Initial rotations R0 (N, 3, 3) and translations t0 (N, 3) for each (template, object) pair.
+
+    ``pairs (M, 2)`` = (template index, object index); returns arrays for M * n_seeds candidates,
+    ordered pair-major.
+    """
+    n_rot = min(in_plane_rotations, n_seeds)
+    n_pts = -(-n_seeds // n_rot)
+    R0s, t0s = [], []
+    surface = {}
+    for ti, oi in pairs:
+        if oi not in surface:
+            surface[oi] = objects[oi].surface_samples(n_pts, rng, scale=1.0)
+        pts, nrm = surface[oi]
+        sel = rng.choice(len(pts), size=n_pts, replace=len(pts) < n_pts)
+        pts, nrm = pts[sel], nrm[sel]
+        a = template_arrays.approach[ti]
+        m = template_arrays.mask[ti]
+        c = template_arrays.contacts[ti][m]
+        centroid = c.mean(axis=0)
+        depth = (c @ a).min()
+        target = centroid + (depth - centroid @ a) * a
+        R_face = _rotation_between(nrm, np.tile(-a, (n_pts, 1)))           # (n_pts, 3, 3)
+        angles = 2 * np.pi * (np.arange(n_rot) / n_rot) + rng.uniform(0, 2 * np.pi / n_rot)
+        R_spin = _axis_angle(np.tile(a, (n_rot, 1)), angles)                 # (n_rot, 3, 3)
+        R0 = np.einsum("rij,pjk->prik", R_spin, R_face).reshape(-1, 3, 3)[:n_seeds]
+        p_rot = np.einsum("nij,nj->ni", R0, np.repeat(pts, n_rot, axis=0)[:n_seeds] * scale)
+        R0s.append(R0)
+        t0s.append(target[None, :] - p_rot)
+    return np.concatenate(R0s), np.concatenate(t0s)
+
+
+def _tree(template_arrays: TemplateArrays, object_arrays: ObjectArrays, loss_points: int = 96):
+    H = template_arrays.collider_points.shape[1]
+    stride = max(1, -(-H // loss_points))
+    tpls = {
+        "loss_points": jnp.asarray(template_arrays.collider_points[:, ::stride], jnp.float32),
+        "contacts": jnp.asarray(template_arrays.contacts, jnp.float32),
+        "normals": jnp.asarray(template_arrays.normals, jnp.float32),
+        "mask": jnp.asarray(template_arrays.mask),
+        "collider_points": jnp.asarray(template_arrays.collider_points, jnp.float32),
+    }
+    objs = {
+        "kind": jnp.asarray(object_arrays.kind),
+        "size": jnp.asarray(object_arrays.size, jnp.float32),
+        "pos": jnp.asarray(object_arrays.pos, jnp.float32),
+        "quat": jnp.asarray(object_arrays.quat, jnp.float32),
+        "planes": jnp.asarray(object_arrays.planes, jnp.float32),
+    }
+    return tpls, objs
+
+
+def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectArrays, template_index,
+                        object_index, R0, t0, scale_lo, scale_hi, config: AlignConfig = AlignConfig()):
+    """Run the stage-1 optimiser on explicit candidates; numpy dict of per-candidate outputs.
+
+    Processes fixed-size chunks of ``config.batch_size`` (the last one padded) so repeated calls
+    reuse one compilation.
+    """
+    n = len(template_index)
+    tpls, objs = _tree(template_arrays, object_arrays, config.loss_collider_points)
+    cfg = {"lr": jnp.float32(config.learning_rate), "unit": jnp.float32(config.translation_unit),
+           "wc": jnp.float32(config.contact_weight), "wn": jnp.float32(config.normal_weight),
+           "wp": jnp.float32(config.penetration_weight)}
+    lo = np.broadcast_to(np.asarray(scale_lo, np.float32), (n,))
+    hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
+    # Chunk size: the configured one, or the next power of two (>= 8) for small calls, so that
+    # few distinct shapes are ever compiled.
+    B = min(config.batch_size, max(8, 1 << max(n - 1, 0).bit_length()))
+    outs = []
+    for start in range(0, n, B):
+        idx = np.arange(start, min(start + B, n))
+        pad = np.concatenate([idx, np.full(B - len(idx), idx[-1])])
+        res = _optimise_chunk(
+            jnp.asarray(R0[pad], jnp.float32), jnp.asarray(t0[pad], jnp.float32),
+            jnp.asarray(lo[pad]), jnp.asarray(hi[pad]),
+            jnp.asarray(np.asarray(template_index)[pad]), jnp.asarray(np.asarray(object_index)[pad]),
+            tpls, objs, cfg, config.steps, config.optimizer)
+        outs.append([np.asarray(r)[: len(idx)] for r in res])
+    names = ("R", "t", "s", "contact_error", "normal_error", "penetration", "surface_points", "surface_normals")
+    return {k: np.concatenate([o[i] for o in outs]) for i, k in enumerate(names)}
+
+
+def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8, 1.2),
+          config: AlignConfig = AlignConfig(), template_arrays: TemplateArrays | None = None) -> AlignResult:
+    """Stage 1 for every (template, object) pair with ``n_seeds`` seeds each; see module docstring.
+
+    ``templates``: :class:`dexfactory.synth.templates.Template` list for ``hand``; ``objects``:
+    ``ObjectAsset`` list. ``scale_range`` = (lo, hi) bounds the object scale (lo == hi fixes it).
+    """
+    lo, hi = float(scale_range[0]), float(scale_range[1])
+    if not (0 < lo <= hi):
+        raise ConfigError(f"align: scale_range must satisfy 0 < lo <= hi, got {scale_range}")
+    if n_seeds < 1:
+        raise ConfigError(f"align: n_seeds must be >= 1, got {n_seeds}")
+    if template_arrays is None:
+        from dexfactory.synth.templates import template_arrays as build_template_arrays
+        template_arrays = build_template_arrays(hand, templates)
+    object_arrays = ObjectArrays.from_objects(objects)
+    rng = np.random.default_rng(seed)
+    T, O = len(template_arrays.contacts), len(objects)
+    pairs = np.array([(t, o) for t in range(T) for o in range(O)], dtype=np.int64)
+    R0, t0 = make_seeds(template_arrays, objects, pairs, n_seeds, rng, 0.5 * (lo + hi), config.in_plane_rotations)
+    tidx = np.repeat(pairs[:, 0], n_seeds)
+    oidx = np.repeat(pairs[:, 1], n_seeds)
+    out = optimise_candidates(template_arrays, object_arrays, tidx, oidx, R0, t0, lo, hi, config)
+
+    mask = template_arrays.mask[tidx]
+    centre = out["t"]  # object origin in the hand frame: the validation pushes act there
+    qp = metrics.qp_residual(out["surface_points"], out["surface_normals"], mu=config.qp_friction,
+                             torsional=config.qp_torsional, mask=mask, centre=centre, iters=config.qp_iters)
+    accepted = ((out["contact_error"] <= config.max_contact_error)
+                & (out["normal_error"] <= config.max_normal_error)
+                & (out["penetration"] <= config.max_penetration)
+                & (qp <= config.max_qp_residual))
+    quat = mat_to_quat(out["R"])
+    selected = np.zeros(len(tidx), bool)
+    for ti, oi in pairs:
+        rows = np.flatnonzero(accepted & (tidx == ti) & (oidx == oi))
+        if len(rows) == 0:
+            continue
+        feats = pose_features(out["t"][rows], quat[rows], out["s"][rows],
+                              np.full(len(rows), object_arrays.extent[oi]), config.rotation_weight)
+        start = int(np.argmin(out["contact_error"][rows]))
+        selected[rows[farthest_point_indices(feats, config.keep_per_pair, start)]] = True
+    return AlignResult(
+        template_index=tidx, object_index=oidx,
+        object_id=np.array([objects[o].id for o in oidx]),
+        object_pos=out["t"].astype(np.float64), object_quat=quat, object_scale=out["s"].astype(np.float64),
+        contact_error=out["contact_error"], normal_error=out["normal_error"],
+        penetration=out["penetration"], qp_residual=qp, accepted=accepted, selected=selected,
+        surface_points=out["surface_points"], surface_normals=out["surface_normals"], contact_mask=mask,
+    )

@@ -1,0 +1,83 @@
+"""Configuration of the synthesis job (``dexfactory synth``): pydantic models, YAML-loadable.
+
+Every field has a default sized for the README's quick start (a 2-core CPU, < 10 minutes,
+>= 1,000 validated grasps over >= 10 types). CLI flags override fields; the job's output
+directory is not part of the config (a job is identified by its config hash, wherever it runs).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import pydantic
+
+from dexfactory.errors import ConfigError
+from dexfactory.yamlconfig import format_validation_error, load_model
+
+
+class _Strict(pydantic.BaseModel):
+    model_config = pydantic.ConfigDict(extra="forbid")
+
+
+class RefineConfig(_Strict):
+    """Stage 2: springs pull template contacts onto the object (Dexonomy gains), then filters."""
+
+    iterations: int = pydantic.Field(20, ge=1, description="spring updates (xfrc recomputed from body poses)")
+    substeps: int = pydantic.Field(10, ge=1, description="physics steps per spring update")
+    normal_gain: float = pydantic.Field(500.0, gt=0, description="N/m along the object normal")
+    tangent_gain: float = pydantic.Field(100.0, gt=0, description="N/m in the tangent plane")
+    max_spring_force: float = pydantic.Field(5.0, gt=0, description="N, clip per contact spring")
+    contact_distance: float = pydantic.Field(0.002, gt=0, description="m: a required group must come this close")
+    max_penetration: float = pydantic.Field(0.001, ge=0, description="m of hand-object penetration tolerated")
+    max_qp_residual: float = pydantic.Field(1e-3, gt=0, description="contact-force QP residual threshold")
+    friction: float = pydantic.Field(0.6, gt=0, description="friction coefficient of the refinement QP")
+    squeeze_normal_force: float = pydantic.Field(2.0, gt=0, description="N: the strongest QP contact force at squeeze")
+    pregrasp_clearance: float = pydantic.Field(0.04, gt=0, description="m: fingers opened until this clear")
+    pregrasp_iterations: int = pydantic.Field(6, ge=1, description="opening steps (J^T n) at most")
+    scale_bins: tuple[float, ...] = pydantic.Field((0.85, 1.0, 1.15), min_length=1,
+                                                    description="object scales a round aligns at (one scene each)")
+
+
+class GrowthConfig(_Strict):
+    """Template growth: validated grasps of a round become templates of the next."""
+
+    enabled: bool = True
+    max_generation: int = pydantic.Field(2, ge=0, description="grown templates stop at this generation")
+    per_type: int = pydantic.Field(4, ge=0, description="new templates per grasp type and round")
+
+
+class SynthConfig(_Strict):
+    """The whole job: what to synthesise, on which engine, and how much."""
+
+    hand: str = "allegro"
+    objects: str = "household"
+    types: str = "all"
+    n: int = pydantic.Field(1000, ge=1, description="stop once this many grasps passed validation")
+    engine: Literal["cpu", "mjx"] = "cpu"
+    impl: Literal["jax", "warp"] | None = None
+    randomization: str = "default"
+    replicas: int = pydantic.Field(2, ge=1, description="K randomised replicas per grasp (soft success)")
+    seed: int = 0
+    max_rounds: int = pydantic.Field(6, ge=1)
+    candidates_per_round: int = pydantic.Field(1400, ge=1, description="aligned candidates sent to stage 2 per round")
+    align_seeds: int = pydantic.Field(8, ge=1, description="stage-1 seeds per (template, object, scale)")
+    max_chunk: int = pydantic.Field(256, ge=1, description="most candidates in one shard")
+    tactile: bool = True
+    refine: RefineConfig = RefineConfig()
+    growth: GrowthConfig = GrowthConfig()
+
+    def hashed(self) -> dict:
+        """The fields that define the job's output (all of them: the output dir is not one)."""
+        return self.model_dump(mode="json")
+
+
+def load_config(path: str | Path | None = None, **overrides) -> SynthConfig:
+    """Defaults, or ``path`` (YAML), with ``overrides`` (CLI flags; None = not given) applied."""
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if path is None:
+        try:
+            return SynthConfig.model_validate(given)
+        except pydantic.ValidationError as exc:
+            raise ConfigError(format_validation_error("synth options (command-line flags)", exc)) from exc
+    return load_model(path, SynthConfig, **given)

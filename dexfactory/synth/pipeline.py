@@ -1,0 +1,483 @@
+"""The synthesis job: rounds of align -> refine -> validate -> tactile -> store -> grow.
+
+Round r uses the base templates plus the templates grown from the validated grasps of rounds
+< r. Stage 1 aligns every (template, object) at each scale of ``refine.scale_bins``; a
+type-balanced subset of at most ``candidates_per_round`` survivors goes on. Candidates are
+grouped by (object, scale) — one fixed-object refinement scene and one validation scene each —
+and processed in chunks of at most ``max_chunk``; every chunk becomes one shard.
+
+Resumability: everything a round does is a deterministic function of the config, the round
+index and the shards already stored (templates grown from stored grasps are rebuilt from the
+shards), so a restarted job recomputes round r's plan, skips the chunks the manifest lists and
+continues. A chunk that was running when the job died is simply redone.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from collections import defaultdict
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Callable
+
+import mujoco
+import numpy as np
+
+from dexfactory import __version__
+from dexfactory.data.shards import ShardStore, read_shard
+from dexfactory.synth.config import SynthConfig
+from dexfactory.synth.refine import REJECT_REASONS, RefineInputs, refine
+
+CODE_VERSION = __version__
+
+
+def _seed(*parts) -> int:
+    """A stable 63-bit seed from the job seed and a path of labels (round, stage, ...)."""
+    digest = hashlib.sha256("/".join(str(p) for p in parts).encode()).digest()
+    return int.from_bytes(digest[:8], "little") >> 1
+
+
+@dataclass
+class Plan:
+    """One round's candidates (after stage 1 and the type-balanced cut)."""
+
+    round: int
+    templates: list  # Template objects of this round
+    object_index: np.ndarray  # (N,)
+    template_index: np.ndarray  # (N,)
+    scale: np.ndarray  # (N,)
+    root_pos: np.ndarray  # (N, 3) hand root in the object frame
+    root_quat: np.ndarray  # (N, 4)
+    targets: np.ndarray  # (N, K, 3) object points of the template contacts (object frame)
+    target_normals: np.ndarray  # (N, K, 3) outward object normals there
+    chunks: list[np.ndarray] = field(default_factory=list)  # candidate indices per chunk
+    align_seconds: float = 0.0
+    aligned: int = 0  # stage-1 candidates optimised
+    align_accepted: int = 0
+
+
+@dataclass
+class JobContext:
+    """What every round needs: the loaded hand, objects, types, engine and caches."""
+
+    config: SynthConfig
+    hand: object
+    objects: list
+    types: list  # GraspType
+    base_templates: list
+    backend: object
+    preset: object
+    tactile_config: object = None
+    refine_scenes: dict = field(default_factory=dict)
+    validate_scenes: dict = field(default_factory=dict)
+    local_contacts: dict = field(default_factory=dict)
+
+
+def load_context(config: SynthConfig) -> JobContext:
+    """Load hand, objects, templates (of the requested types), engine and preset."""
+    from dexfactory.randomize import load_preset
+    from dexfactory.scene.hands import load_hand
+    from dexfactory.scene.objects import load_object_set
+    from dexfactory.sim import make_backend
+    from dexfactory.synth.templates import load_templates
+    from dexfactory.taxonomy import parse_types
+
+    hand = load_hand(config.hand)
+    objects = load_object_set(config.objects)
+    types = parse_types(config.types)
+    templates = load_templates(hand, config.types, generations=0)
+    if not templates:
+        from dexfactory.errors import ConfigError
+
+        raise ConfigError(f"--types {config.types!r}: hand {hand.name!r} has no templates of these types; "
+                          f"see scenes/templates/{hand.name}/")
+    backend = make_backend(config.engine, impl=config.impl) if config.engine == "mjx" else make_backend("cpu")
+    tactile_config = None
+    if config.tactile:
+        from dexfactory.tactile.config import TactileConfig
+
+        tactile_config = TactileConfig()
+    return JobContext(config=config, hand=hand, objects=objects, types=types, base_templates=templates,
+                      backend=backend, preset=load_preset(config.randomization), tactile_config=tactile_config)
+
+
+# ----------------------------------------------------------------------------------------------
+# stage 1 + the round plan
+
+
+def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
+    """Align every (template, object) at each scale bin; keep a type-balanced candidate set."""
+    from dexfactory.synth.align import align, quat_to_mat
+
+    cfg = ctx.config
+    t0 = time.perf_counter()
+    parts = []
+    aligned = accepted = 0
+    for b, scale in enumerate(cfg.refine.scale_bins):
+        res = align(ctx.hand, templates, ctx.objects, n_seeds=cfg.align_seeds,
+                    seed=_seed(cfg.seed, round_index, "align", b) % (2**31), scale_range=(scale, scale))
+        aligned += len(res)
+        accepted += int(res.accepted.sum())
+        kept = res.subset(res.selected)
+        if len(kept) == 0:
+            continue
+        root_pos, root_quat = kept.root_pose_in_object()
+        R = quat_to_mat(kept.object_quat)  # object -> hand
+        targets = kept.contact_points_object()
+        normals = -np.einsum("nji,nkj->nki", R, kept.surface_normals)  # inward (hand) -> outward (object)
+        parts.append(dict(object_index=kept.object_index, template_index=kept.template_index,
+                          scale=np.full(len(kept), float(scale)), root_pos=root_pos, root_quat=root_quat,
+                          targets=targets, target_normals=normals))
+    if parts:
+        k = max(p["targets"].shape[1] for p in parts)
+        for p in parts:
+            pad = k - p["targets"].shape[1]
+            if pad:
+                p["targets"] = np.pad(p["targets"], ((0, 0), (0, pad), (0, 0)))
+                p["target_normals"] = np.pad(p["target_normals"], ((0, 0), (0, pad), (0, 0)))
+        cat = {key: np.concatenate([p[key] for p in parts]) for key in parts[0]}
+    else:
+        cat = dict(object_index=np.zeros(0, int), template_index=np.zeros(0, int), scale=np.zeros(0),
+                   root_pos=np.zeros((0, 3)), root_quat=np.zeros((0, 4)), targets=np.zeros((0, 1, 3)),
+                   target_normals=np.zeros((0, 1, 3)))
+    pick = balanced_subset(np.array([templates[t].feix_id for t in cat["template_index"]], dtype=int),
+                           cfg.candidates_per_round, np.random.default_rng(_seed(cfg.seed, round_index, "pick")))
+    cat = {key: v[pick] for key, v in cat.items()}
+    plan = Plan(round=round_index, templates=templates, **cat, align_seconds=time.perf_counter() - t0,
+                aligned=aligned, align_accepted=accepted)
+    plan.chunks = make_chunks(plan.object_index, plan.scale, cfg.max_chunk)
+    return plan
+
+
+def balanced_subset(types: np.ndarray, budget: int, rng: np.random.Generator) -> np.ndarray:
+    """Indices of at most ``budget`` candidates, taken round-robin over grasp types (shuffled)."""
+    by_type = defaultdict(list)
+    for i in rng.permutation(len(types)):
+        by_type[int(types[i])].append(int(i))
+    queues = [by_type[t] for t in sorted(by_type)]
+    out: list[int] = []
+    depth = 0
+    while len(out) < budget and any(depth < len(q) for q in queues):
+        for q in queues:
+            if depth < len(q) and len(out) < budget:
+                out.append(q[depth])
+        depth += 1
+    return np.sort(np.array(out, dtype=int))
+
+
+def make_chunks(object_index: np.ndarray, scale: np.ndarray, max_chunk: int) -> list[np.ndarray]:
+    """Candidate indices grouped by (object, scale), split into pieces of at most ``max_chunk``."""
+    chunks = []
+    keys = sorted(set(zip(object_index.tolist(), np.round(scale, 6).tolist())))
+    for o, s in keys:
+        idx = np.flatnonzero((object_index == o) & (np.round(scale, 6) == s))
+        n_pieces = -(-len(idx) // max_chunk)
+        chunks.extend(np.array_split(idx, n_pieces))
+    return chunks
+
+
+# ----------------------------------------------------------------------------------------------
+# stage 2, validation, tactile -> grasp rows
+
+
+def _refine_scene(ctx: JobContext, obj, scale: float):
+    from dexfactory.scene.assemble import assemble
+
+    key = (obj.id, round(scale, 6))
+    if key not in ctx.refine_scenes:
+        ctx.refine_scenes[key] = assemble(ctx.hand, obj, scale=scale, object_joint="fixed")
+    return ctx.refine_scenes[key]
+
+
+def _template_local_contacts(ctx: JobContext, scene, template) -> tuple[np.ndarray, np.ndarray]:
+    """Template contacts as (body id, point in that body's frame) at the template's q."""
+    key = (id(template), scene.model.nbody)
+    if key not in ctx.local_contacts:
+        m = scene.model
+        d = mujoco.MjData(m)
+        d.qpos[scene.hand_qpos_adr] = template.q
+        d.mocap_pos[scene.mocap_id] = 0.0
+        d.mocap_quat[scene.mocap_id] = (1.0, 0.0, 0.0, 0.0)
+        mujoco.mj_kinematics(m, d)
+        bodies, local = [], []
+        for c in template.contacts:
+            b = scene.body_id(c.body)
+            R = d.xmat[b].reshape(3, 3)
+            bodies.append(b)
+            local.append(R.T @ (np.asarray(c.point, dtype=float) - d.xpos[b]))
+        ctx.local_contacts[key] = (np.array(bodies, dtype=int), np.array(local, dtype=float).reshape(-1, 3))
+    return ctx.local_contacts[key]
+
+
+def refine_inputs(ctx: JobContext, scene, plan: Plan, idx: np.ndarray):
+    """Stage-2 inputs of candidates ``idx`` (all on ``scene``'s object and scale)."""
+    from dexfactory.synth.refine import group_bits, scene_info
+
+    info = scene_info(scene)
+    k = plan.targets.shape[1]
+    n = len(idx)
+    body = np.full((n, k), -1, dtype=int)
+    local = np.zeros((n, k, 3))
+    q = np.zeros((n, ctx.hand.dof))
+    req = np.zeros(n, dtype=np.int64)
+    for row, i in enumerate(idx):
+        tpl = plan.templates[plan.template_index[i]]
+        b, p = _template_local_contacts(ctx, scene, tpl)
+        body[row, : len(b)] = b
+        local[row, : len(b)] = p
+        q[row] = tpl.q
+        req[row] = group_bits(info, tpl.required_groups)
+    return RefineInputs(root_pos=plan.root_pos[idx], root_quat=plan.root_quat[idx], q=q, contact_body=body,
+                        contact_local=local, required_bits=req, targets=plan.targets[idx],
+                        target_normals=plan.target_normals[idx])
+
+
+def tactile_frames(ctx: JobContext, scene, root_pos, root_quat, q) -> tuple[np.ndarray, np.ndarray]:
+    """Tactile depth (N, S, H, W) and contact maps at joint pose ``q`` (the squeeze: pads pressed in)."""
+    from dexfactory.tactile.geometry import object_arrays
+    from dexfactory.tactile.mujoco_io import pad_poses, sensor_specs
+    from dexfactory.tactile.render import render_batch
+
+    cfg = ctx.tactile_config
+    sensors = sensor_specs(ctx.hand)
+    n = len(q)
+    if n == 0:
+        return (np.zeros((0, len(sensors), cfg.height, cfg.width), np.float32),
+                np.zeros((0, len(sensors), cfg.height, cfg.width), bool))
+    m = scene.model
+    d = mujoco.MjData(m)
+    pos = np.zeros((n, len(sensors), 3))
+    quat = np.zeros((n, len(sensors), 4))
+    for i in range(n):
+        d.qpos[scene.hand_qpos_adr] = q[i]
+        d.mocap_pos[scene.mocap_id] = root_pos[i]
+        d.mocap_quat[scene.mocap_id] = root_quat[i]
+        mujoco.mj_kinematics(m, d)
+        pos[i], quat[i] = pad_poses(m, d, sensors)
+    bucket = 64  # pad the batch so one compile serves every chunk
+    rows = -(-n // bucket) * bucket
+    pad = np.concatenate([np.arange(n), np.zeros(rows - n, dtype=int)])
+    frame = render_batch(pos[pad], quat[pad], np.zeros((rows, 3)), np.tile([1.0, 0, 0, 0], (rows, 1)),
+                         object_arrays(scene.obj, scene.scale, min_counts=_tactile_counts(ctx)), cfg,
+                         pad_size=np.stack([s.size for s in sensors]),
+                         thickness=np.array([s.thickness for s in sensors]))
+    return np.asarray(frame.depth)[:n], np.asarray(frame.contact)[:n]
+
+
+def _tactile_counts(ctx: JobContext) -> dict:
+    """Part counts padded to the largest object of the set: one tactile compile for all objects."""
+    if "_tactile_counts" not in ctx.local_contacts:
+        from dexfactory.tactile.geometry import _group_counts, object_arrays
+
+        counts: dict[str, int] = {}
+        for obj in ctx.objects:
+            for key, v in _group_counts(object_arrays(obj, 1.0)).items():
+                counts[key] = max(counts.get(key, 0), v)
+        ctx.local_contacts["_tactile_counts"] = counts
+    return ctx.local_contacts["_tactile_counts"]
+
+
+def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int) -> tuple[dict, dict, dict]:
+    """Refine, validate and render one chunk; returns (columns, params, stats) for its shard."""
+    from dexfactory.validate.disturbance import Grasps, disturbance_test
+
+    cfg = ctx.config
+    idx = plan.chunks[chunk_index]
+    obj = ctx.objects[int(plan.object_index[idx[0]])]
+    scale = float(plan.scale[idx[0]])
+    scene = _refine_scene(ctx, obj, scale)
+    timings = {}
+    t = time.perf_counter()
+    inputs = refine_inputs(ctx, scene, plan, idx)
+    ref = refine(scene, ctx.backend, inputs, cfg.refine)
+    timings["refine_s"] = time.perf_counter() - t
+    acc = np.flatnonzero(ref.accepted)
+    types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
+
+    t = time.perf_counter()
+    if len(acc):
+        grasps = Grasps(root_pos=inputs.root_pos[acc], root_quat=inputs.root_quat[acc],
+                        pregrasp_q=ref.pregrasp_q[acc], grasp_q=ref.grasp_q[acc], squeeze_q=ref.squeeze_q[acc],
+                        object_scale=np.full(len(acc), scale))
+        val = disturbance_test(ctx.hand, obj, grasps, engine=ctx.backend, replicas=cfg.replicas,
+                               randomization=ctx.preset, seed=_seed(cfg.seed, plan.round, chunk_index, "validate") % (2**31),
+                               scene_cache=ctx.validate_scenes)
+        val_steps = val.steps
+    else:
+        val, val_steps = None, 0
+    timings["validate_s"] = time.perf_counter() - t
+
+    t = time.perf_counter()
+    if cfg.tactile:
+        depth, contact = tactile_frames(ctx, scene, inputs.root_pos[acc], inputs.root_quat[acc], ref.squeeze_q[acc])
+    else:
+        depth = np.zeros((len(acc), 0, 0, 0), np.float32)
+        contact = np.zeros((len(acc), 0, 0, 0), bool)
+    timings["tactile_s"] = time.perf_counter() - t
+
+    n = len(acc)
+    from dexfactory.synth.templates import template_id
+
+    tids = [template_id(plan.templates[plan.template_index[idx[i]]]) for i in acc]
+    gens = [plan.templates[plan.template_index[idx[i]]].generation for i in acc]
+    body_names = np.array([mujoco.mj_id2name(scene.model, mujoco.mjtObj.mjOBJ_BODY, int(b)) or "" if b >= 0 else ""
+                           for b in ref.contact_body[acc].ravel()], dtype=object).reshape(n, -1) if n else np.zeros((0, ref.contact_body.shape[1]), dtype=str)
+    cols = {
+        "hand": np.array([ctx.hand.name] * n),
+        "object_id": np.array([obj.id] * n),
+        "object_category": np.array([obj.category] * n),
+        "object_scale": np.full(n, scale),
+        "grasp_type": types[acc],
+        "root_pos": inputs.root_pos[acc],
+        "root_quat": inputs.root_quat[acc],
+        "pregrasp_q": ref.pregrasp_q[acc],
+        "grasp_q": ref.grasp_q[acc],
+        "squeeze_q": ref.squeeze_q[acc],
+        "success": val.success if val else np.zeros(0, bool),
+        "soft_success": val.soft_success if val else np.zeros(0),
+        "disp": np.where(np.isfinite(val.disp), val.disp, 1e3) if val else np.zeros((0, 6)),
+        "rot_deg": np.where(np.isfinite(val.rot_deg), val.rot_deg, 1e3) if val else np.zeros((0, 6)),
+        "q1": ref.q1[acc],
+        "n_contacts": ref.n_contacts[acc],
+        "finger_contacts": ref.finger_contacts[acc],
+        "max_penetration": ref.max_penetration[acc],
+        "qp_residual": ref.qp_residual[acc],
+        "tactile_depth": depth,
+        "tactile_contact": contact,
+        "seed": np.full(n, cfg.seed, dtype=np.int64),
+        "template_id": np.array(tids, dtype=str) if n else np.zeros(0, dtype=str),
+        "generation": np.array(gens, dtype=np.int32),
+        "code_version": np.array([CODE_VERSION] * n),
+        # extensions: measured contacts (hand root frame) for template growth, pregrasp clearance
+        "contact_body": body_names.astype(str),
+        "contact_pos": ref.contact_pos[acc],
+        "contact_normal": ref.contact_normal[acc],
+        "pregrasp_clearance": ref.pregrasp_clearance[acc],
+        "replica_success": val.replica_success if val else np.zeros((0, cfg.replicas), bool),
+    }
+    params = dict(val.params) if val else {}
+    stats = chunk_stats(types, ref.reason, acc, val, timings)
+    stats["steps"] = int(ref.physics_steps * len(idx) + val_steps)
+    stats["object_id"] = obj.id
+    stats["scale"] = scale
+    return cols, params, stats
+
+
+def chunk_stats(types, reason, acc, val, timings) -> dict:
+    """Per-type counts of one chunk: candidates, stage-2 survivors, validated successes."""
+    per_type: dict[str, dict] = {}
+    for t in np.unique(types):
+        rows = types == t
+        acc_rows = types[acc] == t
+        entry = {
+            "candidates": int(rows.sum()),
+            "refined": int(acc_rows.sum()),
+            "success": int(val.success[acc_rows].sum()) if val is not None else 0,
+            "soft_success_sum": float(val.soft_success[acc_rows].sum()) if val is not None else 0.0,
+        }
+        per_type[str(int(t))] = entry
+    reasons = {REJECT_REASONS[r]: int((reason == r).sum()) for r in np.unique(reason)}
+    return {"per_type": per_type, "reasons": reasons, **{k: float(v) for k, v in timings.items()}}
+
+
+# ----------------------------------------------------------------------------------------------
+# template growth from stored grasps
+
+
+def templates_for_round(ctx: JobContext, store: ShardStore, round_index: int) -> list:
+    """Base templates plus those grown from the validated grasps of rounds < ``round_index``."""
+    from dexfactory.synth.growth import grow
+
+    templates = list(ctx.base_templates)
+    if not ctx.config.growth.enabled:
+        return templates
+    for r in range(round_index):
+        rows = _round_rows(store, r)
+        templates = templates + grow(ctx.hand, templates, rows, round_index=r, config=ctx.config.growth,
+                                     seed=_seed(ctx.config.seed, r, "grow"))
+    return templates
+
+
+def _round_rows(store: ShardStore, round_index: int) -> dict[str, np.ndarray]:
+    parts = [read_shard(store.out_dir / s["file"])[0] for s in store.manifest["shards"]
+             if s["round"] == round_index and s["file"]]
+    if not parts:
+        return {}
+    keys = set(parts[0]).intersection(*parts[1:]) if len(parts) > 1 else set(parts[0])
+    return {k: np.concatenate([p[k] for p in parts]) for k in keys}
+
+
+# ----------------------------------------------------------------------------------------------
+# the job
+
+
+@dataclass
+class JobSummary:
+    out: Path
+    total_rows: int
+    total_success: int
+    rounds: int
+    seconds: float
+    complete: bool
+
+
+def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None = None,
+            stop_after_chunks: int | None = None) -> JobSummary:
+    """Run (or resume) the synthesis job into ``out``; writes shards, manifest and the report.
+
+    ``progress(event, **info)`` is called as work proceeds (the CLI drives a rich display with
+    it). ``stop_after_chunks`` ends the run early after that many new chunks (tests).
+    """
+    from dexfactory.synth.report import write_report
+
+    t_start = time.perf_counter()
+    out = Path(out)
+    store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
+    notify = progress or (lambda event, **info: None)
+    ctx = load_context(config)
+    done = store.completed_chunks()
+    new_chunks = 0
+    rounds_run = 0
+    stopped = False
+    run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
+    for r in range(config.max_rounds):
+        if store.manifest["total_success"] >= config.n:
+            break
+        templates = templates_for_round(ctx, store, r)
+        notify("round_start", round=r, templates=len(templates))
+        plan = plan_round(ctx, r, templates)
+        rounds_run = r + 1
+        notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
+               align_seconds=plan.align_seconds)
+        round_state = store.manifest["state"].setdefault("rounds", {})
+        round_state[str(r)] = {"templates": len(templates), "aligned": plan.aligned,
+                               "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
+                               "align_seconds": plan.align_seconds,
+                               "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
+        for c in range(len(plan.chunks)):
+            if (r, c) in done:
+                continue
+            if store.manifest["total_success"] >= config.n:
+                break
+            t = time.perf_counter()
+            cols, params, stats = process_chunk(ctx, plan, c)
+            stats["seconds"] = time.perf_counter() - t
+            run_seconds += stats["seconds"]
+            store.append(cols, params, round=r, chunk=c, stats=stats, state={"run_seconds": run_seconds})
+            new_chunks += 1
+            notify("chunk", round=r, chunk=c, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
+                   success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
+                   target=config.n, candidates=len(plan.chunks[c]))
+            if stop_after_chunks is not None and new_chunks >= stop_after_chunks:
+                stopped = True
+                break
+        if stopped:
+            break
+    complete = store.manifest["total_success"] >= config.n or (not stopped and rounds_run == config.max_rounds)
+    store.update_state(complete=complete, wall_seconds=float(store.manifest["state"].get("wall_seconds", 0.0))
+                       + time.perf_counter() - t_start)
+    write_report(out)
+    notify("done", total_success=store.manifest["total_success"], total_rows=store.manifest["total_rows"])
+    return JobSummary(out=out, total_rows=store.manifest["total_rows"], total_success=store.manifest["total_success"],
+                      rounds=rounds_run, seconds=time.perf_counter() - t_start, complete=complete)

@@ -1,0 +1,477 @@
+"""Stage 2 — local hand refinement on a sim engine, then squeeze and pregrasp.
+
+The object is fixed (``assemble(..., object_joint="fixed")``, body at the world origin, so the
+world frame is the object frame) and gravity is off. Springs pull every template contact point
+(fixed on its hand body) onto its object point: a wrench in ``Phase.xfrc`` on each contact
+body, recomputed between short phases from the body poses the engine recorded (Dexonomy: normal
+gain 500 N/m, tangential 100 N/m, 20 updates x 10 steps). The position targets follow the joints
+(``ctrl`` = last recorded q), so the springs, not the actuators, shape the grasp. The same code
+runs on either engine: only ``Backend.run`` executes physics.
+
+After the last update each candidate is measured (hand-collider / object distances with
+``mj_geomDistance``) and rejected on joint limits, penetration, a required contact group not
+within 2 mm, or a contact-force QP residual above 1e-3. Survivors get
+
+- ``squeeze_q`` = grasp + K^-1 J^T f, with f the balanced (internal) contact forces of the QP
+  (``validate.metrics.balanced_contact_forces``) scaled so the strongest contact pushes with
+  ``squeeze_normal_force`` newtons; K the actuator kp ("inverse P control", Dexonomy);
+- ``pregrasp_q``: the fingers opened along J^T n (moving their closest points straight away
+  from the object) until every finger collider is ``pregrasp_clearance`` (4 cm) clear, or their
+  joint limits stop them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from dexfactory.sim import Phase, Schedule, State
+from dexfactory.validate.metrics import balanced_contact_forces, qp_residual, q1_epsilon
+
+# Reasons a candidate is rejected (stored per candidate for the report).
+ACCEPTED, DIVERGED, JOINT_LIMITS, PENETRATION, MISSING_CONTACT, QP_RESIDUAL = range(6)
+REJECT_REASONS = ("accepted", "diverged", "joint_limits", "penetration", "missing_contact", "qp_residual")
+MAX_CONTACTS = 24  # padded contact count for the batched QP (one per hand collider at most)
+_PROBE = 0.05  # m: distances beyond this are not needed (clearance target is 4 cm)
+
+
+@dataclass
+class RefineInputs:
+    """N candidates for one scene: hand root pose in the object frame, template q, springs."""
+
+    root_pos: np.ndarray  # (N, 3)
+    root_quat: np.ndarray  # (N, 4) wxyz
+    q: np.ndarray  # (N, dof) template joint angles
+    contact_body: np.ndarray  # (N, C) scene body id of each template contact, -1 = padding
+    contact_local: np.ndarray  # (N, C, 3) contact point in that body's frame
+    required_bits: np.ndarray  # (N,) bitmask over hand contact groups that must touch
+    targets: np.ndarray | None = None  # (N, C, 3) object point of each contact (stage 1); None = project
+    target_normals: np.ndarray | None = None  # (N, C, 3) outward object normals there
+
+    def __len__(self) -> int:
+        return int(self.root_pos.shape[0])
+
+
+@dataclass
+class RefineResult:
+    """Per candidate (N rows): verdict, grasp/squeeze/pregrasp, contacts and analytic metrics."""
+
+    reason: np.ndarray  # (N,) int, ACCEPTED or a reject code
+    grasp_q: np.ndarray  # (N, dof)
+    squeeze_q: np.ndarray
+    pregrasp_q: np.ndarray
+    pregrasp_clearance: np.ndarray  # (N,) m, min finger-collider distance at pregrasp
+    qp_residual: np.ndarray  # (N,)
+    q1: np.ndarray  # (N,) (0 where rejected before the QP)
+    n_contacts: np.ndarray  # (N,) hand bodies within contact_distance
+    finger_contacts: np.ndarray  # (N,) bitmask over hand contact groups
+    max_penetration: np.ndarray  # (N,) m
+    contact_body: np.ndarray  # (N, MAX_CONTACTS) body of each measured contact, -1 = none
+    contact_pos: np.ndarray  # (N, MAX_CONTACTS, 3) hand-side contact point, hand root frame
+    contact_normal: np.ndarray  # (N, MAX_CONTACTS, 3) from the hand into the object, hand root frame
+    physics_steps: int = 0  # steps per world executed by the engine
+
+    @property
+    def accepted(self) -> np.ndarray:
+        return self.reason == ACCEPTED
+
+    def take(self, index) -> "RefineResult":
+        """Rows ``index`` of every per-candidate field."""
+        out = {k: (v[index] if isinstance(v, np.ndarray) else v) for k, v in vars(self).items()}
+        return RefineResult(**out)
+
+
+# ----------------------------------------------------------------------------------------------
+# small geometry helpers (numpy, batched)
+
+
+def quat_to_mat(q: np.ndarray) -> np.ndarray:
+    """(..., 4) wxyz -> (..., 3, 3)."""
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def object_normals(obj, points: np.ndarray, scale: float, eps: float = 1e-4) -> np.ndarray:
+    """Outward unit normals of the scaled object at (M, 3) points: central-difference SDF gradient."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(points) == 0:
+        return points.copy()
+    offsets = np.concatenate([np.eye(3), -np.eye(3)]) * eps
+    probe = (points[:, None, :] + offsets[None]).reshape(-1, 3)
+    d = obj.signed_distance(probe, scale=scale).reshape(-1, 6)
+    grad = d[:, :3] - d[:, 3:]
+    norm = np.linalg.norm(grad, axis=1, keepdims=True)
+    return np.where(norm > 1e-12, grad / np.maximum(norm, 1e-12), np.array([0.0, 0.0, 1.0]))
+
+
+def project_to_surface(obj, points: np.ndarray, scale: float, iters: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Closest object-surface points (and outward normals) of (M, 3) points, by SDF steps."""
+    p = np.asarray(points, dtype=float).reshape(-1, 3).copy()
+    for _ in range(iters):
+        n = object_normals(obj, p, scale)
+        p = p - obj.signed_distance(p, scale=scale)[:, None] * n
+    return p, object_normals(obj, p, scale)
+
+
+# ----------------------------------------------------------------------------------------------
+# the scene-side bookkeeping
+
+
+@dataclass
+class _SceneInfo:
+    colliders: np.ndarray  # geom ids
+    collider_body: np.ndarray  # body id per collider
+    collider_group: np.ndarray  # contact-group index per collider (-1 = none)
+    group_names: list[str]
+    group_bodies: list[np.ndarray]  # body ids per group
+    finger_collider: np.ndarray  # bool per collider: on a finger (not the palm)
+    dof_adr: np.ndarray
+    qpos_adr: np.ndarray
+    kp: np.ndarray  # (dof,)
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+def scene_info(scene) -> _SceneInfo:
+    """Collider/group/joint indices of a refinement scene."""
+    m = scene.model
+    groups = scene.hand.contact_groups()
+    names = list(groups)
+    body_group = {}
+    group_bodies = []
+    for g, name in enumerate(names):
+        ids = [scene.body_id(b) for b in groups[name]]
+        group_bodies.append(np.array(ids, dtype=int))
+        for b in ids:
+            body_group[b] = g
+    colliders = np.asarray(scene.hand_collider_geoms, dtype=int)
+    collider_body = m.geom_bodyid[colliders].astype(int)
+    collider_group = np.array([body_group.get(int(b), -1) for b in collider_body], dtype=int)
+    palm = names.index("palm") if "palm" in names else -2
+    root = int(scene.hand_bodies[0])
+    finger = (collider_group != palm) & (collider_body != root)
+    return _SceneInfo(
+        colliders=colliders, collider_body=collider_body, collider_group=collider_group,
+        group_names=names, group_bodies=group_bodies, finger_collider=finger,
+        dof_adr=np.asarray(scene.hand_dof_adr, dtype=int), qpos_adr=np.asarray(scene.hand_qpos_adr, dtype=int),
+        kp=np.asarray(scene.nominal_kp, dtype=float)[np.asarray(scene.actuator_ids)],
+        lower=np.asarray(scene.hand.lower, dtype=float), upper=np.asarray(scene.hand.upper, dtype=float),
+    )
+
+
+def group_bits(info: _SceneInfo, names) -> int:
+    """Bitmask of the named contact groups (finger names or "palm")."""
+    bits = 0
+    for name in names:
+        if name not in info.group_names:
+            raise KeyError(f"unknown contact group {name!r}; hand groups are {info.group_names}")
+        bits |= 1 << info.group_names.index(name)
+    return bits
+
+
+def _place(scene, data: mujoco.MjData, root_pos, root_quat, q) -> None:
+    data.qpos[:] = scene.model.qpos0
+    data.qpos[scene.hand_qpos_adr] = q
+    data.mocap_pos[scene.mocap_id] = root_pos
+    data.mocap_quat[scene.mocap_id] = root_quat
+    mujoco.mj_kinematics(scene.model, data)
+    mujoco.mj_comPos(scene.model, data)  # cdof, needed by mj_jac
+
+
+def _collider_distances(scene, data, info: _SceneInfo, distmax: float, which=None):
+    """Min distance of each hand collider to the object, and the (hand, object) closest points."""
+    m = scene.model
+    idx = np.arange(len(info.colliders)) if which is None else np.flatnonzero(which)
+    dist = np.full(len(info.colliders), distmax)
+    hand_pt = np.zeros((len(info.colliders), 3))
+    obj_pt = np.zeros((len(info.colliders), 3))
+    fromto = np.zeros(6)
+    for i in idx:
+        g = int(info.colliders[i])
+        for o in scene.object_geoms:
+            d = mujoco.mj_geomDistance(m, data, g, int(o), distmax, fromto)
+            if d < dist[i]:
+                dist[i] = d
+                hand_pt[i] = fromto[:3]
+                obj_pt[i] = fromto[3:]
+    return dist, hand_pt, obj_pt
+
+
+# ----------------------------------------------------------------------------------------------
+# stage 2
+
+
+def spring_wrenches(scene, inputs: RefineInputs, targets: np.ndarray, target_normals: np.ndarray,
+                    xpos: np.ndarray, xquat: np.ndarray, xipos: np.ndarray, config) -> np.ndarray:
+    """(N, nbody, 6) xfrc: each template contact pulled to its object point, applied at the body CoM."""
+    n, c = inputs.contact_body.shape
+    valid = inputs.contact_body >= 0
+    body = np.where(valid, inputs.contact_body, 0)
+    rows = np.arange(n)[:, None]
+    rot = quat_to_mat(xquat[rows, body])  # (N, C, 3, 3)
+    p = xpos[rows, body] + np.einsum("ncij,ncj->nci", rot, inputs.contact_local)
+    d = targets - p
+    dn = np.sum(d * target_normals, axis=-1, keepdims=True) * target_normals
+    force = config.normal_gain * dn + config.tangent_gain * (d - dn)
+    mag = np.linalg.norm(force, axis=-1, keepdims=True)
+    force = force * np.minimum(1.0, config.max_spring_force / np.maximum(mag, 1e-12)) * valid[..., None]
+    torque = np.cross(p - xipos[rows, body], force)
+    xfrc = np.zeros((n, scene.model.nbody, 6))
+    np.add.at(xfrc, (np.broadcast_to(rows, body.shape), body), np.concatenate([force, torque], axis=-1))
+    return xfrc
+
+
+def contact_points_world(scene, inputs: RefineInputs, xpos, xquat) -> np.ndarray:
+    n = len(inputs)
+    body = np.where(inputs.contact_body >= 0, inputs.contact_body, 0)
+    rows = np.arange(n)[:, None]
+    rot = quat_to_mat(xquat[rows, body])
+    return xpos[rows, body] + np.einsum("ncij,ncj->nci", rot, inputs.contact_local)
+
+
+def refine(scene, backend, inputs: RefineInputs, config, *, world_bucket: int | None = None) -> RefineResult:
+    """Run stage 2 for N candidates on ``scene`` (object fixed) with ``backend``; see module doc.
+
+    ``config`` is a :class:`dexfactory.synth.config.RefineConfig`. ``world_bucket`` pads the
+    batch to a multiple of it (default: 256 on mjx, none on cpu).
+    """
+    if world_bucket is None:
+        world_bucket = 256 if getattr(backend, "name", "cpu") == "mjx" else 0
+    n = len(inputs)
+    pad = (-n) % world_bucket if world_bucket else 0
+    if pad:
+        # Fixed batch sizes: MJX compiles once per world count, so pad with copies of row 0.
+        take = np.concatenate([np.arange(n), np.zeros(pad, dtype=int)])
+        padded = RefineInputs(**{k: (None if v is None else v[take]) for k, v in vars(inputs).items()})
+        full = refine(scene, backend, padded, config, world_bucket=0)
+        return full.take(np.arange(n))
+    m = scene.model
+    info = scene_info(scene)
+    qpos0 = scene.initial_qpos(inputs.q)
+    state = State.initial(m, qpos0, ctrl=_ctrl_rows(scene, inputs.q),
+                          mocap_pos=inputs.root_pos[:, None, :], mocap_quat=inputs.root_quat[:, None, :])
+    record = ("qpos", "xpos", "xquat", "xipos")
+    steps = 0
+    out = backend.run(scene, Schedule((Phase("settle", 1),)), state, record=record)
+    steps += 1
+    rec = {k: v[:, -1] for k, v in out.records.items()}
+    if inputs.targets is None:
+        start_pts = contact_points_world(scene, inputs, rec["xpos"], rec["xquat"])
+        targets, target_normals = project_to_surface(scene.obj, start_pts.reshape(-1, 3), scene.scale)
+        targets = targets.reshape(start_pts.shape)
+        target_normals = target_normals.reshape(start_pts.shape)
+    else:
+        targets, target_normals = inputs.targets, inputs.target_normals
+    diverged = out.diverged.copy()
+    state = out.final
+    for _ in range(config.iterations):
+        xfrc = spring_wrenches(scene, inputs, targets, target_normals, rec["xpos"], rec["xquat"], rec["xipos"], config)
+        q_now = rec["qpos"][:, info.qpos_adr]
+        state = _with_ctrl(state, _ctrl_rows(scene, q_now))
+        out = backend.run(scene, Schedule((Phase("spring", config.substeps, xfrc=xfrc),)), state, record=record)
+        steps += config.substeps
+        diverged |= out.diverged
+        rec = {k: v[:, -1] for k, v in out.records.items()}
+        state = out.final
+    # Let go of the springs with the targets at the reached pose: the grasp must hold by itself.
+    q_now = rec["qpos"][:, info.qpos_adr]
+    state = _with_ctrl(state, _ctrl_rows(scene, q_now))
+    out = backend.run(scene, Schedule((Phase("release", config.substeps),)), state, record=("qpos",))
+    steps += config.substeps
+    diverged |= out.diverged
+    grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
+    result = measure(scene, inputs, grasp_q, diverged, config, info)
+    result.physics_steps = steps
+    return result
+
+
+def _ctrl_rows(scene, q: np.ndarray) -> np.ndarray:
+    ctrl = np.zeros((q.shape[0], scene.model.nu))
+    ctrl[:, scene.actuator_ids] = q
+    return ctrl
+
+
+def _with_ctrl(state: State, ctrl: np.ndarray) -> State:
+    from dataclasses import replace
+
+    return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
+
+
+def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarray, config, info=None) -> RefineResult:
+    """Filters and metrics of refined grasps; squeeze and pregrasp of the survivors."""
+    m = scene.model
+    info = info or scene_info(scene)
+    n, dof = grasp_q.shape
+    data = mujoco.MjData(m)
+    ncol = len(info.colliders)
+    reason = np.full(n, ACCEPTED)
+    dist = np.full((n, ncol), _PROBE)
+    hand_pts = np.zeros((n, ncol, 3))
+    obj_pts = np.zeros((n, ncol, 3))
+    tol = np.radians(0.5)  # MuJoCo joint limits are soft: a joint resting on one may sit a hair beyond it
+    limits_bad = ((grasp_q < info.lower - tol) | (grasp_q > info.upper + tol)).any(axis=1)
+    for i in range(n):
+        if diverged[i]:
+            reason[i] = DIVERGED
+            continue
+        _place(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
+        dist[i], hand_pts[i], obj_pts[i] = _collider_distances(scene, data, info, _PROBE)
+    reason[(reason == ACCEPTED) & limits_bad] = JOINT_LIMITS
+    max_pen = np.maximum(-dist.min(axis=1), 0.0)
+    reason[(reason == ACCEPTED) & (max_pen > config.max_penetration)] = PENETRATION
+    touching = dist <= config.contact_distance  # (n, ncol)
+    bits = np.zeros(n, dtype=np.int64)
+    for g in range(len(info.group_names)):
+        bits |= (touching[:, info.collider_group == g].any(axis=1).astype(np.int64)) << g
+    reason[(reason == ACCEPTED) & ((bits & inputs.required_bits) != inputs.required_bits)] = MISSING_CONTACT
+    body_touch = np.zeros((n, m.nbody), dtype=bool)
+    for j, b in enumerate(info.collider_body):
+        body_touch[:, b] |= touching[:, j]
+    n_contacts = body_touch.sum(axis=1)
+
+    # Contacts for the QP: one per touching collider, object-side point, normal into the object.
+    order = np.argsort(~touching, axis=1, kind="stable")[:, :MAX_CONTACTS]
+    rows = np.arange(n)[:, None]
+    mask = touching[rows, order]
+    pts = obj_pts[rows, order]
+    normals_out = object_normals(scene.obj, pts.reshape(-1, 3), scene.scale).reshape(pts.shape)
+    qp = np.ones(n)
+    q1 = np.zeros(n)
+    live = np.flatnonzero((reason == ACCEPTED) & (mask.sum(axis=1) > 0))
+    if len(live):
+        qp[live] = _padded(qp_residual, pts[live], -normals_out[live], mask[live],
+                           mu=config.friction, torsional=0.02)
+    reason[(reason == ACCEPTED) & (qp > config.max_qp_residual)] = QP_RESIDUAL
+    acc = np.flatnonzero(reason == ACCEPTED)
+
+    squeeze_q = grasp_q.copy()
+    pregrasp_q = grasp_q.copy()
+    clearance = np.zeros(n)
+    if len(acc):
+        q1[acc] = q1_epsilon(pts[acc], -normals_out[acc], mu=config.friction, mask=mask[acc])
+        forces = _padded_forces(pts[acc], -normals_out[acc], mask[acc], mu=config.friction)
+        for k, i in enumerate(acc):
+            _place(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
+            squeeze_q[i] = _squeeze(scene, data, info, grasp_q[i], hand_pts[i][order[i]],
+                                    info.collider_body[order[i]], forces[k], mask[i], config)
+            pregrasp_q[i], clearance[i] = _pregrasp(scene, data, info, inputs.root_pos[i], inputs.root_quat[i],
+                                                     grasp_q[i], config)
+
+    # Contacts in the hand root frame (for template growth).
+    rot = quat_to_mat(inputs.root_quat)  # root -> object
+    c_body = np.where(mask, info.collider_body[order], -1)
+    hand_side = hand_pts[rows, order]
+    c_pos = np.einsum("nji,ncj->nci", rot, hand_side - inputs.root_pos[:, None, :])
+    c_nrm = np.einsum("nji,ncj->nci", rot, -normals_out)  # template convention: hand -> object
+    pad = MAX_CONTACTS - c_body.shape[1]
+    if pad > 0:
+        c_body = np.pad(c_body, ((0, 0), (0, pad)), constant_values=-1)
+        c_pos = np.pad(c_pos, ((0, 0), (0, pad), (0, 0)))
+        c_nrm = np.pad(c_nrm, ((0, 0), (0, pad), (0, 0)))
+    return RefineResult(
+        reason=reason, grasp_q=grasp_q, squeeze_q=squeeze_q, pregrasp_q=pregrasp_q,
+        pregrasp_clearance=clearance, qp_residual=qp, q1=q1, n_contacts=n_contacts,
+        finger_contacts=bits, max_penetration=max_pen,
+        contact_body=c_body, contact_pos=c_pos * (c_body[..., None] >= 0), contact_normal=c_nrm * (c_body[..., None] >= 0),
+    )
+
+
+_BUCKET = 256  # pad QP batches to a multiple of this: one JAX compile per bucket, not per size
+
+
+def _pad_rows(a: np.ndarray, rows: int) -> np.ndarray:
+    if a.shape[0] == rows:
+        return a
+    reps = np.concatenate([a, np.repeat(a[:1], rows - a.shape[0], axis=0)])
+    return reps
+
+
+def _pad_contacts(points, normals, mask):
+    k = points.shape[1]
+    if k < MAX_CONTACTS:
+        extra = MAX_CONTACTS - k
+        points = np.pad(points, ((0, 0), (0, extra), (0, 0)))
+        normals = np.pad(normals, ((0, 0), (0, extra), (0, 0)))
+        normals[:, k:, 2] = 1.0
+        mask = np.pad(mask, ((0, 0), (0, extra)))
+    normals = np.where(mask[..., None], normals, np.array([0.0, 0.0, 1.0]))
+    return points, normals, mask
+
+
+def _padded(fn, points, normals, mask, **kw):
+    n = points.shape[0]
+    rows = -(-n // _BUCKET) * _BUCKET
+    points, normals, mask = _pad_contacts(points, normals, mask)
+    out = fn(_pad_rows(points, rows), _pad_rows(normals, rows), mask=_pad_rows(mask, rows).astype(np.float32), **kw)
+    return np.asarray(out)[:n]
+
+
+def _padded_forces(points, normals, mask, mu):
+    n = points.shape[0]
+    rows = -(-n // _BUCKET) * _BUCKET
+    k = points.shape[1]
+    points, normals, mask = _pad_contacts(points, normals, mask)
+    f, _, _ = balanced_contact_forces(_pad_rows(points, rows), _pad_rows(normals, rows),
+                                      mask=_pad_rows(mask, rows).astype(np.float32), mu=mu, torsional=0.02)
+    return np.asarray(f)[:n, :k]
+
+
+def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, config) -> np.ndarray:
+    """grasp + K^-1 J^T f: the targets whose actuator torques press with the QP's forces."""
+    m = scene.model
+    fmax = np.linalg.norm(forces[mask], axis=-1).max() if mask.any() else 0.0
+    if fmax <= 1e-9:
+        return q.copy()
+    f = forces * (config.squeeze_normal_force / fmax)
+    jacp = np.zeros((3, m.nv))
+    tau = np.zeros(m.nv)
+    for j in np.flatnonzero(mask):
+        mujoco.mj_jac(m, data, jacp, None, hand_pts[j], int(bodies[j]))
+        tau += jacp.T @ f[j]
+    dq = tau[info.dof_adr] / np.maximum(info.kp, 1e-9)
+    return np.clip(q + dq, info.lower, info.upper)
+
+
+def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> tuple[np.ndarray, float]:
+    """Open the fingers along J^T n until every finger collider is ``pregrasp_clearance`` clear."""
+    m = scene.model
+    target = config.pregrasp_clearance
+    q = q.copy()
+    jacp = np.zeros((3, m.nv))
+    clear = 0.0
+    for _ in range(config.pregrasp_iterations):
+        _place(scene, data, root_pos, root_quat, q)
+        dist, hand_pt, obj_pt = _collider_distances(scene, data, info, target + 0.01, which=info.finger_collider)
+        d_f = dist[info.finger_collider]
+        clear = float(d_f.min()) if len(d_f) else target
+        if clear >= target:
+            break
+        dq = np.zeros(m.nv)
+        for i in np.flatnonzero(info.finger_collider & (dist < target)):
+            away = hand_pt[i] - obj_pt[i]
+            norm = np.linalg.norm(away)
+            if norm < 1e-9 or dist[i] < 0:
+                away = object_normals(scene.obj, obj_pt[i][None], scene.scale)[0]
+                norm = 1.0
+            away = away / norm
+            mujoco.mj_jac(m, data, jacp, None, hand_pt[i], int(info.collider_body[i]))
+            g = jacp.T @ away
+            gg = float(g @ g)
+            if gg > 1e-12:
+                dq += g * (target - dist[i]) / gg
+        step = dq[info.dof_adr]
+        if not np.any(step):
+            break
+        q_new = np.clip(q + step, info.lower, info.upper)
+        if np.allclose(q_new, q, atol=1e-6):
+            break
+        q = q_new
+    return q, clear

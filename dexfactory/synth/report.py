@@ -1,0 +1,217 @@
+"""The run report of a synthesis job: ``report.md`` + PNG plots, from the manifest alone.
+
+Everything is computed from ``manifest.json`` (per-shard counts and per-chunk statistics), so a
+report can be regenerated for any job directory, finished or not, without reading the shards.
+
+Definitions (per grasp type):
+- candidates: stage-1 survivors sent to stage 2;
+- refined: candidates that passed stage 2 and were validated (stored);
+- acceptance: validated successes / candidates (the Dexonomy GSR counts successes / refined:
+  both are reported);
+- soft success: mean over refined grasps of the fraction of randomised replicas that passed.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from dexfactory.data.shards import load_manifest
+
+
+def _type_name(t: int) -> str:
+    try:
+        from dexfactory.taxonomy import grasp_type
+
+        return grasp_type(int(t)).name
+    except Exception:  # an unknown id still gets a row
+        return f"type {t}"
+
+
+def summarize(manifest: dict) -> dict:
+    """Per-type, per-round and per-(type, category) aggregates plus throughput."""
+    per_type = defaultdict(lambda: defaultdict(float))
+    per_round = defaultdict(lambda: defaultdict(lambda: defaultdict(float)))
+    reasons = defaultdict(int)
+    seconds = steps = 0.0
+    timeline = []
+    stage = defaultdict(float)
+    for s in manifest["shards"]:
+        st = s.get("stats", {})
+        for t, e in st.get("per_type", {}).items():
+            for k, v in e.items():
+                per_type[int(t)][k] += v
+                per_round[s["round"]][int(t)][k] += v
+        for r, v in st.get("reasons", {}).items():
+            reasons[r] += v
+        seconds += st.get("seconds", 0.0)
+        steps += st.get("steps", 0)
+        for k in ("refine_s", "validate_s", "tactile_s"):
+            stage[k] += st.get(k, 0.0)
+        timeline.append((seconds, s["success"], sum(e["candidates"] for e in st.get("per_type", {}).values())))
+    pairs = {(c["grasp_type"], c["object_category"]): c for c in manifest["counts"]}
+    cand_total = sum(v["candidates"] for v in per_type.values())
+    align_s = sum(r.get("align_seconds", 0.0) for r in manifest["state"].get("rounds", {}).values())
+    return {
+        "per_type": per_type, "per_round": per_round, "pairs": pairs, "reasons": dict(reasons),
+        "seconds": seconds, "align_seconds": align_s, "steps": steps, "timeline": timeline, "stage": dict(stage),
+        "candidates": cand_total, "rows": manifest["total_rows"], "success": manifest["total_success"],
+        "types_with_success": sorted(t for t, v in per_type.items() if v["success"] > 0),
+    }
+
+
+def _rate(a, b) -> float:
+    return float(a) / float(b) if b else 0.0
+
+
+def _plots(summary: dict, out: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = []
+    types = sorted(summary["per_type"])
+    labels = [f"{t} {_type_name(t)}" for t in types]
+
+    # grasps per (type, category)
+    cats = sorted({c for (_, c) in summary["pairs"]})
+    if types and cats:
+        grid = np.zeros((len(types), len(cats)))
+        for (t, c), e in summary["pairs"].items():
+            if t in types:
+                grid[types.index(t), cats.index(c)] = e["success"]
+        fig, ax = plt.subplots(figsize=(1.0 + 0.6 * len(cats), 1.0 + 0.35 * len(types)))
+        im = ax.imshow(grid, cmap="viridis", aspect="auto")
+        ax.set_xticks(range(len(cats)), cats, rotation=45, ha="right")
+        ax.set_yticks(range(len(types)), labels, fontsize=7)
+        for i in range(len(types)):
+            for j in range(len(cats)):
+                if grid[i, j]:
+                    ax.text(j, i, int(grid[i, j]), ha="center", va="center", fontsize=6, color="w")
+        fig.colorbar(im, ax=ax, label="validated grasps")
+        ax.set_title("validated grasps per (type, category)")
+        fig.tight_layout()
+        fig.savefig(out / "grasps_per_type_category.png", dpi=110)
+        plt.close(fig)
+        files.append("grasps_per_type_category.png")
+
+    if types:
+        acc = [_rate(summary["per_type"][t]["success"], summary["per_type"][t]["candidates"]) for t in types]
+        soft = [_rate(summary["per_type"][t]["soft_success_sum"], summary["per_type"][t]["refined"]) for t in types]
+        x = np.arange(len(types))
+        fig, ax = plt.subplots(figsize=(max(6, 0.45 * len(types)), 4))
+        ax.bar(x - 0.2, acc, 0.4, label="acceptance (success / candidates)")
+        ax.bar(x + 0.2, soft, 0.4, label="soft success (mean over refined)")
+        ax.set_xticks(x, labels, rotation=60, ha="right", fontsize=7)
+        ax.set_ylim(0, 1)
+        ax.legend(fontsize=8)
+        ax.set_title("acceptance and soft success per type")
+        fig.tight_layout()
+        fig.savefig(out / "acceptance_per_type.png", dpi=110)
+        plt.close(fig)
+        files.append("acceptance_per_type.png")
+
+        rounds = sorted(summary["per_round"])
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for t in types:
+            ys = [_rate(summary["per_round"][r][t]["success"], summary["per_round"][r][t]["candidates"])
+                  if summary["per_round"][r][t]["candidates"] else np.nan for r in rounds]
+            ax.plot(rounds, ys, marker="o", label=str(t))
+        ax.set_xlabel("round")
+        ax.set_ylabel("acceptance")
+        ax.set_xticks(rounds)
+        ax.set_title("per-round acceptance per type (template growth)")
+        ax.legend(fontsize=6, ncol=3)
+        fig.tight_layout()
+        fig.savefig(out / "per_round_acceptance.png", dpi=110)
+        plt.close(fig)
+        files.append("per_round_acceptance.png")
+
+    if summary["timeline"]:
+        t = np.array([e[0] for e in summary["timeline"]])
+        s = np.cumsum([e[1] for e in summary["timeline"]])
+        c = np.cumsum([e[2] for e in summary["timeline"]])
+        fig, ax = plt.subplots(figsize=(6, 4))
+        ax.plot(t, s, label="validated grasps")
+        ax.plot(t, c, label="candidates processed")
+        ax.set_xlabel("processing time (s, stage 2 + validation + tactile)")
+        ax.set_ylabel("count")
+        ax.set_title("throughput")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(out / "throughput.png", dpi=110)
+        plt.close(fig)
+        files.append("throughput.png")
+    return files
+
+
+def write_report(job_dir: str | Path) -> Path:
+    """Write ``report.md`` and its plots into ``job_dir``; returns the report path."""
+    job_dir = Path(job_dir)
+    manifest = load_manifest(job_dir)
+    summary = summarize(manifest)
+    plots = _plots(summary, job_dir)
+    cfg = manifest["config"]
+    state = manifest["state"]
+    wall = state.get("wall_seconds", 0.0)
+    lines = [
+        f"# Synthesis report — {cfg.get('hand')} on {cfg.get('objects')}",
+        "",
+        f"- engine: `{cfg.get('engine')}`, randomization `{cfg.get('randomization')}`, K = {cfg.get('replicas')} replicas, "
+        f"seed {cfg.get('seed')}, code {manifest.get('code_version')}, config hash `{manifest['config_hash'][:12]}`",
+        f"- validated grasps (success): **{summary['success']}** of {summary['rows']} refined "
+        f"({summary['candidates']} stage-2 candidates); types with a success: {len(summary['types_with_success'])}",
+        f"- complete: {manifest.get('complete')} (target n = {cfg.get('n')})",
+        f"- wall time (all runs of this job): {wall:.1f} s; stage 1 {summary['align_seconds']:.1f} s, "
+        f"stage 2 {summary['stage'].get('refine_s', 0):.1f} s, validation {summary['stage'].get('validate_s', 0):.1f} s, "
+        f"tactile {summary['stage'].get('tactile_s', 0):.1f} s",
+    ]
+    if wall > 0:
+        lines.append(f"- throughput: {summary['success'] / wall:.2f} validated grasps/s, "
+                     f"{summary['candidates'] / wall:.2f} candidates/s end to end; "
+                     f"{summary['steps'] / max(summary['seconds'], 1e-9):,.0f} physics steps/s in stages 2 + validation")
+    lines += ["", "## Per grasp type", "",
+              "| type | name | candidates | refined | success | acceptance | GSR (success/refined) | soft success |",
+              "|---:|---|---:|---:|---:|---:|---:|---:|"]
+    for t in sorted(summary["per_type"]):
+        e = summary["per_type"][t]
+        lines.append(f"| {t} | {_type_name(t)} | {int(e['candidates'])} | {int(e['refined'])} | {int(e['success'])} | "
+                     f"{_rate(e['success'], e['candidates']):.3f} | {_rate(e['success'], e['refined']):.3f} | "
+                     f"{_rate(e['soft_success_sum'], e['refined']):.3f} |")
+    lines += ["", "## Validated grasps per (type, category)", "", "| type | category | refined | success |",
+              "|---:|---|---:|---:|"]
+    for (t, c), e in sorted(summary["pairs"].items()):
+        lines.append(f"| {t} | {c} | {e['rows']} | {e['success']} |")
+    rounds = sorted(summary["per_round"])
+    if rounds:
+        lines += ["", "## Per-round acceptance per type (template growth)", "",
+                  "Acceptance = successes / candidates of that round; round r uses the templates grown "
+                  "from rounds < r.", "",
+                  "| type | " + " | ".join(f"round {r}" for r in rounds) + " |",
+                  "|---:|" + "---:|" * len(rounds)]
+        for t in sorted(summary["per_type"]):
+            cells = []
+            for r in rounds:
+                e = summary["per_round"][r].get(t)
+                cells.append(f"{_rate(e['success'], e['candidates']):.3f} ({int(e['success'])}/{int(e['candidates'])})"
+                             if e and e["candidates"] else "—")
+            lines.append(f"| {t} | " + " | ".join(cells) + " |")
+        rs = state.get("rounds", {})
+        lines += ["", "| round | templates | grown templates | stage-1 optimised | stage-1 accepted | candidates |",
+                  "|---:|---:|---:|---:|---:|---:|"]
+        for r in sorted(rs, key=int):
+            e = rs[r]
+            lines.append(f"| {r} | {e.get('templates')} | {e.get('grown_templates')} | {e.get('aligned')} | "
+                         f"{e.get('align_accepted')} | {e.get('candidates')} |")
+    if summary["reasons"]:
+        lines += ["", "## Stage-2 verdicts", "", "| verdict | candidates |", "|---|---:|"]
+        for k, v in sorted(summary["reasons"].items(), key=lambda kv: -kv[1]):
+            lines.append(f"| {k} | {v} |")
+    if plots:
+        lines += ["", "## Plots", ""] + [f"![{p[:-4]}]({p})" for p in plots]
+    path = job_dir / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path

@@ -1,0 +1,340 @@
+"""Grasp templates: one YAML per (hand, Feix type) in ``scenes/templates/<hand>/``.
+
+A template is a hand pose that realises one grasp type — joint angles ``q`` (``hand.yaml``
+order) — plus the contacts that define it: for each, the hand body, a point on that body's
+collider surface and the normal pointing from the hand into the object, all in the hand root
+frame at ``q``. ``required_groups`` are the contact groups (finger names from ``hand.yaml`` and
+``"palm"``) that must touch the object for a grasp of this type to count. Grown templates
+(validated grasps fed back) carry ``generation >= 1``.
+
+File layout (``scenes/templates/allegro/03_medium_wrap.yaml``)::
+
+    hand: allegro
+    feix_id: 3
+    name: Medium Wrap
+    generation: 0
+    q: [0.0, 0.9, ...]                     # hand.yaml joint order
+    contacts:
+      - {body: ff_distal, point: [x, y, z], normal: [nx, ny, nz]}
+    required_groups: [index, middle, ring, thumb, palm]
+    source: "scenes/templates/make_templates.py: cylinder r=0.030"   # provenance, free text
+    reference_object: {kind: capsule, size: [...], pos: [...], quat: [...]}   # optional
+
+:func:`load_templates` checks every file against the hand: contact bodies must be hand bodies,
+each contact point within 3 mm of that body's collider surface at ``q``, the joints inside the
+hand's limits, the Feix id known and the name matching it. :func:`template_arrays` turns a list
+of templates into the padded arrays stage 1 (:mod:`dexfactory.synth.align`) consumes.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Sequence
+
+import mujoco
+import numpy as np
+import pydantic
+import yaml
+
+from dexfactory import resources, taxonomy
+from dexfactory.errors import ConfigError, DexfactoryError, UnknownNameError
+from dexfactory.yamlconfig import format_validation_error, read_yaml
+
+CONTACT_TOLERANCE = 3e-3   # m: a contact point must lie this close to its body's collider surface
+LIMIT_TOLERANCE = 1e-6     # rad: joint values this far outside a limit still count as inside
+COLLIDER_GROUP = 3
+
+
+class Contact(pydantic.BaseModel):
+    """One template contact, hand root frame; ``normal`` points from the hand into the object."""
+
+    model_config = pydantic.ConfigDict(extra="forbid")
+    body: str
+    point: tuple[float, float, float]
+    normal: tuple[float, float, float]
+
+    @pydantic.field_validator("normal")
+    @classmethod
+    def _unit(cls, v):
+        n = np.asarray(v, dtype=float)
+        norm = float(np.linalg.norm(n))
+        if not np.isfinite(norm) or norm < 1e-6:
+            raise ValueError("normal must be a non-zero vector")
+        return tuple(float(x) for x in n / norm)
+
+
+class ReferenceObject(pydantic.BaseModel):
+    """The primitive a generated template was shaped around (provenance; MuJoCo size convention)."""
+
+    model_config = pydantic.ConfigDict(extra="forbid")
+    kind: str
+    size: list[float]
+    pos: tuple[float, float, float]
+    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+
+class Template(pydantic.BaseModel):
+    """A grasp template (see the module docstring)."""
+
+    model_config = pydantic.ConfigDict(extra="forbid")
+    hand: str
+    feix_id: int
+    name: str
+    generation: int = pydantic.Field(0, ge=0)
+    q: list[float]
+    contacts: list[Contact] = pydantic.Field(min_length=1)
+    required_groups: list[str] = pydantic.Field(default_factory=list)
+    source: str | None = None
+    reference_object: ReferenceObject | None = None
+
+    @property
+    def grasp_type(self) -> taxonomy.GraspType:
+        return taxonomy.grasp_type(self.feix_id)
+
+    @property
+    def slug(self) -> str:
+        return self.grasp_type.slug
+
+    def contact_arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(points (K, 3), normals (K, 3))`` in the hand root frame."""
+        return (np.array([c.point for c in self.contacts], dtype=np.float64),
+                np.array([c.normal for c in self.contacts], dtype=np.float64))
+
+
+def template_id(template: Template) -> str:
+    """Stable id ``<hand>/<slug>/g<generation>-<hash8>`` (hash of q and contacts)."""
+    payload = json.dumps({"q": [round(x, 6) for x in template.q],
+                          "c": [[c.body, [round(x, 6) for x in c.point]] for c in template.contacts]},
+                         sort_keys=True)
+    digest = hashlib.sha1(payload.encode()).hexdigest()[:8]
+    return f"{template.hand}/{template.slug}/g{template.generation}-{digest}"
+
+
+def template_dir(hand_name: str) -> Path:
+    """``scenes/templates/<hand>/``."""
+    return resources.tree("scenes") / "templates" / hand_name
+
+
+def file_name(template: Template) -> str:
+    """``<feix_id>_<name>.yaml`` for generation 0, ``..._g<gen>_<hash8>.yaml`` for grown ones."""
+    if template.generation == 0:
+        return f"{template.slug}.yaml"
+    return f"{template.slug}_g{template.generation}_{template_id(template)[-8:]}.yaml"
+
+
+# ------------------------------------------------------------------------------------------
+# Hand geometry at a pose
+# ------------------------------------------------------------------------------------------
+
+
+class HandGeometry:
+    """Forward kinematics of a hand's collider geoms (group 3) at given joint angles."""
+
+    def __init__(self, hand):
+        self.hand = hand
+        self.model = hand.model()
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.body_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, i) for i in range(m.nbody)]
+        self.colliders = [g for g in range(m.ngeom) if m.geom_group[g] == COLLIDER_GROUP]
+        self.qpos_adr = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)]
+                                  for j in hand.joint_names])
+
+    def set_q(self, q: np.ndarray) -> None:
+        self.data.qpos[:] = 0.0
+        self.data.qpos[self.qpos_adr] = np.asarray(q, dtype=np.float64)
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def body_geoms(self, body: str) -> list[int]:
+        bid = self.body_names.index(body)
+        return [g for g in self.colliders if self.model.geom_bodyid[g] == bid]
+
+    def geom_distance(self, geom: int, points: np.ndarray) -> np.ndarray:
+        """Signed distance of root-frame points (N, 3) to one collider geom at the current q."""
+        m, d = self.model, self.data
+        local = (np.asarray(points) - d.geom_xpos[geom]) @ d.geom_xmat[geom].reshape(3, 3)
+        size = m.geom_size[geom]
+        kind = m.geom_type[geom]
+        if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+            return np.linalg.norm(local, axis=-1) - size[0]
+        if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+            axis = np.zeros_like(local)
+            axis[:, 2] = np.clip(local[:, 2], -size[1], size[1])
+            return np.linalg.norm(local - axis, axis=-1) - size[0]
+        if kind == mujoco.mjtGeom.mjGEOM_BOX:
+            q = np.abs(local) - size
+            return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
+        raise ConfigError(f"hand {self.hand.name!r}: collider geom {geom} has type {kind}; "
+                          "templates support sphere/capsule/box colliders")
+
+    def body_distance(self, body: str, points: np.ndarray) -> np.ndarray:
+        geoms = self.body_geoms(body)
+        return np.min([self.geom_distance(g, points) for g in geoms], axis=0)
+
+    def surface_points(self, per_geom: int = 26) -> np.ndarray:
+        """Sample points (H, 3) on every collider surface at the current q (fixed pattern)."""
+        m, d = self.model, self.data
+        out = []
+        for g in self.colliders:
+            size = m.geom_size[g]
+            kind = m.geom_type[g]
+            if kind == mujoco.mjtGeom.mjGEOM_BOX:
+                # corners, edge midpoints and face centres: the 26 non-zero points of {-1,0,1}^3
+                grid = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+                                 if (i, j, k) != (0, 0, 0)], dtype=float)
+                local = grid * size
+            elif kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
+                ang = np.linspace(0, 2 * np.pi, 8, endpoint=False)
+                ring = np.stack([np.cos(ang), np.sin(ang), np.zeros(8)], -1) * size[0]
+                rings = [ring + [0, 0, z] for z in (-size[1], 0.0, size[1])]
+                local = np.concatenate(rings + [np.array([[0, 0, size[1] + size[0]], [0, 0, -size[1] - size[0]]])])
+            elif kind == mujoco.mjtGeom.mjGEOM_SPHERE:
+                v = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+                              if (i, j, k) != (0, 0, 0)], dtype=float)
+                local = v / np.linalg.norm(v, axis=1, keepdims=True) * size[0]
+            else:
+                continue
+            out.append(local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g])
+        return np.concatenate(out)
+
+
+# ------------------------------------------------------------------------------------------
+# Loading, checking, saving
+# ------------------------------------------------------------------------------------------
+
+
+def check_template(template: Template, hand, source: str, geometry: HandGeometry | None = None) -> None:
+    """Raise :class:`ConfigError` (naming ``source`` and the field) if ``template`` is unusable."""
+    if template.hand != hand.name:
+        raise ConfigError(f"{source}: field 'hand' is {template.hand!r} but the template is loaded for "
+                          f"hand {hand.name!r}; move it to scenes/templates/{template.hand}/ or fix the field")
+    try:
+        gt = taxonomy.grasp_type(template.feix_id)
+    except UnknownNameError as exc:
+        raise ConfigError(f"{source}: field 'feix_id': {exc}") from exc
+    if template.name.strip().lower() not in (gt.name.lower(), gt.slug):
+        raise ConfigError(f"{source}: field 'name' is {template.name!r} but Feix id {gt.id} is "
+                          f"{gt.name!r}; fix the name or the id")
+    q = np.asarray(template.q, dtype=np.float64)
+    if q.shape != (hand.dof,):
+        raise ConfigError(f"{source}: field 'q' has {q.size} values; hand {hand.name!r} has {hand.dof} "
+                          f"joints ({', '.join(hand.joint_names)})")
+    bad = np.flatnonzero((q < hand.lower - LIMIT_TOLERANCE) | (q > hand.upper + LIMIT_TOLERANCE))
+    if bad.size:
+        j = int(bad[0])
+        raise ConfigError(f"{source}: field 'q.{j}' ({hand.joint_names[j]}) = {q[j]:.4f} is outside the "
+                          f"joint limits [{hand.lower[j]:.4f}, {hand.upper[j]:.4f}]; clamp it")
+    groups = hand.contact_groups()
+    for g in template.required_groups:
+        if g not in groups:
+            raise ConfigError(f"{source}: field 'required_groups': {g!r} is not a contact group of hand "
+                              f"{hand.name!r}; use {', '.join(groups)}")
+    geo = geometry or HandGeometry(hand)
+    geo.set_q(q)
+    for i, c in enumerate(template.contacts):
+        if c.body not in geo.body_names or not geo.body_geoms(c.body):
+            raise ConfigError(f"{source}: field 'contacts.{i}.body': {c.body!r} is not a hand body with a "
+                              f"collider; bodies: {', '.join(b for b in geo.body_names if geo.body_geoms(b))}")
+        dist = float(geo.body_distance(c.body, np.asarray([c.point]))[0])
+        if abs(dist) > CONTACT_TOLERANCE:
+            raise ConfigError(f"{source}: field 'contacts.{i}.point' is {dist * 1e3:.1f} mm from the collider "
+                              f"surface of body {c.body!r} at q (tolerance {CONTACT_TOLERANCE * 1e3:.0f} mm); "
+                              "regenerate the template (scenes/templates/make_templates.py) or fix the point")
+
+
+def read_template(path: str | Path) -> Template:
+    """Parse one template YAML (schema only, no hand checks)."""
+    data = read_yaml(path)
+    try:
+        return Template.model_validate(data)
+    except pydantic.ValidationError as exc:
+        raise ConfigError(format_validation_error(str(path), exc)) from exc
+
+
+def template_paths(hand_name: str, directory: str | Path | None = None) -> list[Path]:
+    base = Path(directory) if directory is not None else template_dir(hand_name)
+    if not base.is_dir():
+        raise UnknownNameError(f"no template directory {base}; hands with templates: "
+                               f"{', '.join(sorted(p.name for p in (resources.tree('scenes') / 'templates').iterdir() if p.is_dir()))}")
+    return sorted(base.glob("*.yaml"))
+
+
+def load_templates(hand, types: str | Sequence[int | str] = "all", *, directory: str | Path | None = None,
+                   generations: int | None = None) -> list[Template]:
+    """Load and check the templates of ``hand`` (a ``Hand``), filtered by grasp ``types``.
+
+    ``types``: ``"all"``, a category (``"power"``...), or ids/names (see ``taxonomy.parse_types``).
+    ``generations``: keep templates with ``generation <= generations`` (None = all).
+    Raises :class:`ConfigError` naming the file and field of the first bad template.
+    """
+    wanted = {t.id for t in taxonomy.parse_types(types)}
+    geo = HandGeometry(hand)
+    out = []
+    for path in template_paths(hand.name, directory):
+        tpl = read_template(path)
+        check_template(tpl, hand, str(path), geo)
+        if tpl.feix_id in wanted and (generations is None or tpl.generation <= generations):
+            out.append(tpl)
+    return out
+
+
+def save_template(template: Template, hand=None, directory: str | Path | None = None) -> Path:
+    """Write ``template`` atomically (temp file + rename); checks it against ``hand`` if given."""
+    base = Path(directory) if directory is not None else template_dir(template.hand)
+    base.mkdir(parents=True, exist_ok=True)
+    path = base / file_name(template)
+    if hand is not None:
+        check_template(template, hand, str(path))
+    data = template.model_dump(mode="json", exclude_none=True)
+    data["contacts"] = [{"body": c["body"], "point": [round(x, 6) for x in c["point"]],
+                         "normal": [round(x, 6) for x in c["normal"]]} for c in data["contacts"]]
+    data["q"] = [round(x, 6) for x in data["q"]]
+    text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120)
+    fd, tmp = tempfile.mkstemp(dir=base, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+# ------------------------------------------------------------------------------------------
+# Arrays for stage 1
+# ------------------------------------------------------------------------------------------
+
+
+def template_arrays(hand, templates: Sequence[Template], per_geom: int = 26):
+    """Padded contact arrays, collider sample points and approach axes for stage 1.
+
+    The approach axis is the hand's palm-frame +z (out of the palm) in the root frame.
+    """
+    from dexfactory.synth.align import TemplateArrays, quat_to_mat
+
+    if not templates:
+        raise DexfactoryError(f"hand {hand.name!r}: no templates selected; check the 'types' filter")
+    geo = HandGeometry(hand)
+    K = max(len(t.contacts) for t in templates)
+    T = len(templates)
+    contacts = np.zeros((T, K, 3))
+    normals = np.tile([0.0, 0.0, 1.0], (T, K, 1))
+    mask = np.zeros((T, K), bool)
+    cols = []
+    for i, t in enumerate(templates):
+        p, n = t.contact_arrays()
+        contacts[i, : len(p)] = p
+        normals[i, : len(n)] = n
+        mask[i, : len(p)] = True
+        contacts[i, len(p):] = p[0]  # padding repeats a real contact (masked out)
+        geo.set_q(np.asarray(t.q))
+        cols.append(geo.surface_points(per_geom))
+    palm_quat = np.asarray(hand.config.palm_frame.quat, dtype=np.float64)
+    approach = quat_to_mat(palm_quat)[:, 2]
+    return TemplateArrays(contacts=contacts, normals=normals, mask=mask, collider_points=np.stack(cols),
+                          approach=np.tile(approach, (T, 1)))

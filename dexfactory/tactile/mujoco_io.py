@@ -1,0 +1,186 @@
+"""Tactile frames straight from a MuJoCo model/data: pad poses from the sensor bodies.
+
+The hand's ``hand.yaml`` says which bodies carry a pad and where (``tactile_sensors``); this
+module turns the bodies' world poses (``data.xpos``/``data.xquat``, valid after ``mj_forward``
+or ``mj_step``) into pad frames and renders them against the object body.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from dexfactory.errors import AssetError
+from dexfactory.tactile.config import TactileConfig
+from dexfactory.tactile.geometry import ObjectArrays, object_arrays
+from dexfactory.tactile.render import TactileFrame, render_batch
+
+
+@dataclass(frozen=True)
+class SensorSpec:
+    """One pad: the finger it belongs to, its body, its pose in the body frame, size, thickness."""
+
+    finger: str
+    body: str
+    pos: np.ndarray
+    quat: np.ndarray
+    size: np.ndarray
+    thickness: float
+
+
+def sensor_specs(hand) -> tuple[SensorSpec, ...]:
+    """The pads of a hand (``Hand`` or ``HandConfig``), in ``hand.yaml`` order."""
+    config = getattr(hand, "config", hand)
+    sensors = getattr(config, "tactile_sensors", None)
+    if not sensors:
+        raise AssetError(
+            f"hand {getattr(config, 'name', '?')}: hand.yaml has no 'tactile_sensors'; add entries "
+            "{finger, body, pos, quat, size, thickness} for the instrumented fingertips"
+        )
+    return tuple(
+        SensorSpec(
+            finger=s.finger,
+            body=s.body,
+            pos=np.asarray(s.pos, float),
+            quat=np.asarray(s.quat, float) / np.linalg.norm(s.quat),
+            size=np.asarray(s.size, float),
+            thickness=float(s.thickness),
+        )
+        for s in sensors
+    )
+
+
+def _body_id(model: mujoco.MjModel, name: str, what: str) -> int:
+    body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+    if body < 0:
+        # An assembly may have attached the hand with a name prefix ("hand/ff_distal").
+        matches = [i for i in range(model.nbody) if mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, i).endswith(name)]
+        if len(matches) != 1:
+            raise AssetError(f"{what}: body {name!r} is not in the model; check hand.yaml / the object body name")
+        body = matches[0]
+    return body
+
+
+def pad_poses(model: mujoco.MjModel, data: mujoco.MjData, sensors) -> tuple[np.ndarray, np.ndarray]:
+    """World pad frames (S,3), (S,4) wxyz of ``sensors`` from the current ``data``."""
+    pos = np.empty((len(sensors), 3))
+    quat = np.empty((len(sensors), 4))
+    for i, sensor in enumerate(sensors):
+        body = _body_id(model, sensor.body, f"tactile sensor {sensor.finger}")
+        rot = data.xmat[body].reshape(3, 3)
+        pos[i] = data.xpos[body] + rot @ sensor.pos
+        mujoco.mju_mulQuat(quat[i], data.xquat[body], sensor.quat)
+    return pos, quat
+
+
+class _ArraysCache:
+    """Object arrays per (object, scale): converting hulls each 30 Hz frame would be wasteful."""
+
+    def __init__(self, size: int = 16):
+        self._size = size
+        self._items: dict[tuple[int, float], tuple[object, ObjectArrays]] = {}
+
+    def get(self, obj, scale: float) -> ObjectArrays:
+        key = (id(obj), float(scale))
+        hit = self._items.get(key)
+        if hit is not None and hit[0] is obj:
+            return hit[1]
+        arrays = object_arrays(obj, scale)
+        if len(self._items) >= self._size:
+            self._items.pop(next(iter(self._items)))
+        self._items[key] = (obj, arrays)
+        return arrays
+
+
+_CACHE = _ArraysCache()
+
+
+def render_from_mujoco(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    hand,
+    obj,
+    scale: float = 1.0,
+    config: TactileConfig | None = None,
+    object_body: str = "object",
+) -> TactileFrame:
+    """One world's tactile frame (S = the hand's sensors): depth (S,H,W), force (S,), ...
+
+    Reads the sensor bodies' and the object body's poses from ``data`` (call ``mj_forward``
+    or ``mj_step`` first). Pad size and thickness come from ``hand.yaml``; grid, threshold and
+    stiffness from ``config``. Results are numpy arrays.
+    """
+    config = config or TactileConfig()
+    sensors = sensor_specs(hand)
+    pos, quat = pad_poses(model, data, sensors)
+    body = _body_id(model, object_body, f"object {getattr(obj, 'id', '')}")
+    frame = render_batch(
+        pos[None],
+        quat[None],
+        data.xpos[body][None],
+        data.xquat[body][None],
+        _CACHE.get(obj, scale),
+        config,
+        pad_size=np.stack([s.size for s in sensors]),
+        thickness=np.array([s.thickness for s in sensors]),
+    )
+    return TactileFrame(*(np.asarray(a)[0] for a in frame))
+
+
+def _pads_in_root_frame(hand, sensors, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Pad frames (N,S,3), (N,S,4) relative to the hand root for joint vectors q (N, dof)."""
+    model = hand.model()
+    data = mujoco.MjData(model)
+    root = _body_id(model, hand.config.root_body, f"hand {hand.name} root")
+    joint_adr = [model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in hand.joint_names]
+    pos = np.empty((len(q), len(sensors), 3))
+    quat = np.empty((len(q), len(sensors), 4))
+    root_inv = np.empty(4)
+    for n, qn in enumerate(q):
+        data.qpos[joint_adr] = qn
+        mujoco.mj_kinematics(model, data)
+        world_pos, world_quat = pad_poses(model, data, sensors)
+        root_rot = data.xmat[root].reshape(3, 3)
+        mujoco.mju_negQuat(root_inv, data.xquat[root])
+        pos[n] = (world_pos - data.xpos[root]) @ root_rot
+        for s in range(len(sensors)):
+            mujoco.mju_mulQuat(quat[n, s], root_inv, world_quat[s])
+    return pos, quat
+
+
+def render_grasps(hand, obj, root_pos, root_quat, q, object_scale=1.0, config: TactileConfig | None = None) -> TactileFrame:
+    """Tactile frames (N, S, ...) of N grasps stored in the object frame (object at the origin).
+
+    ``root_pos`` (N,3), ``root_quat`` (N,4): hand root pose in the object frame; ``q`` (N,dof)
+    the joint vector to render at (the squeeze pose for a grasp record); ``object_scale``
+    scalar or (N,). Kinematics on the CPU (MuJoCo), the rendering in one batched JAX call.
+    """
+    config = config or TactileConfig()
+    sensors = sensor_specs(hand)
+    q = np.atleast_2d(np.asarray(q, float))
+    n = len(q)
+    root_pos = np.broadcast_to(np.asarray(root_pos, float), (n, 3))
+    root_quat = np.broadcast_to(np.asarray(root_quat, float), (n, 4))
+    rel_pos, rel_quat = _pads_in_root_frame(hand, sensors, q)
+    pad_pos = np.empty_like(rel_pos)
+    pad_quat = np.empty_like(rel_quat)
+    for i in range(n):
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, root_quat[i] / np.linalg.norm(root_quat[i]))
+        pad_pos[i] = root_pos[i] + rel_pos[i] @ rot.reshape(3, 3).T
+        for s in range(len(sensors)):
+            mujoco.mju_mulQuat(pad_quat[i, s], root_quat[i] / np.linalg.norm(root_quat[i]), rel_quat[i, s])
+    scales = np.broadcast_to(np.asarray(object_scale, float), (n,))
+    if np.all(scales == scales[0]):
+        arrays = _CACHE.get(obj, float(scales[0]))
+    else:
+        from dexfactory.tactile.geometry import stack_object_arrays
+
+        arrays = stack_object_arrays([obj] * n, scales)
+    frame = render_batch(
+        pad_pos, pad_quat, np.zeros((n, 3)), np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)), arrays, config,
+        pad_size=np.stack([s.size for s in sensors]), thickness=np.array([s.thickness for s in sensors]),
+    )
+    return frame.numpy()

@@ -1,0 +1,271 @@
+"""The six-direction disturbance test, the engines' canonical workload (DESIGN.md protocol).
+
+Per grasp: the hand (mocap-rooted, placed at the grasp's root pose in the object frame) starts
+at ``pregrasp_q``, ramps to ``grasp_q`` (0.4 s) and ``squeeze_q`` (0.4 s) with gravity off; then
+a constant 1 N force pushes the object's centre of mass along +x, -x, +y, -y, +z, -z for 2 s
+each, checked every 0.2 s. Success: translation < 5 cm and rotation < 15° at every check in all
+six directions. The approach runs once per world and the six pushes fork from its end state,
+which is the same experiment as re-running the approach six times (the approach is
+deterministic) at a quarter of the cost; a push world that has failed stops early on the cpu
+engine. Displacements are measured from the object's initial pose, so a squeeze that shoves
+the object away also fails.
+
+Worlds per grasp: one at the nominal protocol physics (its result is ``success``, comparable to
+Dexonomy / DexGraspBench), plus ``replicas`` randomised worlds (``soft_success`` is the fraction
+of them that pass) when the randomisation preset varies anything.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pydantic
+
+from dexfactory.errors import DexfactoryError
+from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
+from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
+from dexfactory.sim import Phase, Schedule, State, make_backend
+
+DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
+DIRECTION_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
+
+
+class ValidationProtocol(pydantic.BaseModel):
+    """Numbers of the disturbance test (defaults: DESIGN.md, after DexGraspBench)."""
+
+    model_config = pydantic.ConfigDict(extra="forbid")
+    physics: PhysicsOptions = PhysicsOptions()
+    grasp_steps: int = 100  # pregrasp -> grasp, 0.4 s at dt = 4 ms
+    squeeze_steps: int = 100  # grasp -> squeeze, 0.4 s
+    # Push = object mass x this acceleration (DexGraspBench's 10 m): 1 N on the 0.1 kg protocol
+    # object, and proportionally more on a heavier (randomised) one.
+    push_accel: float = 10.0
+    push_steps: int = 500  # 2 s
+    check_every: int = 50  # 0.2 s
+    max_translation: float = 0.05  # m
+    max_rotation_deg: float = 15.0
+    hard: bool = False  # halves sliding friction, torsional x0.1 (Dexonomy's hard mode)
+    early_stop: bool = True  # stop a push world once it failed (cpu engine)
+
+    def effective_physics(self) -> PhysicsOptions:
+        if not self.hard:
+            return self.physics
+        f = self.physics.friction
+        return self.physics.model_copy(update={"friction": (f[0] * 0.5, f[1] * 0.1, f[2])})
+
+
+@dataclass
+class Grasps:
+    """N grasps of one hand on one object, in the object frame (DESIGN.md grasp record)."""
+
+    root_pos: np.ndarray  # (N, 3) hand root position in the object frame
+    root_quat: np.ndarray  # (N, 4) wxyz
+    pregrasp_q: np.ndarray  # (N, dof)
+    grasp_q: np.ndarray  # (N, dof)
+    squeeze_q: np.ndarray  # (N, dof)
+    object_scale: np.ndarray = None  # (N,) x nominal size; defaults to 1
+
+    def __post_init__(self):
+        self.root_pos = np.atleast_2d(np.asarray(self.root_pos, dtype=float))
+        n = self.root_pos.shape[0]
+        self.root_quat = np.atleast_2d(np.asarray(self.root_quat, dtype=float))
+        for name in ("pregrasp_q", "grasp_q", "squeeze_q"):
+            setattr(self, name, np.atleast_2d(np.asarray(getattr(self, name), dtype=float)))
+        self.object_scale = np.ones(n) if self.object_scale is None else np.broadcast_to(np.asarray(self.object_scale, dtype=float), (n,)).copy()
+        shapes = {k: getattr(self, k).shape[0] for k in ("root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")}
+        bad = {k: v for k, v in shapes.items() if v != n}
+        if bad:
+            raise DexfactoryError(f"grasps: root_pos has {n} rows but {bad}; every field needs one row per grasp")
+
+    def __len__(self) -> int:
+        return self.root_pos.shape[0]
+
+    def take(self, index) -> "Grasps":
+        return Grasps(*(getattr(self, k)[index] for k in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")))
+
+
+@dataclass
+class ValidationResult:
+    success: np.ndarray  # (N,) bool, nominal physics
+    soft_success: np.ndarray  # (N,) float in [0, 1] over the randomised replicas
+    disp: np.ndarray  # (N, 6) max translation (m) per push direction, nominal world
+    rot_deg: np.ndarray  # (N, 6) max rotation (deg) per push direction, nominal world
+    replica_success: np.ndarray  # (N, K) bool
+    params: dict[str, np.ndarray]  # randomised draws, each (N, K)
+    engine: str = "cpu"
+    steps: int = 0  # physics steps executed over all worlds
+    seconds: float = 0.0
+    info: dict = field(default_factory=dict)
+
+
+def quat_angle_deg(quat: np.ndarray) -> np.ndarray:
+    """Rotation angle (deg) of unit quaternions (..., 4) wxyz from the identity."""
+    w = np.clip(np.abs(quat[..., 0]) / np.maximum(np.linalg.norm(quat, axis=-1), 1e-12), 0.0, 1.0)
+    return np.degrees(2.0 * np.arccos(w))
+
+
+def _object_motion(scene: Scene, qpos: np.ndarray, pos0=np.zeros(3)) -> tuple[np.ndarray, np.ndarray]:
+    """Translation (m) and rotation (deg) of the object from its initial (identity) pose."""
+    a = scene.object_qpos_adr
+    disp = np.linalg.norm(qpos[..., a : a + 3] - pos0, axis=-1)
+    rot = quat_angle_deg(qpos[..., a + 3 : a + 7])
+    return disp, rot
+
+
+def _scene_for(hand, obj, scale: float, protocol: ValidationProtocol, cache: dict) -> Scene:
+    key = (getattr(hand, "name", id(hand)), obj.id, round(float(scale), 6), protocol.hard)
+    if key not in cache:
+        cache[key] = assemble(hand, obj, scale=scale, physics=protocol.effective_physics())
+    return cache[key]
+
+
+def _resolve_preset(randomization) -> RandomizationPreset:
+    if isinstance(randomization, RandomizationPreset):
+        return randomization
+    return load_preset(randomization)
+
+
+def _varies(preset: RandomizationPreset) -> bool:
+    return any(getattr(preset, f) is not None for f in ("friction", "object_mass", "actuator_gain", "joint_damping"))
+
+
+def run_disturbance(
+    scene: Scene,
+    grasps: Grasps,
+    params: WorldParams,
+    backend,
+    protocol: ValidationProtocol,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Run the test for ``len(params)`` worlds (world i = grasp ``i``'s row in ``grasps``).
+
+    Returns the per-world, per-direction max translation (W, 6) and rotation (W, 6), and the
+    physics steps executed. Worlds whose physics diverged get infinite displacement.
+    """
+    w = len(grasps)
+    qpos = scene.initial_qpos(grasps.pregrasp_q, root_pos=grasps.root_pos, root_quat=grasps.root_quat)
+    state = State.initial(
+        scene.model,
+        qpos,
+        ctrl=grasps.pregrasp_q,
+        mocap_pos=grasps.root_pos[:, None, :],
+        mocap_quat=grasps.root_quat[:, None, :],
+    )
+    approach = Schedule(
+        (
+            Phase("grasp", protocol.grasp_steps, ctrl=grasps.grasp_q),
+            Phase("squeeze", protocol.squeeze_steps, ctrl=grasps.squeeze_q),
+        )
+    )
+    r = backend.run(scene, approach, state, params)
+    steps = w * approach.total_steps
+    bad_approach = r.diverged.copy()
+
+    # Fork: world i, direction j -> row 6 i + j.
+    pushed = r.final.repeat(6)
+    push_params = params.take(np.repeat(np.arange(w), 6))
+    forces = np.tile(DIRECTIONS, (w, 1)) * (protocol.push_accel * push_params.object_mass)[:, None]
+    n_checks = protocol.push_steps // protocol.check_every
+    max_disp = np.zeros(6 * w)
+    max_rot = np.zeros(6 * w)
+    if protocol.early_stop and backend.name == "cpu":
+        alive = np.flatnonzero(~np.repeat(bad_approach, 6))
+        max_disp[np.repeat(bad_approach, 6)] = np.inf
+        current = pushed
+        for _ in range(n_checks):
+            if alive.size == 0:
+                break
+            sched = Schedule((Phase("push", protocol.check_every, object_force=forces[alive]),))
+            rr = backend.run(scene, sched, current.take(alive) if current is pushed else current, push_params.take(alive))
+            steps += alive.size * protocol.check_every
+            d, a = _object_motion(scene, rr.final.qpos)
+            d[rr.diverged] = np.inf
+            max_disp[alive] = np.maximum(max_disp[alive], d)
+            max_rot[alive] = np.maximum(max_rot[alive], a)
+            ok = (d < protocol.max_translation) & (a < protocol.max_rotation_deg)
+            current = rr.final.take(np.flatnonzero(ok))
+            alive = alive[ok]
+    else:
+        sched = Schedule((Phase("push", protocol.push_steps, object_force=forces, record_every=protocol.check_every),))
+        rr = backend.run(scene, sched, pushed, push_params)
+        steps += 6 * w * protocol.push_steps
+        d, a = _object_motion(scene, rr.records["qpos"])
+        max_disp, max_rot = d.max(axis=1), a.max(axis=1)
+        max_disp[rr.diverged | np.repeat(bad_approach, 6)] = np.inf
+    return max_disp.reshape(w, 6), max_rot.reshape(w, 6), steps
+
+
+def disturbance_test(
+    hand,
+    obj,
+    grasps: Grasps,
+    *,
+    engine="cpu",
+    replicas: int = 4,
+    randomization="none",
+    protocol: ValidationProtocol | None = None,
+    seed: int = 0,
+    scene_cache: dict | None = None,
+) -> ValidationResult:
+    """Validate ``grasps`` of ``hand`` on ``obj`` with the six-direction test.
+
+    ``engine`` is ``"cpu"``, ``"mjx"`` or a backend from ``dexfactory.sim.make_backend``.
+    ``randomization`` is a preset name/path/object; its ``object_scale`` range is ignored here
+    (each grasp carries its own scale).
+    """
+    import time
+
+    t0 = time.perf_counter()
+    protocol = protocol or ValidationProtocol()
+    backend = make_backend(engine) if isinstance(engine, str) else engine
+    preset = _resolve_preset(randomization)
+    k = replicas if _varies(preset) else 0
+    n = len(grasps)
+    cache = {} if scene_cache is None else scene_cache
+    f0 = protocol.effective_physics().friction[0]
+    m0 = protocol.physics.object_mass
+    rng = np.random.default_rng(seed)
+
+    success = np.zeros(n, dtype=bool)
+    disp = np.zeros((n, 6))
+    rot = np.zeros((n, 6))
+    rep_success = np.zeros((n, k), dtype=bool)
+    drawn = draw(preset, n * k, rng, friction=f0, object_mass=m0) if k else None
+    if drawn is not None and protocol.hard:
+        drawn = WorldParams(**(drawn.as_dict() | {"friction": drawn.friction * 0.5}))
+    steps = 0
+    for scale in np.unique(grasps.object_scale):
+        idx = np.flatnonzero(grasps.object_scale == scale)
+        scene = _scene_for(hand, obj, float(scale), protocol, cache)
+        # World layout per grasp: [nominal, replica 1..k].
+        world_grasp = np.repeat(idx, 1 + k)
+        params = nominal(len(world_grasp), friction=f0, object_mass=m0)
+        if k:
+            rep_rows = (idx[:, None] * k + np.arange(k)[None]).ravel()
+            is_rep = np.tile(np.arange(1 + k) > 0, len(idx))
+            merged = params.as_dict()
+            for name, values in drawn.as_dict().items():
+                merged[name][is_rep] = values[rep_rows]
+            params = WorldParams(**merged)
+        d, a, s = run_disturbance(scene, grasps.take(world_grasp), params, backend, protocol)
+        steps += s
+        ok = ((d < protocol.max_translation) & (a < protocol.max_rotation_deg)).all(axis=1).reshape(len(idx), 1 + k)
+        success[idx] = ok[:, 0]
+        disp[idx] = d.reshape(len(idx), 1 + k, 6)[:, 0]
+        rot[idx] = a.reshape(len(idx), 1 + k, 6)[:, 0]
+        if k:
+            rep_success[idx] = ok[:, 1:]
+    soft = rep_success.mean(axis=1) if k else success.astype(float)
+    params_out = {} if drawn is None else {name: v.reshape(n, k) for name, v in drawn.as_dict().items() if name != "object_scale"}
+    return ValidationResult(
+        success=success,
+        soft_success=soft,
+        disp=disp,
+        rot_deg=rot,
+        replica_success=rep_success,
+        params=params_out,
+        engine=getattr(backend, "name", str(engine)),
+        steps=steps,
+        seconds=time.perf_counter() - t0,
+        info={"impl": getattr(backend, "impl", None), "replicas": k},
+    )

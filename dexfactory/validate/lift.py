@@ -1,0 +1,124 @@
+"""The tabletop lift test: the second physical test of the protocol.
+
+Gravity on, a table top at z = 0. The grasp (hand root pose in the object frame) is turned as
+a whole so the palm faces down, and the object rests on the table in that orientation with
+its lowest point on the table top: every grasp is approached from above, as a tabletop pick
+would be, whatever side of the object it holds. The hand closes
+(pregrasp -> grasp -> squeeze, 0.4 s each), lifts 10 cm in 1 s by moving its mocap root, and
+holds for 1 s. Success: the object ends within 5 cm / 15° of where the hand carried it
+(its pose relative to the hand barely changed) and above the table.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from dexfactory.randomize import WorldParams, nominal
+from dexfactory.scene.assemble import assemble
+from dexfactory.sim import Phase, Schedule, State, make_backend
+from dexfactory.validate.disturbance import Grasps, ValidationProtocol, quat_angle_deg
+
+
+@dataclass
+class LiftResult:
+    success: np.ndarray  # (N,) bool
+    lift_height: np.ndarray  # (N,) m the object rose
+    slip: np.ndarray  # (N,) m change of the object position relative to the hand
+    rot_deg: np.ndarray  # (N,) rotation of the object relative to its start
+
+
+def _conj(q):
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def _quat_mul(a, b):
+    out = np.zeros(4)
+    mujoco.mju_mulQuat(out, np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    return out
+
+
+def _rotate(q, v):
+    out = np.zeros(3)
+    mujoco.mju_rotVecQuat(out, np.asarray(v, dtype=float), np.asarray(q, dtype=float))
+    return out
+
+
+def _quat_between(a, b):
+    """Shortest rotation taking unit vector a to unit vector b."""
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    c = float(np.dot(a, b))
+    if c < -1 + 1e-9:  # opposite: any perpendicular axis
+        axis = np.cross(a, [1.0, 0.0, 0.0])
+        if np.linalg.norm(axis) < 1e-6:
+            axis = np.cross(a, [0.0, 1.0, 0.0])
+        axis /= np.linalg.norm(axis)
+        return np.array([0.0, *axis])
+    q = np.array([1.0 + c, *np.cross(a, b)])
+    return q / np.linalg.norm(q)
+
+
+def lift_test(
+    hand,
+    obj,
+    grasps: Grasps,
+    *,
+    engine="cpu",
+    params: WorldParams | None = None,
+    protocol: ValidationProtocol | None = None,
+    lift: float = 0.10,
+    lift_steps: int = 250,
+    hold_steps: int = 250,
+) -> LiftResult:
+    """Run the lift test for every grasp (one world each, nominal physics unless ``params``)."""
+    protocol = protocol or ValidationProtocol()
+    backend = make_backend(engine) if isinstance(engine, str) else engine
+    physics = protocol.effective_physics().model_copy(update={"gravity": (0.0, 0.0, -9.81)})
+    n = len(grasps)
+    success = np.zeros(n, dtype=bool)
+    height = np.zeros(n)
+    slip = np.zeros(n)
+    rot = np.zeros(n)
+    for scale in np.unique(grasps.object_scale):
+        idx = np.flatnonzero(grasps.object_scale == scale)
+        g = grasps.take(idx)
+        scene = assemble(hand, obj, scale=float(scale), table=True, physics=physics)
+        verts = np.asarray(obj.trimesh(scale=float(scale)).vertices)
+        palm_axis = np.array(hand.config.palm_frame.quat)
+        n_i = len(idx)
+        obj_quat = np.zeros((n_i, 4))
+        obj_pos = np.zeros((n_i, 3))
+        mocap_pos = np.zeros((n_i, 1, 3))
+        mocap_quat = np.zeros((n_i, 1, 4))
+        for i in range(n_i):
+            # World rotation turning the palm normal (object frame) to point down.
+            normal = _rotate(_quat_mul(g.root_quat[i], palm_axis), np.array([0.0, 0.0, 1.0]))
+            turn = _quat_between(normal, np.array([0.0, 0.0, -1.0]))
+            z_low = min(_rotate(turn, v)[2] for v in verts)
+            obj_quat[i] = turn
+            obj_pos[i] = [0.0, 0.0, -z_low + 1e-4]
+            mocap_pos[i, 0] = obj_pos[i] + _rotate(turn, g.root_pos[i])
+            mocap_quat[i, 0] = _quat_mul(turn, g.root_quat[i])
+        qpos = scene.initial_qpos(g.pregrasp_q, obj_pos, obj_quat, root_pos=mocap_pos[:, 0], root_quat=mocap_quat[:, 0])
+        a = scene.object_qpos_adr
+        state = State.initial(scene.model, qpos, ctrl=g.pregrasp_q, mocap_pos=mocap_pos, mocap_quat=mocap_quat)
+        p = nominal(len(idx), friction=physics.friction[0], object_mass=obj.mass) if params is None else params.take(idx)
+        sched = Schedule(
+            (
+                Phase("grasp", protocol.grasp_steps, ctrl=g.grasp_q),
+                Phase("squeeze", protocol.squeeze_steps, ctrl=g.squeeze_q),
+                Phase("lift", lift_steps, mocap_pos=mocap_pos + np.array([0.0, 0.0, lift])),
+                Phase("hold", hold_steps),
+            )
+        )
+        r = backend.run(scene, sched, state, p, record=("qpos",))
+        q_end = r.final.qpos
+        rise = q_end[:, a + 2] - obj_pos[:, 2]
+        # Object relative to the hand: it should have moved with the mocap root by `lift`.
+        slip_i = np.linalg.norm(q_end[:, a : a + 3] - (obj_pos + np.array([0.0, 0.0, lift])), axis=1)
+        rot_i = quat_angle_deg(np.array([_quat_mul(_conj(qe), q0) for qe, q0 in zip(q_end[:, a + 3 : a + 7], obj_quat)]))
+        ok = (slip_i < protocol.max_translation) & (rot_i < protocol.max_rotation_deg) & ~r.diverged
+        success[idx], height[idx], slip[idx], rot[idx] = ok, rise, slip_i, rot_i
+    return LiftResult(success=success, lift_height=height, slip=slip, rot_deg=rot)

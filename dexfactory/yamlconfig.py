@@ -1,0 +1,48 @@
+"""Load YAML files into pydantic models with errors that name the file and the field."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TypeVar
+
+import pydantic
+import yaml
+
+from dexfactory.errors import ConfigError
+
+M = TypeVar("M", bound=pydantic.BaseModel)
+
+
+def read_yaml(path: str | Path) -> dict:
+    """Parse a YAML mapping, raising :class:`ConfigError` naming the file on any problem."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror}); check the path") from exc
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not valid YAML ({exc}); fix the syntax") from exc
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a YAML mapping at the top level, got {type(data).__name__}")
+    return data
+
+
+def format_validation_error(source: str, exc: pydantic.ValidationError) -> str:
+    """One readable message listing each bad field as ``file: field.path: problem``."""
+    lines = []
+    for err in exc.errors():
+        loc = ".".join(str(p) for p in err["loc"]) or "<root>"
+        lines.append(f"{source}: field '{loc}': {err['msg']}")
+    return "\n".join(lines)
+
+
+def load_model(path: str | Path, model: type[M], **overrides) -> M:
+    """Read ``path`` as YAML, apply ``overrides`` (e.g. CLI flags) and validate as ``model``."""
+    data = read_yaml(path)
+    data.update({k: v for k, v in overrides.items() if v is not None})
+    try:
+        return model.model_validate(data)
+    except pydantic.ValidationError as exc:
+        raise ConfigError(format_validation_error(str(path), exc)) from exc

@@ -1,0 +1,3 @@
+# No randomisation: every world gets the protocol's nominal physics.
+name: none
+tactile_noise: none

@@ -1,0 +1,41 @@
+hand: allegro
+feix_id: 4
+name: Adducted Thumb
+generation: 0
+q: [0.0, 1.522734, 1.179771, 0.308157, 0.0, 1.522734, 1.224355, 0.077911, 0.0, 1.522734, 1.179771, 0.308157, 1.241146, -0.017734,
+  0.482747, 1.361484]
+contacts:
+- body: palm
+  point: [-0.024, -0.0565, 0.0111]
+  normal: [0.0, -0.0, 1.0]
+- body: ff_medial
+  point: [-0.01368, -0.056241, 0.057189]
+  normal: [-0.426443, 0.0, -0.904514]
+- body: ff_distal
+  point: [-0.025427, -0.041348, 0.059458]
+  normal: [0.05895, 0.0, -0.998261]
+- body: mf_medial
+  point: [-0.014699, 0.01375, 0.057641]
+  normal: [-0.384351, 0.0, -0.923187]
+- body: mf_distal
+  point: [-0.024206, 0.0, 0.059499]
+  normal: [0.008528, 0.0, -0.999964]
+- body: rf_medial
+  point: [-0.01368, 0.056241, 0.057189]
+  normal: [-0.426443, 0.0, -0.904514]
+- body: rf_distal
+  point: [-0.025427, 0.041348, 0.059458]
+  normal: [0.05895, 0.0, -0.998261]
+- body: th_base
+  point: [-0.044894, -0.006839, 0.025461]
+  normal: [0.904706, -0.0, 0.426037]
+- body: th_distal
+  point: [-0.025084, -0.058026, 0.059296]
+  normal: [0.045131, 0.0, -0.998981]
+required_groups: [index, middle, ring, thumb, palm]
+source: scenes/templates/make_templates.py (capsule [0.024, 0.09], palm)
+reference_object:
+  kind: capsule
+  size: [0.024, 0.09]
+  pos: [-0.024, 0.0, 0.0353]
+  quat: [0.7071067811865476, -0.7071067811865475, 0.0, 0.0]

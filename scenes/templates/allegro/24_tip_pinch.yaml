@@ -1,0 +1,20 @@
+hand: allegro
+feix_id: 24
+name: Tip Pinch
+generation: 0
+q: [0.0, 1.522734, 0.26189, -0.139734, 0.0, 0.837503, 0.891953, 0.841903, 0.0, 0.837503, 0.891953, 0.841903, 1.308734, 0.178903,
+  0.522156, -0.074734]
+contacts:
+- body: ff_distal
+  point: [-0.004429, -0.043247, 0.114509]
+  normal: [-0.993461, 0.086918, -0.074026]
+- body: th_distal
+  point: [-0.020496, -0.043445, 0.116922]
+  normal: [0.926543, 0.109396, -0.359931]
+required_groups: [index, thumb]
+source: scenes/templates/make_templates.py (sphere [0.008122994463212999], pad:index)
+reference_object:
+  kind: sphere
+  size: [0.008122994463212999]
+  pos: [-0.01269738236429552, -0.04252401699184322, 0.11389284418308941]
+  quat: [1.0, 0.0, 0.0, 0.0]

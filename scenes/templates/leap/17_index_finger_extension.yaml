@@ -1,0 +1,29 @@
+hand: leap
+feix_id: 17
+name: Index Finger Extension
+generation: 0
+q: [0.214273, 0.0, 0.179773, 0.195473, 0.833962, 0.0, 1.797734, 0.578536, 0.834351, 0.0, 1.797734, 0.577989, 1.66159, -0.261734,
+  0.721232, 1.150531]
+contacts:
+- body: mf_bs
+  point: [-0.001743, 0.0201, 0.039486]
+  normal: [-0.740595, -0.0, 0.671952]
+- body: mf_ds
+  point: [-0.016761, 0.0378, 0.064427]
+  normal: [0.247414, 0.0, -0.96891]
+- body: rf_bs
+  point: [-0.001739, 0.0655, 0.039491]
+  normal: [-0.740857, -0.0, 0.671663]
+- body: rf_ds
+  point: [-0.016763, 0.0832, 0.064427]
+  normal: [0.247561, 0.0, -0.968872]
+- body: th_ds
+  point: [-0.010244, -0.013532, 0.064411]
+  normal: [-0.18414, 0.0, -0.9829]
+required_groups: [middle, ring, thumb]
+source: scenes/templates/make_templates.py (capsule [0.015, 0.09], palm)
+reference_object:
+  kind: capsule
+  size: [0.015, 0.09]
+  pos: [-0.012999999999999998, 0.0224, 0.0497]
+  quat: [0.7071067811865476, -0.7071067811865475, 0.0, 0.0]

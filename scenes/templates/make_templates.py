@@ -1,0 +1,533 @@
+"""Generate the generation-0 grasp templates of scenes/templates/<hand>/ from the hand models.
+
+Run from the repository root:  ``python scenes/templates/make_templates.py [allegro leap]``
+
+How a template is made (the role of Dexonomy's human annotation, done here from the MJCF):
+
+1. A *reference primitive* (sphere / capsule for cylinders / box) is placed in the hand root frame
+   for the grasp type: on the palm for power grasps, at a fingertip pad for precision grasps
+   (its pose then follows from that finger's forward kinematics at a preset flexion).
+2. Fingers close onto it with MuJoCo's geom distance (``mj_geomDistance``) as the stop test:
+   ``wrap`` closes the flexion joints one after another (proximal first) until the links beyond
+   each joint touch (GraspIt-style autograsp); ``tip`` closes all flexion joints together until
+   the finger touches; ``open`` / ``curl`` fingers keep a preset pose and must not touch.
+3. The thumb is posed by bounded least squares (scipy) over its four joints: its tip site onto a
+   target point of the primitive, every thumb collider kept outside it.
+4. Contacts = for every hand body whose colliders come within 1.5 mm of the primitive, the
+   closest point on the collider surface (exactly on the MJCF collider at ``q``) and the
+   primitive's inward surface normal there. ``required_groups`` = the groups that touch.
+
+Templates are written with :func:`dexfactory.synth.templates.save_template`, which re-checks
+them against the hand (bodies, 3 mm surface tolerance, joint limits, Feix id).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from scipy.optimize import least_squares
+
+from dexfactory import taxonomy
+from dexfactory.scene.hands import load_hand
+from dexfactory.synth.templates import Contact, ReferenceObject, Template, save_template
+
+GAP = 2e-4            # m: fingers stop this far from the primitive
+TOUCH = 1.5e-3        # m: a body within this distance is a template contact
+FLEX_DOT = 0.7        # |joint axis . distal joint axis| below this = abduction joint
+
+
+@dataclass
+class Spec:
+    """How one grasp type is built (palm frame: origin palm centre, +x fingers, +z out of palm)."""
+
+    feix_id: int
+    kind: str                                  # sphere | capsule | box
+    size: tuple                                # MuJoCo size of the primitive
+    fingers: dict                              # finger -> mode: wrap | tip | open | curl
+    place: str = "palm"                        # palm: pos is palm-frame; pad:<finger> anchors on a pad
+    pos: tuple = (0.0, 0.0, 0.0)               # palm placement (palm frame): x offset from "resting
+                                               # against the palm's front edge", y, z above the palm
+    axis: tuple = (0.0, 1.0, 0.0)              # capsule axis / box x-axis direction (palm frame)
+    preset: dict = field(default_factory=dict)  # finger -> flexion fraction of the upper limit
+    abduction: dict = field(default_factory=dict)  # finger -> abduction angle (rad)
+    thumb: str = "opposite"                    # opposite | dir:x,y,z (from the centre) | open
+    thumb_y: float | None = None               # capsule: where along the axis the thumb lands (palm y)
+    side_pad: bool = False                     # anchor on the radial (-y) side of the link, not the pad
+
+
+SPECS = [
+    # power, on the palm
+    Spec(1, "capsule", (0.045, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.045),
+         thumb="dir:-0.5,0,0.85", thumb_y=-0.055),
+    Spec(2, "capsule", (0.016, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.016),
+         thumb="dir:-0.3,0,0.95", thumb_y=-0.05),
+    Spec(3, "capsule", (0.03, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.03),
+         thumb="dir:-0.5,0,0.85", thumb_y=-0.055),
+    Spec(4, "capsule", (0.024, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.024),
+         thumb="dir:0.3,0,0.95", thumb_y=-0.045),
+    Spec(5, "capsule", (0.012, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.012),
+         axis=(0.45, 0.89, 0.0), thumb="dir:0.2,0,0.98", thumb_y=-0.045),
+    Spec(11, "sphere", (0.036,), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.036),
+         thumb="dir:-0.35,-0.75,0.55"),
+    Spec(15, "capsule", (0.012, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.075, 0.0, 0.02),
+         thumb="open"),
+    Spec(17, "capsule", (0.015, 0.09), {"index": "open", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.015),
+         preset={"index": 0.1}, thumb="dir:-0.3,0,0.95", thumb_y=-0.045),
+    Spec(30, "box", (0.03, 0.06, 0.012), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(-0.005, 0.0, 0.012),
+         axis=(1.0, 0.0, 0.0), thumb="dir:0,-1,0.3"),
+    # precision / intermediate, anchored on a fingertip pad
+    Spec(24, "sphere", (0.009,), {"index": "tip", "middle": "curl", "ring": "curl"}, place="pad:index",
+         preset={"index": 0.45, "middle": 0.55, "ring": 0.55}),
+    Spec(9, "box", (0.015, 0.02, 0.006), {"index": "tip", "middle": "curl", "ring": "curl"}, place="pad:index",
+         preset={"index": 0.25, "middle": 0.55, "ring": 0.55}),
+    Spec(14, "sphere", (0.02,), {"index": "tip", "middle": "tip", "ring": "curl"}, place="pad:index,middle",
+         preset={"index": 0.35, "ring": 0.55}),
+    Spec(27, "sphere", (0.03,), {"index": "tip", "middle": "tip", "ring": "tip"}, place="pad:index,middle,ring",
+         preset={"middle": 0.3}),
+    Spec(13, "sphere", (0.034,), {"index": "tip", "middle": "tip", "ring": "tip"}, place="pad:index,middle,ring",
+         preset={"middle": 0.22}, abduction={"index": -0.15, "ring": 0.15}),
+    Spec(8, "box", (0.012, 0.035, 0.01), {"index": "tip", "middle": "tip", "ring": "curl"}, place="pad:index,middle",
+         preset={"index": 0.25, "ring": 0.55}),
+    Spec(6, "box", (0.012, 0.06, 0.01), {"index": "tip", "middle": "tip", "ring": "tip"}, place="pad:index,middle,ring",
+         preset={"middle": 0.25}),
+    Spec(20, "capsule", (0.005, 0.06), {"index": "tip", "middle": "tip", "ring": "curl"}, place="pad:index",
+         preset={"index": 0.35, "ring": 0.55}),
+    Spec(16, "box", (0.02, 0.005, 0.015), {"index": "curl", "middle": "curl", "ring": "curl"}, place="side:index",
+         preset={"index": 0.45, "middle": 0.55, "ring": 0.55}),
+]
+
+
+def _mat(quat):
+    m = np.zeros(9)
+    mujoco.mju_quat2Mat(m, np.asarray(quat, dtype=np.float64))
+    return m.reshape(3, 3)
+
+
+def _quat_from_axes(x_axis, z_hint):
+    """Quaternion of a frame with +x along ``x_axis`` and +z as close to ``z_hint`` as possible."""
+    x = np.asarray(x_axis, float) / np.linalg.norm(x_axis)
+    z = np.asarray(z_hint, float) - np.dot(z_hint, x) * x
+    if np.linalg.norm(z) < 1e-6:
+        z = np.cross(x, [0.0, 1.0, 0.0]) if abs(x[1]) < 0.9 else np.cross(x, [1.0, 0.0, 0.0])
+    z /= np.linalg.norm(z)
+    y = np.cross(z, x)
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.stack([x, y, z], axis=1).reshape(-1))
+    return q
+
+
+class Builder:
+    """A hand plus one movable reference primitive, with distance queries."""
+
+    def __init__(self, hand):
+        self.hand = hand
+        spec = hand.spec()
+        body = spec.worldbody.add_body(name="reference", mocap=True)
+        self.geom_spec = body.add_geom(name="reference", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.01, 0, 0],
+                                       contype=0, conaffinity=0, group=5)
+        self.spec = spec
+        self.kind = None
+
+    def set_primitive(self, kind, size, pos, quat):
+        types = {"sphere": mujoco.mjtGeom.mjGEOM_SPHERE, "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+                 "box": mujoco.mjtGeom.mjGEOM_BOX}
+        self.geom_spec.type = types[kind]
+        self.geom_spec.size = list(size) + [0.0] * (3 - len(size))
+        self.model = self.spec.compile()
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self.ref = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "reference")
+        self.data.mocap_pos[0] = pos
+        self.data.mocap_quat[0] = quat
+        self.kind, self.size, self.pos, self.R = kind, np.asarray(size, float), np.asarray(pos, float), _mat(quat)
+        self.qadr = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)]
+                              for j in self.hand.joint_names])
+        self.colliders = [g for g in range(m.ngeom) if m.geom_group[g] == 3]
+        self.body_of = {g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g]) for g in self.colliders}
+
+    def fk(self, q):
+        self.data.qpos[self.qadr] = q
+        mujoco.mj_kinematics(self.model, self.data)
+
+    def dist(self, geom):
+        fromto = np.zeros(6)
+        d = mujoco.mj_geomDistance(self.model, self.data, geom, self.ref, 0.2, fromto)
+        return d, fromto
+
+    def bodies_min_dist(self, q, bodies):
+        self.fk(q)
+        ds = [self.dist(g)[0] for g in self.colliders if self.body_of[g] in bodies]
+        return min(ds) if ds else np.inf
+
+    def inward_normal(self, p):
+        """Unit normal at object point p pointing into the primitive."""
+        local = self.R.T @ (p - self.pos)
+        if self.kind == "sphere":
+            n = -local
+        elif self.kind == "capsule":
+            n = -(local - np.array([0, 0, np.clip(local[2], -self.size[1], self.size[1])]))
+        else:
+            k = int(np.argmax(np.abs(local) / self.size))
+            n = np.zeros(3)
+            n[k] = -np.sign(local[k])
+        n = self.R @ n
+        return n / np.linalg.norm(n)
+
+    def surface_point(self, direction, along=None):
+        """Point on the primitive surface in ``direction`` from its centre (capsule: at ``along``)."""
+        d = np.asarray(direction, float) / np.linalg.norm(direction)
+        centre = self.pos.copy()
+        if self.kind == "capsule" and along is not None:
+            centre = self.pos + self.R[:, 2] * along
+        if self.kind == "box":
+            local = self.R.T @ d
+            t = np.min(self.size / np.maximum(np.abs(local), 1e-9))
+            return centre + d * t
+        return centre + d * self.size[0]
+
+
+def finger_joints(hand, builder):
+    """finger -> (abduction joint index or None, flexion joint indices) in hand.yaml order."""
+    m, d = builder.model, builder.data
+    builder.fk(np.clip(np.zeros(hand.dof), hand.lower, hand.upper))
+    out = {}
+    for finger, cfg in hand.config.fingers.items():
+        idx = [hand.joint_names.index(j) for j in cfg.joints]
+        axes = [d.xaxis[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, hand.joint_names[i])].copy() for i in idx]
+        abd, flex = None, []
+        for i, axis in zip(idx, axes):
+            # the distal joint is a flexion joint; joints not parallel to it are ab/adduction (or twist)
+            if finger != "thumb" and abd is None and abs(np.dot(axis, axes[-1])) < FLEX_DOT:
+                abd = i
+            else:
+                flex.append(i)
+        out[finger] = (abd, flex)
+    return out
+
+
+def bisect(f, lo, hi, iters=30, scan=48):
+    """First x in [lo, hi] (scanning up from lo) where f(x) drops below GAP; hi if it never does.
+
+    A coarse scan finds the first touching sample (a finger sweeping past an object is not
+    monotone in distance), then bisection refines between it and the previous sample.
+    """
+    if f(lo) < GAP:
+        return lo
+    prev = lo
+    for x in np.linspace(lo, hi, scan)[1:]:
+        if f(x) < GAP:
+            lo, hi = prev, x
+            break
+        prev = x
+    else:
+        return hi
+    for _ in range(iters):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if f(mid) >= GAP else (lo, mid)
+    return lo
+
+
+def close_finger(hand, b, q, finger, flex, mode):
+    bodies_all = list(hand.config.fingers[finger].contact_bodies)
+    lo, hi = hand.safe_lower, hand.safe_upper
+    if mode == "tip":
+        start = q.copy()
+        target = q.copy()
+        target[flex] = hi[flex] * 0.9
+
+        def f(a):
+            return b.bodies_min_dist(start + a * (target - start), bodies_all)
+        a = bisect(f, 0.0, 1.0)
+        return start + a * (target - start)
+    # wrap: proximal joint first, then the next, each until the links it moves touch
+    for j in flex:
+        moved = moved_bodies(b, hand.joint_names[j], bodies_all)
+
+        def f(x, j=j, moved=moved):
+            qq = q.copy()
+            qq[j] = x
+            return b.bodies_min_dist(qq, moved)
+        q[j] = bisect(f, q[j], hi[j])
+    return q
+
+
+def moved_bodies(b, joint, bodies):
+    """The bodies of ``bodies`` that ``joint`` moves (its body and that body's descendants)."""
+    m = b.model
+    jb = m.jnt_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, joint)]
+    out = []
+    for name in bodies:
+        bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+        while bid > 0 and bid != jb:
+            bid = m.body_parentid[bid]
+        if bid == jb:
+            out.append(name)
+    return out
+
+
+def pose_thumb(hand, b, q, thumb_idx, target):
+    """Least squares over the thumb joints: tip site onto ``target``, colliders outside."""
+    m, d = b.model, b.data
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, hand.config.fingers["thumb"].tip_site)
+    bodies = set(hand.config.fingers["thumb"].contact_bodies)
+    geoms = [g for g in b.colliders if b.body_of[g] in bodies]
+    lo, hi = hand.safe_lower[thumb_idx], hand.safe_upper[thumb_idx]
+
+    def resid(x):
+        qq = q.copy()
+        qq[thumb_idx] = x
+        b.fk(qq)
+        r = [(d.site_xpos[site] - target) * 10.0]
+        pen = [min(b.dist(g)[0] - GAP, 0.0) * 30.0 for g in geoms]
+        return np.concatenate(r + [np.array(pen)])
+
+    best = None
+    for frac in (0.3, 0.5, 0.7):
+        x0 = lo + frac * (hi - lo)
+        sol = least_squares(resid, x0, bounds=(lo, hi), diff_step=1e-3, max_nfev=200)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    q = q.copy()
+    q[thumb_idx] = best.x
+    # settle onto the surface: scale the last two joints toward contact
+    b.fk(q)
+    return q, float(np.linalg.norm(d.site_xpos[site] - target))
+
+
+def anchor_frame(hand, b, q, anchors, side):
+    """Mean pad point, mean outward normal and finger direction over the anchor fingers."""
+    frames = [pad_frame(hand, b, q, f, side=side) for f in anchors]
+    p = np.mean([f[0] for f in frames], axis=0)
+    n = np.sum([f[1] for f in frames], axis=0)
+    along = np.sum([f[2] for f in frames], axis=0)
+    return p, n / np.linalg.norm(n), along / np.linalg.norm(along)
+
+
+def primitive_quat(kind, n, along, side, to_root):
+    """Orientation of a pad-anchored primitive: box z (side pinch: y) along the pad normal, x along
+    the finger; capsule axis along the finger; spheres identity."""
+    if kind == "box":
+        return _quat_y_along(n, along) if side else _quat_box_pad(n, np.cross(n, along))
+    if kind == "capsule":
+        return _capsule_quat(_project(along, n))
+    return np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def solve_pinch(hand, b, q, flex, thumb_idx, anchors, width, side):
+    """Least squares over the anchor fingers' flexion and the thumb joints: the thumb pad sits
+    ``width`` in front of the anchors' mean pad (along its normal), the pads facing each other."""
+    idx = list(flex) + list(thumb_idx)
+    lo, hi = hand.safe_lower[idx], hand.safe_upper[idx]
+    q_ref = q.copy()
+
+    def resid(x):
+        qq = q.copy()
+        qq[idx] = x
+        pa, na, _ = anchor_frame(hand, b, qq, anchors, side)
+        pt, nt = pad_frame(hand, b, qq, "thumb")[:2]
+        return np.concatenate([(pt - (pa + width * na)) * 10.0, (nt + na) * 0.03,
+                               (qq[flex] - q_ref[flex]) * 0.003])
+
+    best = None
+    nf = len(flex)
+    for frac in (0.25, 0.45, 0.65):
+        x0 = np.concatenate([q[flex], lo[nf:] + frac * (hi[nf:] - lo[nf:])])
+        sol = least_squares(resid, np.clip(x0, lo, hi), bounds=(lo, hi), diff_step=1e-3, max_nfev=300)
+        if best is None or sol.cost < best.cost:
+            best = sol
+    q = q.copy()
+    q[idx] = best.x
+    return q
+
+
+def thumb_gap(hand, b, q):
+    """Distance (m) between the thumb's colliders and the primitive at q."""
+    return b.bodies_min_dist(q, list(hand.config.fingers["thumb"].contact_bodies))
+
+
+def pad_frame(hand, b, q, finger, side=False):
+    """Pad point and outward pad normal of a finger (or the radial side of its medial link)."""
+    m, d = b.model, b.data
+    b.fk(q)
+    if side:
+        body = hand.config.fingers[finger].contact_bodies[-2]
+        geoms = [g for g in b.colliders if b.body_of[g] == body]
+        g = geoms[0]
+        R = d.geom_xmat[g].reshape(3, 3)
+        size = m.geom_size[g]
+        # the box face whose normal points most to -y (the thumb side)
+        k = int(np.argmax(np.abs(R[1, :])))
+        s = -np.sign(R[1, k])
+        n = R[:, k] * s
+        return d.geom_xpos[g] + n * size[k], n, R[:, 2]
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, hand.config.fingers[finger].tip_site)
+    p = d.site_xpos[site].copy()
+    distal = hand.config.fingers[finger].contact_bodies[-1]
+    caps = [g for g in b.colliders if b.body_of[g] == distal and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE]
+    g = caps[0] if caps else [g for g in b.colliders if b.body_of[g] == distal][0]
+    axis = d.geom_xmat[g].reshape(3, 3)[:, 2]
+    c = d.geom_xpos[g]
+    foot = c + axis * np.dot(p - c, axis)
+    n = p - foot
+    return p, n / np.linalg.norm(n), axis
+
+
+def build(hand, spec: Spec):
+    b = Builder(hand)
+    b.set_primitive("sphere", (0.01,), (1.0, 1.0, 1.0), (1, 0, 0, 0))  # far away while posing
+    joints = finger_joints(hand, b)
+    palm_pos = np.asarray(hand.config.palm_frame.pos)
+    palm_R = _mat(hand.config.palm_frame.quat)
+    to_root = lambda v: palm_R @ np.asarray(v, float)  # noqa: E731
+    q = np.clip(np.zeros(hand.dof), hand.safe_lower, hand.safe_upper)
+    for finger, (abd, flex) in joints.items():
+        if finger == "thumb":
+            continue
+        if abd is not None:
+            q[abd] = np.clip(spec.abduction.get(finger, 0.0), hand.safe_lower[abd], hand.safe_upper[abd])
+        frac = spec.preset.get(finger, 0.0)
+        q[flex] = np.clip(frac * hand.safe_upper[flex], hand.safe_lower[flex], hand.safe_upper[flex])
+    thumb_idx = [hand.joint_names.index(j) for j in hand.config.fingers["thumb"].joints]
+
+    # Palm front edge (largest x of the palm colliders) and the fingers' mid line, palm frame.
+    b.fk(q)
+    palm_geoms = [g for g in b.colliders if b.body_of[g] in hand.config.palm_contact_bodies]
+    front = max(float((palm_R.T @ (b.data.geom_xpos[g] - palm_pos))[0]
+                      + (np.abs(palm_R.T @ b.data.geom_xmat[g].reshape(3, 3)) @ b.model.geom_size[g])[0])
+                for g in palm_geoms)  # box half-extent along the palm x axis
+    anchors = [b.data.xanchor[mujoco.mj_name2id(b.model, mujoco.mjtObj.mjOBJ_JOINT, hand.joint_names[f[0]])]
+               for name, (_, f) in joints.items() if name != "thumb"]
+    mid_y = float((palm_R.T @ (np.mean(anchors, axis=0) - palm_pos))[1])
+    radius = spec.size[0] if spec.kind != "box" else spec.size[0]
+
+    if spec.place == "palm":
+        centre = palm_pos + to_root([front - radius + spec.pos[0], mid_y + spec.pos[1], spec.pos[2] + GAP])
+        axis = to_root(spec.axis)
+        quat = _capsule_quat(axis) if spec.kind == "capsule" else _quat_from_axes(axis, to_root([0, 0, 1]))
+    else:
+        mode, names = spec.place.split(":")
+        anchors = names.split(",")
+        side = mode == "side"
+        size = list(spec.size)
+        thin = (1 if side else 2) if spec.kind == "box" else 0   # the size entry across the pinch
+        anchor_flex = [j for f in anchors for j in joints[f][1]]
+        q = solve_pinch(hand, b, q, anchor_flex, thumb_idx, anchors, 2 * size[thin], side)
+        p, n, along = anchor_frame(hand, b, q, anchors, side)
+        for _ in range(3):  # shrink the primitive until the thumb does not penetrate it
+            centre = p + n * (size[thin] + GAP)
+            quat = primitive_quat(spec.kind, n, along, side, to_root)
+            b.set_primitive(spec.kind, size, centre, quat)
+            pen = thumb_gap(hand, b, q)
+            if pen >= 0:
+                break
+            size[thin] = max(size[thin] + 0.5 * pen - GAP, 0.5 * size[thin])
+        spec = Spec(**{**spec.__dict__, "size": tuple(size)})
+    b.set_primitive(spec.kind, spec.size, centre, quat)
+
+    for finger, (abd, flex) in joints.items():
+        mode = spec.fingers.get(finger)
+        if finger == "thumb" or mode in (None, "open", "curl"):
+            continue
+        q = close_finger(hand, b, q, finger, flex, mode)
+
+    thumb_err = None
+    if spec.place != "palm":
+        thumb_err = thumb_gap(hand, b, q)
+    elif spec.thumb != "open":
+        b.fk(q)
+        if spec.thumb == "opposite":
+            fingers_touching = [p for p, body in _contacts(hand, b, q) if body not in hand.config.fingers["thumb"].contact_bodies]
+            c = np.mean(fingers_touching, axis=0) if fingers_touching else centre + to_root([0, 0, 1])
+            target = b.surface_point(centre - c) if spec.kind != "capsule" else \
+                b.surface_point(_project(centre - c, b.R[:, 2]))
+        else:
+            direction = to_root([float(v) for v in spec.thumb[4:].split(",")])
+            along = None
+            if spec.kind == "capsule" and spec.thumb_y is not None:
+                along = float(np.dot(palm_pos + to_root([0, spec.thumb_y, 0]) - centre, b.R[:, 2]))
+                direction = _project(direction, b.R[:, 2])
+            target = b.surface_point(direction, along)
+        q_thumb, thumb_err = pose_thumb(hand, b, q, thumb_idx, target)
+        q = q_thumb
+    contacts = _contacts(hand, b, q, with_normals=True)
+    groups = hand.contact_groups()
+    touched = sorted({g for g, bodies in groups.items() for _, body, _ in contacts if body in bodies},
+                     key=list(groups).index)
+    gt = taxonomy.grasp_type(spec.feix_id)
+    tpl = Template(
+        hand=hand.name, feix_id=gt.id, name=gt.name, generation=0, q=[float(x) for x in q],
+        contacts=[Contact(body=body, point=tuple(p), normal=tuple(n)) for p, body, n in contacts],
+        required_groups=touched,
+        source=f"scenes/templates/make_templates.py ({spec.kind} {list(spec.size)}, {spec.place})",
+        reference_object=ReferenceObject(kind=spec.kind, size=[float(s) for s in spec.size],
+                                         pos=tuple(float(x) for x in centre), quat=tuple(float(x) for x in quat)),
+    )
+    return tpl, thumb_err
+
+
+def _project(v, n):
+    v = np.asarray(v, float)
+    w = v - np.dot(v, n) * n
+    return w / np.linalg.norm(w)
+
+
+def _capsule_quat(axis):
+    """Quaternion turning +z onto ``axis``."""
+    q = np.zeros(4)
+    mujoco.mju_quatZ2Vec(q, np.asarray(axis, float))
+    return q
+
+
+def _quat_box_pad(n, y_hint):
+    """Box frame: +z along the pad normal n, +y as close to y_hint as possible."""
+    z = n / np.linalg.norm(n)
+    y = _project(y_hint, z)
+    x = np.cross(y, z)
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.stack([x, y, z], axis=1).reshape(-1))
+    return q
+
+
+def _quat_y_along(n, x_hint):
+    """Box frame: +y along n (the thin axis of a side pinch), +x as close to x_hint as possible."""
+    y = n / np.linalg.norm(n)
+    x = _project(x_hint, y)
+    z = np.cross(x, y)
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.stack([x, y, z], axis=1).reshape(-1))
+    return q
+
+
+def _contacts(hand, b, q, with_normals=False):
+    """(point, body[, normal]) for every hand body within TOUCH of the primitive."""
+    b.fk(q)
+    best = {}
+    for g in b.colliders:
+        d, fromto = b.dist(g)
+        body = b.body_of[g]
+        if d <= TOUCH and (body not in best or d < best[body][0]):
+            best[body] = (d, fromto[:3].copy(), fromto[3:].copy())
+    out = []
+    for body, (d, p_hand, p_obj) in best.items():
+        if with_normals:
+            out.append((p_hand, body, b.inward_normal(p_obj)))
+        else:
+            out.append((p_hand, body))
+    return out
+
+
+def main(hands):
+    for name in hands:
+        hand = load_hand(name)
+        for spec in SPECS:
+            tpl, thumb_err = build(hand, spec)
+            path = save_template(tpl, hand)
+            err = "" if thumb_err is None else f", thumb target miss {thumb_err * 1e3:.1f} mm"
+            print(f"{name} {tpl.slug}: {len(tpl.contacts)} contacts, groups {tpl.required_groups}{err} -> {path.name}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:] or ["allegro", "leap"])

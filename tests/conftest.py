@@ -1,0 +1,37 @@
+"""Shared fixtures: hands, objects and the bundled example grasps (real files, real physics)."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+@pytest.fixture(scope="session")
+def allegro():
+    from dexfactory.scene.hands import load_hand
+
+    return load_hand("allegro")
+
+
+@pytest.fixture(scope="session")
+def leap():
+    from dexfactory.scene.hands import load_hand
+
+    return load_hand("leap")
+
+
+@pytest.fixture(scope="session")
+def tennis_ball():
+    from dexfactory.scene.objects import get_object
+
+    return get_object("tennis_ball")
+
+
+@pytest.fixture(scope="session")
+def example_groups():
+    from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
+
+    return {(g.hand, g.object): g for g in load_grasp_file(resolve_grasp_file("examples"))}

@@ -1,0 +1,116 @@
+"""Stage-1 global object alignment on real templates and objects (small batches, few steps)."""
+
+import numpy as np
+import pytest
+
+from dexfactory.errors import ConfigError
+from dexfactory.scene.hands import load_hand
+from dexfactory.scene.objects import ObjectAsset, Part
+from dexfactory.synth import align as A
+from dexfactory.synth.templates import load_templates, template_arrays
+
+CFG = A.AlignConfig(steps=30, batch_size=8, qp_iters=100)  # one chunk shape for every call below
+
+
+def sphere(radius, name="ball"):
+    return ObjectAsset(name, "ball", 2 * radius, 0.1, (Part("sphere", np.array([radius]), np.zeros(3),
+                                                            np.array([1.0, 0, 0, 0])),))
+
+
+@pytest.fixture(scope="module")
+def allegro():
+    return load_hand("allegro")
+
+
+@pytest.fixture(scope="module")
+def pinch_and_power(allegro):
+    return load_templates(allegro, types=[24, 11])
+
+
+@pytest.fixture(scope="module")
+def result(allegro, pinch_and_power):
+    # One sphere sized like each template's reference primitive.
+    objs = [sphere(t.reference_object.size[0], f"ball_{t.feix_id}") for t in pinch_and_power]
+    return A.align(allegro, pinch_and_power, objs, n_seeds=8, seed=0, scale_range=(0.8, 1.2), config=CFG), objs
+
+
+def test_sphere_converges_onto_pinch_and_power_sphere_templates(result, pinch_and_power):
+    res, _ = result
+    for ti in range(len(pinch_and_power)):
+        own = (res.template_index == ti) & (res.object_index == ti)
+        assert res.contact_error[own].min() < 1e-3
+        assert res.accepted[own].any(), pinch_and_power[ti].slug
+        best = np.flatnonzero(own & res.accepted)
+        assert np.all(res.object_scale[best] >= 0.8 - 1e-6) and np.all(res.object_scale[best] <= 1.2 + 1e-6)
+    assert np.all(res.selected <= res.accepted)
+    assert np.all(np.abs(np.linalg.norm(res.object_quat, axis=1) - 1) < 1e-6)
+
+
+def test_accepted_contacts_lie_on_the_object(result):
+    res, objs = result
+    kept = res.subset(res.accepted)
+    pts = kept.contact_points_object()
+    for i in range(len(kept)):
+        obj = objs[kept.object_index[i]]
+        m = kept.contact_mask[i]
+        d = obj.signed_distance(pts[i][m], scale=kept.object_scale[i])
+        assert np.abs(d).max() < 1e-3 + 1e-5
+
+
+def test_root_pose_inverts_object_pose(result):
+    res, _ = result
+    kept = res.subset(res.accepted)
+    root_pos, root_quat = kept.root_pose_in_object()
+    R_root = A.quat_to_mat(root_quat)
+    # hand-frame surface points -> object frame via the root pose == contact_points_object()
+    via_root = np.einsum("nij,nkj->nki", R_root, kept.surface_points) + root_pos[:, None, :]
+    np.testing.assert_allclose(via_root, kept.contact_points_object(), atol=1e-6)
+
+
+def test_wrong_scale_range_rejects(allegro, pinch_and_power):
+    # Same shapes as the fixture (2 templates x 2 spheres x 8 seeds): reuses its compilation.
+    tiny = [sphere(0.1 * t.reference_object.size[0], f"tiny_{t.feix_id}") for t in pinch_and_power]
+    res = A.align(allegro, pinch_and_power, tiny, n_seeds=8, seed=0, scale_range=(0.8, 1.2), config=CFG)
+    assert not res.accepted.any()
+    assert res.contact_error.min() > 1e-3
+    with pytest.raises(ConfigError):
+        A.align(allegro, pinch_and_power, tiny, n_seeds=8, seed=0, scale_range=(1.2, 0.8), config=CFG)
+
+
+def test_batched_equals_per_candidate(allegro, pinch_and_power):
+    arrays = template_arrays(allegro, pinch_and_power)
+    objs = [sphere(t.reference_object.size[0], f"ball_{t.feix_id}") for t in pinch_and_power]
+    oa = A.ObjectArrays.from_objects(objs)
+    rng = np.random.default_rng(3)
+    pairs = np.array([[0, 0], [1, 1]], np.int64)
+    R0, t0 = A.make_seeds(arrays, objs, pairs, 3, rng, 1.0, 3)
+    tidx = oidx = np.repeat([0, 1], 3)
+    batched = A.optimise_candidates(arrays, oa, tidx, oidx, R0, t0, 0.8, 1.2, CFG)
+    for i in (0, 4):
+        one = A.optimise_candidates(arrays, oa, tidx[i:i + 1], oidx[i:i + 1], R0[i:i + 1], t0[i:i + 1], 0.8, 1.2, CFG)
+        for key in ("t", "s", "contact_error", "normal_error", "penetration"):
+            np.testing.assert_allclose(batched[key][i], one[key][0], atol=2e-5)
+
+
+def test_fps_keeps_k_distinct_poses():
+    rng = np.random.default_rng(0)
+    centres = rng.normal(size=(5, 10)) * 10
+    feats = np.repeat(centres, 20, axis=0) + rng.normal(size=(100, 10)) * 1e-3
+    idx = A.farthest_point_indices(feats, 5)
+    assert len(set(idx)) == 5
+    assert sorted(set(idx // 20)) == [0, 1, 2, 3, 4]  # one per cluster
+    assert len(A.farthest_point_indices(feats[:3], 5)) == 3
+    q = A.mat_to_quat(A._axis_angle(rng.normal(size=(6, 3)), rng.uniform(0, 3, 6)))
+    f = A.pose_features(rng.normal(size=(6, 3)), q, np.ones(6), np.ones(6))
+    assert len(set(A.farthest_point_indices(f, 4))) == 4
+
+
+def test_rotation_helpers_round_trip():
+    rng = np.random.default_rng(1)
+    R = A._axis_angle(rng.normal(size=(20, 3)), rng.uniform(-3, 3, 20))
+    np.testing.assert_allclose(A.quat_to_mat(A.mat_to_quat(R)), R, atol=1e-9)
+    u, v = rng.normal(size=(20, 3)), rng.normal(size=(20, 3))
+    v[0] = -u[0]  # antiparallel case
+    Rb = A._rotation_between(u, v)
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", Rb, u / np.linalg.norm(u, axis=1, keepdims=True)),
+                               v / np.linalg.norm(v, axis=1, keepdims=True), atol=1e-9)

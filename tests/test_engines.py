@@ -1,0 +1,94 @@
+"""Scene assembly and the cpu engine: schedules, per-world parameters, forking."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from dexfactory.randomize import nominal
+from dexfactory.scene.assemble import assemble
+from dexfactory.sim import Phase, Schedule, State, make_backend, world_fields
+
+
+@pytest.fixture(scope="module")
+def scene(allegro, tennis_ball):
+    return assemble(allegro, tennis_ball)
+
+
+def test_assembly_is_mocap_rooted_with_explicit_pairs(scene, allegro):
+    m = scene.model
+    assert m.nmocap == 1 and m.neq == 1  # the hand root is welded to its mocap body
+    assert m.body_mocapid[scene.body_id("palm")] == -1 and m.body_mocapid[scene.body_id("hand_mocap")] == scene.mocap_id
+    assert m.nu == allegro.dof == 16
+    assert len(scene.hand_pairs) == len(scene.hand_collider_geoms) * len(scene.object_geoms)
+    assert np.all(m.geom_contype == 0) and np.all(m.geom_conaffinity == 0)  # only the pairs collide
+    assert m.opt.timestep == pytest.approx(0.004) and np.allclose(m.opt.gravity, 0)
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and m.opt.impratio == pytest.approx(10)
+    assert m.body_mass[scene.object_body] == pytest.approx(0.1)
+    assert np.all(m.pair_dim[scene.hand_pairs] == 4)
+
+
+def test_table_and_fixed_object(allegro, tennis_ball):
+    s = assemble(allegro, tennis_ball, table=True, object_joint="fixed")
+    assert s.object_qpos_adr == -1 and len(s.table_pairs) == len(s.object_geoms)
+
+
+def test_position_control_ramp_reaches_target(scene, allegro):
+    w = 3
+    q0 = np.zeros((w, 16)).clip(allegro.safe_lower, allegro.safe_upper)
+    target = q0 + np.linspace(0.1, 0.4, w)[:, None] * (allegro.safe_upper - q0)
+    state = State.initial(scene.model, scene.initial_qpos(q0, root_pos=[0.0, 0.0, 0.3]), ctrl=q0, mocap_pos=np.array([[[0.0, 0.0, 0.3]]] * w))
+    r = make_backend("cpu").run(scene, Schedule((Phase("close", 200, ctrl=target, record_every=50), Phase("hold", 150))), state)
+    assert r.records["qpos"].shape == (w, 5, scene.model.nq)
+    assert r.record_phase == ["close"] * 4 + ["hold"]
+    err = np.abs(r.final.qpos[:, scene.hand_qpos_adr] - target).max()
+    assert err < 0.05 and not r.diverged.any()
+
+
+def test_object_force_accelerates_a_free_object(scene):
+    w = 2
+    q = np.zeros((w, 16))
+    state = State.initial(scene.model, scene.initial_qpos(q, root_pos=[0.0, 0.0, 0.5]), ctrl=q, mocap_pos=np.array([[[0.0, 0.0, 0.5]]] * w))
+    force = np.array([[1.0, 0, 0], [0, 0, -2.0]])  # 1 N and 2 N on 0.1 kg for 0.2 s
+    r = make_backend("cpu").run(scene, Schedule((Phase("push", 50, object_force=force),)), state)
+    a = scene.object_qpos_adr
+    t = 50 * scene.model.opt.timestep
+    expected = 0.5 * (force / 0.1) * t**2
+    assert np.allclose(r.final.qpos[:, a : a + 3], expected, rtol=0.05, atol=1e-4)
+
+
+def test_forking_continues_exactly(scene):
+    """Running 2 x 50 steps with a fork in between equals running 100 steps.
+
+    Equal to the solver's tolerance: the constraint solver's warm start does not cross runs.
+    """
+    q = np.zeros((1, 16))
+    state = State.initial(scene.model, scene.initial_qpos(q, root_pos=[0.0, 0.0, 0.5]), ctrl=q, mocap_pos=np.array([[[0.0, 0.0, 0.5]]]))
+    be = make_backend("cpu")
+    push = lambda n, w: Schedule((Phase("p", n, object_force=np.tile([0.3, 0.2, 0.1], (w, 1))),))  # noqa: E731
+    full = be.run(scene, push(100, 1), state).final
+    half = be.run(scene, push(50, 1), state).final.repeat(3)
+    rest = be.run(scene, push(50, 3), half).final
+    assert np.allclose(rest.qpos, full.qpos, atol=1e-5)
+    assert np.allclose(rest.qpos[0], rest.qpos[2], atol=1e-12)  # the three forks are identical
+
+
+def test_world_params_change_the_physics_per_world(scene):
+    """A heavier object in world 1 moves less under the same force."""
+    p = nominal(2)
+    p.object_mass[1] = 0.4
+    fields = world_fields(scene, p)
+    assert fields["body_mass"][1, scene.object_body] == pytest.approx(0.4)
+    q = np.zeros((2, 16))
+    state = State.initial(scene.model, scene.initial_qpos(q, root_pos=[0.0, 0.0, 0.5]), ctrl=q, mocap_pos=np.array([[[0.0, 0.0, 0.5]]] * 2))
+    r = make_backend("cpu").run(scene, Schedule((Phase("push", 50, object_force=np.tile([1.0, 0, 0], (2, 1))),)), state, params=p)
+    a = scene.object_qpos_adr
+    x = r.final.qpos[:, a]
+    assert x[1] == pytest.approx(x[0] / 4, rel=0.05)
+
+
+def test_bad_phase_shapes_are_rejected(scene):
+    state = State.initial(scene.model, scene.initial_qpos(np.zeros((2, 16))), ctrl=np.zeros(16))
+    with pytest.raises(ValueError, match="ctrl has shape"):
+        make_backend("cpu").run(scene, Schedule((Phase("x", 10, ctrl=np.zeros((3, 16))),)), state)
+    with pytest.raises(ValueError, match="multiple of record_every"):
+        Phase("x", 10, record_every=3)

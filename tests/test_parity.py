@@ -1,0 +1,54 @@
+"""The cpu and mjx engines run the same grasps to the same labels and near-equal trajectories.
+
+MJX under JAX compiles for about a minute on a 2-core CPU, so this test keeps two grasps and
+reuses one backend (its compiled phases are cached).
+"""
+
+import numpy as np
+import pytest
+
+from dexfactory.scene.assemble import assemble
+from dexfactory.sim import Phase, Schedule, State, make_backend
+from dexfactory.validate import Grasps, disturbance_test
+
+pytestmark = pytest.mark.mjx
+
+# Stated tolerance over a 0.4 s closing phase (dt 4 ms): object position within 2 mm, hand joints
+# within 0.05 rad. The engines differ in contact generation (MJX-JAX collides boxes as meshes by
+# SAT), float32 vs float64, and solver warm starts; beyond that they should agree.
+OBJECT_TOL = 0.002
+JOINT_TOL = 0.05
+
+
+@pytest.fixture(scope="module")
+def mjx_backend():
+    return make_backend("mjx", impl="jax")
+
+
+@pytest.fixture(scope="module")
+def two_grasps(example_groups):
+    g = example_groups[("allegro", "tennis_ball")].grasps.take([0])
+    opened = Grasps(g.root_pos, g.root_quat, g.pregrasp_q, g.pregrasp_q, g.pregrasp_q)
+    return Grasps(*(np.concatenate([getattr(g, k), getattr(opened, k)]) for k in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")))
+
+
+def test_trajectories_match_on_a_short_run(allegro, tennis_ball, two_grasps, mjx_backend):
+    scene = assemble(allegro, tennis_ball)
+    g = two_grasps
+    state = State.initial(scene.model, scene.initial_qpos(g.pregrasp_q, root_pos=g.root_pos, root_quat=g.root_quat), ctrl=g.pregrasp_q, mocap_pos=g.root_pos[:, None], mocap_quat=g.root_quat[:, None])
+    sched = Schedule((Phase("grasp", 100, ctrl=g.grasp_q, record_every=10),))
+    cpu = make_backend("cpu").run(scene, sched, state)
+    mjx = mjx_backend.run(scene, sched, state)
+    a = scene.object_qpos_adr
+    obj_err = np.abs(cpu.records["qpos"][..., a : a + 3] - mjx.records["qpos"][..., a : a + 3]).max()
+    joint_err = np.abs(cpu.records["qpos"][..., scene.hand_qpos_adr] - mjx.records["qpos"][..., scene.hand_qpos_adr]).max()
+    assert obj_err < OBJECT_TOL, obj_err
+    assert joint_err < JOINT_TOL, joint_err
+
+
+def test_success_labels_agree(allegro, tennis_ball, two_grasps, mjx_backend):
+    cpu = disturbance_test(allegro, tennis_ball, two_grasps, engine="cpu", replicas=0)
+    mjx = disturbance_test(allegro, tennis_ball, two_grasps, engine=mjx_backend, replicas=0)
+    assert list(cpu.success) == [True, False]
+    assert np.array_equal(cpu.success, mjx.success)
+    assert np.abs(cpu.disp[0] - mjx.disp[0]).max() < 0.01

@@ -1,0 +1,129 @@
+"""Stage 2 on the real cpu engine: springs close a pinch, filters reject, squeeze presses, pregrasp clears."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from dexfactory.scene.assemble import assemble
+from dexfactory.scene.hands import load_hand
+from dexfactory.scene.objects import load_object_set
+from dexfactory.sim import make_backend
+from dexfactory.synth.config import RefineConfig
+from dexfactory.synth.refine import (ACCEPTED, MISSING_CONTACT, PENETRATION, RefineInputs, _collider_distances,
+                                     _place, group_bits, refine, scene_info)
+
+
+@pytest.fixture(scope="module")
+def pinch():
+    """An egg held between the index and thumb pads of a half-closed Allegro (a tip pinch).
+
+    The egg is centred between the two fingertip sites, which are ~5.6 cm apart while the egg
+    is ~4.3 cm wide, so the springs must close both fingers by a few millimetres.
+    """
+    hand = load_hand("allegro")
+    egg = next(o for o in load_object_set("household") if o.id == "egg")
+    scene = assemble(hand, egg, scale=1.0, object_joint="fixed")
+    m, d = scene.model, mujoco.MjData(scene.model)
+    q = (hand.lower + hand.upper) / 2
+    q[12] = 1.2
+    d.qpos[scene.hand_qpos_adr] = q
+    mujoco.mj_kinematics(m, d)
+    sites = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, s) for s in ("index_tip", "thumb_tip")]
+    bodies = [int(m.site_bodyid[s]) for s in sites]
+    local = [d.xmat[b].reshape(3, 3).T @ (d.site_xpos[s] - d.xpos[b]) for s, b in zip(sites, bodies)]
+    centre = d.site_xpos[sites].mean(axis=0)
+    return dict(hand=hand, egg=egg, scene=scene, q=q, bodies=bodies, local=np.array(local), centre=centre)
+
+
+def _inputs(p, offsets, required=("index", "thumb")):
+    n = len(offsets)
+    info = scene_info(p["scene"])
+    return RefineInputs(
+        root_pos=-p["centre"][None] + np.asarray(offsets, dtype=float),
+        root_quat=np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),
+        q=np.tile(p["q"], (n, 1)),
+        contact_body=np.tile(p["bodies"], (n, 1)),
+        contact_local=np.tile(p["local"], (n, 1, 1)),
+        required_bits=np.full(n, group_bits(info, required)),
+    )
+
+
+@pytest.fixture(scope="module")
+def refined(pinch):
+    inputs = _inputs(pinch, [[0, 0, 0], [0, 0, 0.004], [0.004, 0, 0]])
+    return inputs, refine(pinch["scene"], make_backend("cpu"), inputs, RefineConfig())
+
+
+def test_springs_close_the_pinch_onto_the_object(pinch, refined):
+    inputs, res = refined
+    scene = pinch["scene"]
+    info = scene_info(scene)
+    d = mujoco.MjData(scene.model)
+    assert (res.reason == ACCEPTED).all(), res.reason
+    for i in range(len(inputs)):
+        _place(scene, d, inputs.root_pos[i], inputs.root_quat[i], inputs.q[i])
+        before, _, _ = _collider_distances(scene, d, info, 0.05)
+        _place(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.grasp_q[i])
+        after, _, _ = _collider_distances(scene, d, info, 0.05)
+        for group in ("index", "thumb"):
+            on_group = info.collider_group == info.group_names.index(group)
+            assert after[on_group].min() <= 0.002  # the refined one does, within 2 mm
+        assert after.min() >= -0.001  # and does not penetrate
+        assert before.min() < -0.005 or before.min() > 0.003  # the template pose was off the surface
+        assert np.abs(res.grasp_q[i] - inputs.q[i]).max() > 0.01  # the fingers moved
+    assert (res.max_penetration <= 1e-3).all()
+    assert (res.qp_residual <= 1e-3).all()
+    bits = group_bits(info, ["index", "thumb"])
+    assert ((res.finger_contacts & bits) == bits).all()
+    assert (res.n_contacts >= 2).all()
+    assert res.physics_steps > 0
+
+
+def test_rejects_missing_group_and_penetration(pinch):
+    # Requiring the ring finger (which the springs never pull) -> missing contact; pushing the
+    # palm 2 cm into the egg -> penetration the fingers cannot undo.
+    missing = _inputs(pinch, [[0, 0, 0]], required=("index", "thumb", "ring"))
+    res = refine(pinch["scene"], make_backend("cpu"), missing, RefineConfig())
+    assert res.reason.tolist() == [MISSING_CONTACT]
+    scene = pinch["scene"]
+    d = mujoco.MjData(scene.model)
+    palm_face = np.asarray(pinch["hand"].config.palm_frame.pos)
+    deep = _inputs(pinch, [[0.0, 0.0, 0.0]])
+    deep.root_pos[:] = -(palm_face + [0.0, 0.0, 0.012])  # egg centre 1.2 cm off the palm face: ~1 cm deep
+    res = refine(scene, make_backend("cpu"), deep, RefineConfig())
+    assert res.reason.tolist() == [PENETRATION]
+    assert res.max_penetration[0] > 1e-3
+
+
+def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
+    inputs, res = refined
+    scene = pinch["scene"]
+    m = scene.model
+    info = scene_info(scene)
+    d = mujoco.MjData(m)
+    for i in range(len(inputs)):
+        # Hold the pose with ctrl = grasp_q, then with ctrl = squeeze_q: the squeeze must press.
+        forces = []
+        for ctrl in (res.grasp_q[i], res.squeeze_q[i]):
+            mujoco.mj_resetData(m, d)
+            d.qpos[scene.hand_qpos_adr] = res.grasp_q[i]
+            d.mocap_pos[scene.mocap_id] = inputs.root_pos[i]
+            d.mocap_quat[scene.mocap_id] = inputs.root_quat[i]
+            d.ctrl[scene.actuator_ids] = ctrl
+            for _ in range(100):
+                mujoco.mj_step(m, d)
+            f6 = np.zeros(6)
+            total = 0.0
+            for c in range(d.ncon):
+                mujoco.mj_contactForce(m, d, c, f6)
+                total += f6[0]
+            forces.append(total)
+        assert forces[1] > forces[0] + 0.5, forces
+        _place(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.pregrasp_q[i])
+        dist, _, _ = _collider_distances(scene, d, info, 0.05, which=info.finger_collider)
+        at_limit = np.isclose(res.pregrasp_q[i], info.lower) | np.isclose(res.pregrasp_q[i], info.upper)
+        assert dist[info.finger_collider].min() >= 0.04 - 1e-6 or at_limit.any()
+        assert res.pregrasp_clearance[i] == pytest.approx(dist[info.finger_collider].min(), abs=1e-6)
+        assert np.all(res.pregrasp_q[i] >= info.lower - 1e-9) and np.all(res.pregrasp_q[i] <= info.upper + 1e-9)

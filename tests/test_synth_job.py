@@ -1,0 +1,151 @@
+"""The synthesis job end to end on the cpu engine: a tiny job, resume after a real kill, labels re-validated."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from dexfactory.data import load_manifest, open_grasps
+from dexfactory.errors import DataError
+from dexfactory.resources import tree
+from dexfactory.synth.config import load_config
+from dexfactory.synth.pipeline import run_job
+
+pytest.importorskip("dexfactory.synth.templates", reason="templates (synth A) not in the tree yet")
+
+OBJECTS = ("tennis_ball", "soda_can", "juice_box")
+TYPES = "1,3,11,14,24"  # large diameter, medium wrap, power sphere, tripod, tip pinch
+
+
+def tiny_config(tmp: Path, **extra) -> Path:
+    """A job config (YAML) small enough for a CPU test: 3 objects, a few types, one scale."""
+    household = yaml.safe_load((tree("scenes") / "objects" / "household.yaml").read_text())
+    household["objects"] = [o for o in household["objects"] if o["id"] in OBJECTS]
+    household["name"] = "tiny"
+    objects = tmp / "tiny_objects.yaml"
+    objects.write_text(yaml.safe_dump(household))
+    cfg = {
+        "objects": str(objects), "types": TYPES, "n": 1_000_000, "replicas": 1, "max_rounds": 2,
+        "candidates_per_round": 24, "align_seeds": 4, "max_chunk": 6,
+        "refine": {"scale_bins": [1.0]}, "growth": {"per_type": 2},
+    } | extra
+    path = tmp / "job.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+@pytest.fixture(scope="module")
+def job(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("synth")
+    cfg_path = tiny_config(tmp)
+    out = tmp / "job"
+    summary = run_job(load_config(cfg_path), out)
+    return dict(tmp=tmp, cfg_path=cfg_path, out=out, summary=summary)
+
+
+def _cli(cfg_path: Path, out: Path) -> list[str]:
+    return [sys.executable, "-m", "dexfactory.synth.cli", "--config", str(cfg_path), "--out", str(out), "--quiet"]
+
+
+def test_tiny_job_writes_shards_manifest_and_report(job):
+    out = job["out"]
+    manifest = load_manifest(out)
+    assert manifest["complete"]
+    assert manifest["total_rows"] > 0
+    assert manifest["total_rows"] == sum(s["rows"] for s in manifest["shards"])
+    grasps = open_grasps(out)
+    assert len(grasps) == manifest["total_rows"]
+    assert int(grasps["success"].sum()) == manifest["total_success"]
+    assert set(grasps["grasp_type"]) <= {1, 3, 11, 14, 24}
+    assert set(grasps["object_id"]) <= set(OBJECTS)
+    n = len(grasps)
+    assert grasps["grasp_q"].shape == (n, 16) and grasps["tactile_depth"].shape[:2] == (n, 3)
+    assert grasps["tactile_contact"].dtype == bool
+    assert (grasps["code_version"] != "").all() and (grasps["template_id"] != "").all()
+    assert (grasps["qp_residual"] <= 1e-3).all() and (grasps["max_penetration"] <= 1e-3).all()
+    assert ((grasps["soft_success"] >= 0) & (grasps["soft_success"] <= 1)).all()
+    assert "friction" in grasps.params and grasps.params["friction"].shape == (n, 1)
+    # Tactile: pads pressed in at the squeeze register contact on some grasps.
+    assert grasps["tactile_contact"].any()
+    report = (out / "report.md").read_text()
+    assert "Per grasp type" in report and "Per-round acceptance" in report
+    for png in ("acceptance_per_type.png", "per_round_acceptance.png", "throughput.png"):
+        assert (out / png).stat().st_size > 1000
+    # Rounds: both rounds ran, and round 1 was planned with grown templates when round 0 had successes.
+    rounds = manifest["state"]["rounds"]
+    assert set(rounds) == {"0", "1"}
+    if any(s["success"] for s in manifest["shards"] if s["round"] == 0):
+        assert rounds["1"]["grown_templates"] > 0
+
+
+def test_stored_labels_agree_with_independent_revalidation(job):
+    from dexfactory.scene.hands import load_hand
+    from dexfactory.scene.objects import load_object_set
+    from dexfactory.validate.disturbance import Grasps, disturbance_test
+
+    grasps = open_grasps(job["out"])
+    hand = load_hand("allegro")
+    objects = {o.id: o for o in load_object_set(load_manifest(job["out"])["config"]["objects"])}
+    rng = np.random.default_rng(0)
+    sample = rng.choice(len(grasps), size=min(24, len(grasps)), replace=False)
+    checked = 0
+    for oid in sorted(set(grasps["object_id"][sample])):
+        rows = sample[grasps["object_id"][sample] == oid]
+        g = Grasps(root_pos=grasps["root_pos"][rows], root_quat=grasps["root_quat"][rows],
+                   pregrasp_q=grasps["pregrasp_q"][rows], grasp_q=grasps["grasp_q"][rows],
+                   squeeze_q=grasps["squeeze_q"][rows], object_scale=grasps["object_scale"][rows])
+        fresh = disturbance_test(hand, objects[oid], g, engine="cpu", replicas=0, randomization="none")
+        np.testing.assert_array_equal(fresh.success, grasps["success"][rows])
+        np.testing.assert_allclose(fresh.disp, np.minimum(grasps["disp"][rows], 1e3), atol=1e-4, rtol=1e-3)
+        checked += len(rows)
+    assert checked == len(sample)
+
+
+def test_restart_with_other_config_is_a_data_error(job):
+    cfg = load_config(job["cfg_path"], seed=99)
+    with pytest.raises(DataError, match="different config.*seed"):
+        run_job(cfg, job["out"])
+
+
+def test_killed_job_resumes_without_loss_or_duplicates(job):
+    out = job["tmp"] / "killed"
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    proc = subprocess.Popen(_cli(job["cfg_path"], out), env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    shards = 0
+    while time.time() < deadline and proc.poll() is None:
+        try:
+            shards = sum(1 for s in json.loads((out / "manifest.json").read_text())["shards"])
+        except (FileNotFoundError, json.JSONDecodeError):
+            shards = 0
+        if shards >= 2:
+            break
+        time.sleep(0.05)
+    assert proc.poll() is None, "the job finished before it could be killed: " + proc.stdout.read().decode()[-2000:]
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    partial = load_manifest(out)
+    assert not partial["complete"] and 0 < len(partial["shards"]) < len(load_manifest(job["out"])["shards"])
+
+    done = subprocess.run(_cli(job["cfg_path"], out), env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    resumed, reference = load_manifest(out), load_manifest(job["out"])
+    assert resumed["complete"]
+    assert [(s["round"], s["chunk"], s["rows"]) for s in resumed["shards"]] == \
+        [(s["round"], s["chunk"], s["rows"]) for s in reference["shards"]]
+    a, b = open_grasps(out), open_grasps(job["out"])
+    key = lambda g: np.lexsort((g["grasp_q"][:, 0], g["template_id"], g["object_id"]))  # noqa: E731
+    ia, ib = key(a), key(b)
+    assert a["template_id"][ia].tolist() == b["template_id"][ib].tolist()
+    np.testing.assert_allclose(a["grasp_q"][ia], b["grasp_q"][ib], atol=1e-6)
+    np.testing.assert_array_equal(a["success"][ia], b["success"][ib])
+    assert sorted(p.name for p in out.glob("grasps-*")) == sorted(s["file"] for s in resumed["shards"] if s["file"])

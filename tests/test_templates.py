@@ -1,0 +1,105 @@
+"""Grasp templates: every shipped template loads and is consistent with its hand; bad ones are rejected."""
+
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+
+from dexfactory import taxonomy
+from dexfactory.errors import ConfigError
+from dexfactory.scene.hands import load_hand
+from dexfactory.synth.templates import (HandGeometry, load_templates, read_template, save_template,
+                                        template_arrays, template_dir, template_id)
+
+HOUSEHOLD_IDS = {3, 16, 24, 14, 11, 1, 2, 15, 17}
+
+
+@pytest.fixture(scope="module", params=["allegro", "leap"])
+def hand(request):
+    return load_hand(request.param)
+
+
+def test_all_templates_load_and_cover_the_taxonomy(hand):
+    templates = load_templates(hand)
+    ids = {t.feix_id for t in templates}
+    assert len(ids) >= 12
+    assert {taxonomy.grasp_type(i).category for i in ids} == {"power", "intermediate", "precision"}
+    assert HOUSEHOLD_IDS <= ids
+    assert ids & {9, 30}
+    for t in templates:
+        assert t.hand == hand.name and t.generation == 0
+        assert set(t.required_groups) <= set(hand.contact_groups())
+        assert "thumb" in t.required_groups or t.feix_id in (15, 17, 2)  # hook / extension need no thumb
+    assert len({template_id(t) for t in templates}) == len(templates)
+
+
+def test_contacts_sit_on_the_collider_surface_with_inward_normals(hand):
+    geo = HandGeometry(hand)
+    for t in load_templates(hand):
+        geo.set_q(np.asarray(t.q))
+        p, n = t.contact_arrays()
+        for (point, normal), c in zip(zip(p, n), t.contacts):
+            assert abs(geo.body_distance(c.body, point[None])[0]) <= 3e-3
+            # a step along the normal (into the object) leaves the hand collider
+            assert geo.body_distance(c.body, (point + 2e-3 * normal)[None])[0] > 0.0
+        np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, atol=1e-6)
+
+
+def test_type_filter(hand):
+    pinch = load_templates(hand, types=[24])
+    assert [t.feix_id for t in pinch] == [24]
+    power = load_templates(hand, types="power")
+    assert power and all(t.grasp_type.category == "power" for t in power)
+
+
+def _broken(tmp_path, hand, edit):
+    src = template_dir(hand.name) / "24_tip_pinch.yaml"
+    shutil.copy(src, tmp_path / src.name)
+    data = yaml.safe_load(src.read_text())
+    edit(data)
+    (tmp_path / src.name).write_text(yaml.safe_dump(data))
+    return tmp_path
+
+
+@pytest.mark.parametrize("edit, field", [
+    (lambda d: d["contacts"][0].update(body="no_such_body"), "contacts.0.body"),
+    (lambda d: d["contacts"][0].update(point=[p + 0.01 * n for p, n in zip(d["contacts"][0]["point"],
+                                                                            d["contacts"][0]["normal"])]),
+     "contacts.0.point"),
+    (lambda d: d["q"].__setitem__(1, 10.0), "q.1"),
+    (lambda d: d.update(feix_id=99), "feix_id"),
+    (lambda d: d.update(name="Power Sphere"), "name"),
+    (lambda d: d.update(required_groups=["pinky"]), "required_groups"),
+    (lambda d: d.update(q=d["q"][:-1]), "'q'"),
+    (lambda d: d.update(hand="shadow"), "hand"),
+    (lambda d: d["contacts"][0].update(normal=[0, 0, 0]), "contacts.0.normal"),
+])
+def test_rejects_bad_templates(tmp_path, edit, field):
+    hand = load_hand("allegro")
+    directory = _broken(tmp_path, hand, edit)
+    with pytest.raises(ConfigError) as err:
+        load_templates(hand, directory=directory)
+    assert "24_tip_pinch.yaml" in str(err.value) and field in str(err.value)
+
+
+def test_save_is_atomic_round_trip(tmp_path):
+    hand = load_hand("allegro")
+    tpl = load_templates(hand, types=[3])[0]
+    grown = tpl.model_copy(update={"generation": 1})
+    path = save_template(grown, hand, directory=tmp_path)
+    assert path.name.startswith("03_medium_wrap_g1_") and not list(tmp_path.glob(".*.tmp"))
+    back = read_template(path)
+    assert template_id(back) == template_id(grown)
+    np.testing.assert_allclose(back.q, grown.q, atol=1e-6)
+    assert [t.generation for t in load_templates(hand, directory=tmp_path)] == [1]
+    assert load_templates(hand, directory=tmp_path, generations=0) == []
+
+
+def test_template_arrays_pad_contacts(hand):
+    templates = load_templates(hand, types=[24, 3])
+    arr = template_arrays(hand, templates)
+    K = max(len(t.contacts) for t in templates)
+    assert arr.contacts.shape == (2, K, 3) and arr.mask.sum() == sum(len(t.contacts) for t in templates)
+    assert arr.collider_points.shape[0] == 2 and arr.collider_points.shape[1] > 100
+    np.testing.assert_allclose(arr.approach, [[0, 0, 1]] * 2, atol=1e-9)

@@ -1,0 +1,82 @@
+"""The six-direction disturbance test and the lift test on real MuJoCo physics."""
+
+import numpy as np
+import pytest
+
+from dexfactory.randomize import load_preset
+from dexfactory.scene.assemble import PhysicsOptions
+from dexfactory.validate import Grasps, ValidationProtocol, disturbance_test, lift_test
+
+
+def _open_hand(g: Grasps) -> Grasps:
+    return Grasps(g.root_pos, g.root_quat, g.pregrasp_q, g.pregrasp_q, g.pregrasp_q, g.object_scale)
+
+
+@pytest.mark.parametrize("hand_name", ["allegro", "leap"])
+def test_known_good_ball_grasp_passes_and_open_fingers_fail(hand_name, example_groups, tennis_ball, request):
+    hand = request.getfixturevalue(hand_name)
+    g = example_groups[(hand_name, "tennis_ball")].grasps.take([0])
+    good = disturbance_test(hand, tennis_ball, g, replicas=0)
+    assert good.success[0]
+    assert good.disp.shape == (1, 6) and good.rot_deg.shape == (1, 6)
+    assert good.disp.max() < 0.05 and good.rot_deg.max() < 15
+    opened = disturbance_test(hand, tennis_ball, _open_hand(g), replicas=0)
+    assert not opened.success[0]
+    assert opened.disp.max() >= 0.05
+
+
+def test_heavy_object_on_low_friction_fails(allegro, tennis_ball, example_groups):
+    """2 kg under 0.1 friction: the push (10 m/s^2 x mass = 20 N) overcomes the grip."""
+    g = example_groups[("allegro", "tennis_ball")].grasps.take([0])
+    heavy = ValidationProtocol(physics=PhysicsOptions(friction=(0.1, 0.02, 0.0001), object_mass=2.0))
+    r = disturbance_test(allegro, tennis_ball, g, replicas=0, protocol=heavy)
+    assert not r.success[0]
+
+
+def test_soft_success_over_randomised_replicas(allegro, tennis_ball, example_groups):
+    g = example_groups[("allegro", "tennis_ball")].grasps.take([0, 1])
+    r = disturbance_test(allegro, tennis_ball, g, replicas=3, randomization="default", seed=1)
+    assert r.replica_success.shape == (2, 3)
+    assert np.allclose(r.soft_success, r.replica_success.mean(axis=1))
+    assert r.params["friction"].shape == (2, 3)
+    assert (r.params["friction"] >= 0.3).all() and (r.params["friction"] <= 1.0).all()
+    again = disturbance_test(allegro, tennis_ball, g, replicas=3, randomization="default", seed=1)
+    assert np.array_equal(again.replica_success, r.replica_success)
+    # With no randomisation there is nothing to replicate: soft success is the nominal label.
+    plain = disturbance_test(allegro, tennis_ball, g, replicas=3, randomization=load_preset("none"))
+    assert plain.replica_success.shape == (2, 0) and np.array_equal(plain.soft_success, plain.success.astype(float))
+
+
+def test_early_stop_gives_the_same_labels(allegro, tennis_ball, example_groups):
+    g = example_groups[("allegro", "tennis_ball")].grasps
+    both = [disturbance_test(allegro, tennis_ball, g, replicas=0, protocol=ValidationProtocol(early_stop=e)) for e in (True, False)]
+    assert np.array_equal(both[0].success, both[1].success)
+    assert both[0].steps < both[1].steps  # the failed open-hand grasp stopped early
+
+
+def test_hard_variant_is_not_easier(allegro, tennis_ball, example_groups):
+    g = example_groups[("allegro", "tennis_ball")].grasps
+    normal = disturbance_test(allegro, tennis_ball, g, replicas=0)
+    hard = disturbance_test(allegro, tennis_ball, g, replicas=0, protocol=ValidationProtocol(hard=True))
+    assert (hard.disp.max(axis=1) >= normal.disp.max(axis=1) - 1e-3).all()
+
+
+def test_lift_test_holds_a_cube_and_drops_it_with_open_fingers(allegro, example_groups):
+    from dexfactory.scene.objects import get_object
+
+    cube = get_object("cube_5cm")
+    g = example_groups[("allegro", "cube_5cm")].grasps.take([0])
+    held = lift_test(allegro, cube, g)
+    assert held.success[0] and held.lift_height[0] > 0.08
+    dropped = lift_test(allegro, cube, _open_hand(g))
+    assert not dropped.success[0] and dropped.lift_height[0] < 0.02
+
+
+def test_every_bundled_example_matches_its_label(allegro, leap, example_groups):
+    from dexfactory.scene.objects import get_object
+
+    hands = {"allegro": allegro, "leap": leap}
+    for (hand, obj), group in example_groups.items():
+        r = disturbance_test(hands[hand], get_object(obj), group.grasps, replicas=0)
+        expected = np.array([e.expected_success for e in group.entries])
+        assert np.array_equal(r.success, expected), (hand, obj, r.disp.max(axis=1))
