@@ -36,7 +36,6 @@ def _mat_quat(m: np.ndarray) -> np.ndarray:
 def approach_pose(grasp, retargeter: Retargeter, operator: ScriptedOperator, rig, closure: float = 1.0):
     """Where the scripted operator puts the wrist: power grasps from the side, others from above,
     so that the object centre sits between the thumb and the opposing fingertips of the closed grasp."""
-    from dexfactory.real.recorder import robot_root_pose  # noqa: F401,PLC0415  (same mapping, inverted here)
     from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
 
     g = grasp_type(grasp)
@@ -52,9 +51,15 @@ def approach_pose(grasp, retargeter: Retargeter, operator: ScriptedOperator, rig
     r_wrist = PALM_SIDE if side else PALM_DOWN
     r_root = r_wrist @ retargeter.calibration.rotation.T
     z = rig.object_rest[2]
-    grasp_point = np.array([0.0, 0.0, max(z, 0.045) if side else z])
-    root = grasp_point - r_root @ centre
     palm_r = np.asarray(retargeter.hand.config.palm_frame.pos)
+    if side:
+        # wrap: the palm rests against the object, the fingers close around it
+        grasp_point = np.array([0.0, 0.0, max(z, 0.045)])
+        normal = r_root @ np.array([0.0, 0.0, 1.0])
+        half_width = float(np.abs(rig.obj.bounds(rig.scale)[:, 0]).max())
+        root = grasp_point - normal * (half_width + 0.005) - r_root @ palm_r
+    else:
+        root = np.array([0.0, 0.0, z]) - r_root @ centre
     wrist = root - r_wrist @ operator.model.palm_center() + r_root @ palm_r
     retargeter.reset()
     return wrist, _mat_quat(r_wrist)
@@ -109,7 +114,7 @@ def run_session(plan: SessionPlan, out_dir: str | Path, *, robot: str = "sim", o
     reality = reality if isinstance(reality, RealityProfile) else load_reality(reality)
     thresholds = qa if isinstance(qa, QAThresholds) else load_qa(qa)
     hand = load_hand(profile.hand)
-    if hand.name != plan.hand and plan.hand != profile.hand:
+    if plan.hand != profile.hand:
         raise ConfigError(f"session plan is for hand {plan.hand!r} but hardware profile {profile.name!r} "
                           f"drives {profile.hand!r}; pick a matching profile (e.g. --hardware sim_allegro)")
     retargeter = Retargeter(hand)

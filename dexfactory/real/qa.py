@@ -126,10 +126,10 @@ def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> d
     # ---- tactile dropout and health
     dropout, health = {}, {}
     expected_fps = float(meta.get("rates_hz", {}).get("tactile") or 30.0)
-    duration = float(t[-1] - t[0] + dt) if len(t) else 0.0
+    span = float(t[-1] - t[0]) if len(t) else 0.0
     for finger in sorted(set(tactile) | set(tactile_t)):
         ts = tactile_t.get(finger, raw_tac.get(finger, (np.zeros(0), None))[0])
-        expected = max(1, int(np.floor(duration * expected_fps + 1e-6)))
+        expected = int(np.floor(span * expected_fps + 1e-6)) + 1     # frames due between first and last tick
         dropout[finger] = float(max(0.0, 1.0 - len(ts) / expected))
         if dropout[finger] > thresholds.max_tactile_dropout:
             reasons.append(f"tactile dropout on {finger}: {100 * dropout[finger]:.1f}% of frames "

@@ -138,7 +138,7 @@ class Recorder:
         tac_img = {f: [] for f in st.tactile}
         latest: HumanHandFrame | None = None
         self.retargeter.reset()
-        self.safe._last = None
+        self.safe.start_episode()
         first = source.poll(0.0)
         if first and hasattr(st, "place_root"):     # bring the hand to the operator's start pose before t = 0
             st.place_root(*robot_root_pose(first[0], self.retargeter, self.human_palm))
@@ -242,15 +242,18 @@ class Recorder:
             extras["object_pos"] = np.asarray(log.object_pos, np.float32)
         meta = {**meta, "fingers": list(self.fingers), "phases": list(PHASES),
                 "rates_hz": {"control": self.control_hz, "camera": self.camera_fps, "tactile": self.tactile_fps,
-                             "joint_state": float(1.0 / np.median(np.diff(extras["raw/joint_t"])))
-                             if len(extras["raw/joint_t"]) > 1 else None,
-                             "human_pose": float(1.0 / np.median(np.diff(ht))) if len(ht) > 1 else None}}
+                             "joint_state": _mean_rate(extras["raw/joint_t"]), "human_pose": _mean_rate(ht)}}
         return EpisodeData(
             timestamps=t, joint_positions=joint_pos, joint_torques=joint_tau,
             actions=np.clip(np.asarray(log.action), self.bounds.lower, self.bounds.upper),
             metadata=meta, images=images, tactile=tactile,
             human_keypoints=human[:, :75].reshape(len(t), 25, 3), residual_mm=np.asarray(log.residual),
             extras=extras)
+
+
+def _mean_rate(t: np.ndarray) -> float | None:
+    """Average sample rate of a timestamp stream (Hz)."""
+    return float((len(t) - 1) / (t[-1] - t[0])) if len(t) > 1 and t[-1] > t[0] else None
 
 
 def _latest_at(t: np.ndarray, frame_t: np.ndarray, frames: list) -> np.ndarray:

@@ -88,6 +88,10 @@ class SafeHand:
         self._last = safe
         return safe
 
+    def start_episode(self) -> None:
+        """Forget the previous target: the velocity limit restarts from the next joint reading."""
+        self._last = None
+
     def estop(self) -> None:
         self._stopped = True
         self.driver.estop()

@@ -139,6 +139,8 @@ class SimRig:
         self._sensor_index = {s.finger: i for i, s in enumerate(hand.tactile_sensors)}
         self.driver = SimHand(self)
         self._renderer = None
+        self._tactile_t: float | None = None           # time of the shared all-pad tactile render
+        self._tactile_frame = None
         self.fail_after: float | None = None            # injected fault: driver stops answering
         self.reset()
 
@@ -156,6 +158,7 @@ class SimRig:
         self._joint_buf: list[JointState] = []
         for sensor in list(self.cameras.values()) + list(self.tactile.values()):
             sensor.reset()
+        self._tactile_t = None
         self.fail_after = None
 
     def place_root(self, pos, quat) -> None:
@@ -332,7 +335,7 @@ class SimTactile:
         if r.tactile_dropout_prob and rig.rng.random() < r.tactile_dropout_prob:
             return
         # all pads are rendered in one call; share it between the fingers sampled at this instant
-        if rig.__dict__.get("_tactile_t") != rig.t:
+        if rig._tactile_t != rig.t:
             rig._tactile_frame, rig._tactile_t = rig.tactile_frame(), rig.t
         depth = np.asarray(rig._tactile_frame.depth[rig._sensor_index[self.finger]])
         img = to_uint8(depth, rig.tactile_config).astype(np.float64)

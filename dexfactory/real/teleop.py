@@ -362,6 +362,7 @@ class ScriptedOperator:
     noise_mm: float = 1.0
     fatigue_per_episode: float = 0.01
     hand_size: float = 1.0
+    squeeze: float = 1.0               # closes this much past the grasp posture (flexion scale), to press
     seed: int = 0
     script: EpisodeScript = field(default_factory=EpisodeScript)
     episodes_done: int = 0
@@ -392,6 +393,7 @@ class ScriptedOperator:
         """
         rng, s = self._rng, self.script
         closed = grasp_posture(grasp)
+        closed = HumanPose(closed.flex * self.squeeze, closed.abduct, closed.opposition)
         fatigue = self.fatigue
         err = (1.0 - self.skill)
         closed = HumanPose(closed.flex * (1.0 + rng.normal(0, 0.15 * err, closed.flex.shape)),

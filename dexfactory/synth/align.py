@@ -7,8 +7,8 @@ normals point from the hand into the object). Method after Dexonomy's ``init`` s
 
 Per candidate the parameters are a rotation vector ``w`` (R = exp(w) R0), a translation offset
 and a scale logit (s = lo + (hi - lo) sigmoid(u), so the scale never leaves ``scale_range``).
-The object maps into the hand frame as ``x_hand = R (s x_obj) + t``. Loss (Adam, cosine-decayed
-learning rate):
+The object maps into the hand frame as ``x_hand = R (s x_obj) + t``. Loss, minimised with optax
+L-BFGS (zoom line search; Adam is an option) for ``steps`` iterations:
 
     contact_weight * mean_j d_j^2 + normal_weight * mean_j ||R g_j + n_j||^2
       + penetration_weight * mean_h relu(-d_h)^2
@@ -18,10 +18,14 @@ normal (SDF gradient) there, and ``d_h`` the signed distance of hand collider sa
 signed distance is a JAX port of :meth:`ObjectAsset.parts_arrays`' distance (sphere / box /
 capsule analytic, convex mesh = max over face planes), differentiated for normals.
 
+Why L-BFGS and not Dexonomy's Adam: the loss is a small smooth least-squares problem; Adam with
+100-150 steps left ~1 mm contact residuals (the rejection threshold), L-BFGS reaches 1e-6 m in
+~15 iterations.
+
 Seeds: object surface points (outward normal n_p) x ``in_plane_rotations`` angles about the
-template's approach axis ``a``: R0 turns n_p onto -a (the surface faces the palm), then rotates
-about ``a``; t0 puts that surface point on the approach line through the contact centroid, at the
-depth of the contact nearest the palm.
+template's approach axis ``a`` (palm +z): R0 turns n_p onto -a (that surface faces the palm), then
+spins about ``a``; t0 puts the object's bounding-box centre on the template's grasp centre (the
+point nearest to all contact normal lines: a wrap's axis, a sphere grasp's centre).
 
 Rejection (``AlignConfig``): max contact error > 1 mm, max normal error ``||n_obj + n_hand||``
 > 0.3, hand penetration (collider sample points inside the object) > ``max_penetration``, and the
@@ -110,6 +114,7 @@ class ObjectArrays:
     quat: np.ndarray      # (O, P, 4)
     planes: np.ndarray    # (O, P, F, 4)
     extent: np.ndarray    # (O,) largest bounding-box edge, m (unit scale)
+    centre: np.ndarray    # (O, 3) bounding-box centre, object frame (unit scale)
 
     @classmethod
     def from_objects(cls, objects: Sequence) -> "ObjectArrays":
@@ -123,21 +128,13 @@ class ObjectArrays:
             quat=np.stack([a["quat"] for a in arrs]),
             planes=np.stack([a["planes"] for a in arrs]),
             extent=np.array([o.extent(1.0) for o in objects]),
+            centre=np.array([o.bounds(1.0).mean(axis=0) for o in objects]),
         )
 
 
 # ------------------------------------------------------------------------------------------
 # Rotation helpers
 # ------------------------------------------------------------------------------------------
-
-
-def _quat_to_mat_jax(q):
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return jnp.stack([
-        jnp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        jnp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        jnp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
 
 
 def _rotvec_to_mat(w):
@@ -224,9 +221,8 @@ def _safe_norm(v):
     return jnp.sqrt(jnp.sum(v * v) + 1e-18)
 
 
-def _part_sdf(kind, size, pos, quat, planes, x):
-    """Signed distance of object-frame point x (3,) to one part (unit scale)."""
-    R = _quat_to_mat_jax(quat)
+def _part_sdf(kind, size, pos, R, planes, x):
+    """Signed distance of object-frame point x (3,) to one part (unit scale); R = part rotation."""
     p = R.T @ (x - pos)
     d_sphere = _safe_norm(p) - size[0]
     q = jnp.abs(p) - size
@@ -241,7 +237,7 @@ def _part_sdf(kind, size, pos, quat, planes, x):
 def object_sdf(obj: dict, x):
     """Signed distance (> 0 outside) of object-frame point x (3,) at unit scale: min over parts."""
     d = jax.vmap(_part_sdf, in_axes=(0, 0, 0, 0, 0, None))(
-        obj["kind"], obj["size"], obj["pos"], obj["quat"], obj["planes"], x)
+        obj["kind"], obj["size"], obj["pos"], obj["R"], obj["planes"], x)
     return jnp.min(d)
 
 
@@ -289,7 +285,10 @@ def _loss(params, R0, t0, lo, hi, tpl, obj, cfg):
 
 def _make_optimizer(kind: str, steps: int, lr):
     if kind == "lbfgs":
-        return optax.lbfgs()
+        # Fewer line-search steps than optax's default 20: under vmap the zoom loop runs until
+        # the slowest candidate finishes, and these small least-squares losses rarely need more.
+        return optax.lbfgs(linesearch=optax.scale_by_zoom_linesearch(max_linesearch_steps=8,
+                                                                     initial_guess_strategy="one"))
     return optax.adam(optax.cosine_decay_schedule(lr, steps, alpha=0.02))
 
 
@@ -398,36 +397,43 @@ def pose_features(pos, quat, scale, size, rotation_weight=0.5) -> np.ndarray:
                            np.asarray(scale)[:, None]], axis=1)
 
 
+def grasp_centre(points: np.ndarray, normals: np.ndarray, reg: float = 0.05) -> np.ndarray:
+    """The point nearest to all contact normal lines (regularised toward the contact centroid).
+
+    For a wrap it lies on the cylinder axis, for a sphere grasp at the sphere centre, for a pinch
+    on the pinch line: where an object's centre should start.
+    """
+    n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    P = np.eye(3)[None] - n[:, :, None] * n[:, None, :]          # projectors off each normal
+    A = P.sum(axis=0) + reg * len(points) * np.eye(3)
+    b = np.einsum("kij,kj->i", P, points) + reg * len(points) * points.mean(axis=0)
+    return np.linalg.solve(A, b)
+
+
 def make_seeds(template_arrays: TemplateArrays, objects: Sequence, pairs: np.ndarray, n_seeds: int,
                rng: np.random.Generator, scale: float, in_plane_rotations: int):
     """Initial rotations R0 (N, 3, 3) and translations t0 (N, 3) for each (template, object) pair.
 
-    ``pairs (M, 2)`` = (template index, object index); returns arrays for M * n_seeds candidates,
-    ordered pair-major.
+    Rotation: a random object surface point's outward normal turned onto -approach (that surface
+    faces the palm), then one of ``in_plane_rotations`` spins about the approach axis.
+    Translation: the object's bounding-box centre on the template's :func:`grasp_centre`.
+    ``pairs (M, 2)`` = (template index, object index); returns M * n_seeds candidates, pair-major.
     """
     n_rot = min(in_plane_rotations, n_seeds)
     n_pts = -(-n_seeds // n_rot)
     R0s, t0s = [], []
-    surface = {}
     for ti, oi in pairs:
-        if oi not in surface:
-            surface[oi] = objects[oi].surface_samples(n_pts, rng, scale=1.0)
-        pts, nrm = surface[oi]
-        sel = rng.choice(len(pts), size=n_pts, replace=len(pts) < n_pts)
-        pts, nrm = pts[sel], nrm[sel]
+        pts, nrm = objects[oi].surface_samples(n_pts, rng, scale=1.0)
         a = template_arrays.approach[ti]
         m = template_arrays.mask[ti]
-        c = template_arrays.contacts[ti][m]
-        centroid = c.mean(axis=0)
-        depth = (c @ a).min()
-        target = centroid + (depth - centroid @ a) * a
+        target = grasp_centre(template_arrays.contacts[ti][m], template_arrays.normals[ti][m])
         R_face = _rotation_between(nrm, np.tile(-a, (n_pts, 1)))           # (n_pts, 3, 3)
         angles = 2 * np.pi * (np.arange(n_rot) / n_rot) + rng.uniform(0, 2 * np.pi / n_rot)
         R_spin = _axis_angle(np.tile(a, (n_rot, 1)), angles)                 # (n_rot, 3, 3)
         R0 = np.einsum("rij,pjk->prik", R_spin, R_face).reshape(-1, 3, 3)[:n_seeds]
-        p_rot = np.einsum("nij,nj->ni", R0, np.repeat(pts, n_rot, axis=0)[:n_seeds] * scale)
+        centre = objects[oi].bounds(1.0).mean(axis=0) * scale
         R0s.append(R0)
-        t0s.append(target[None, :] - p_rot)
+        t0s.append(target[None, :] - R0 @ centre)
     return np.concatenate(R0s), np.concatenate(t0s)
 
 
@@ -445,7 +451,7 @@ def _tree(template_arrays: TemplateArrays, object_arrays: ObjectArrays, loss_poi
         "kind": jnp.asarray(object_arrays.kind),
         "size": jnp.asarray(object_arrays.size, jnp.float32),
         "pos": jnp.asarray(object_arrays.pos, jnp.float32),
-        "quat": jnp.asarray(object_arrays.quat, jnp.float32),
+        "R": jnp.asarray(quat_to_mat(object_arrays.quat), jnp.float32),  # once, not per evaluation
         "planes": jnp.asarray(object_arrays.planes, jnp.float32),
     }
     return tpls, objs
@@ -465,9 +471,10 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
            "wp": jnp.float32(config.penetration_weight)}
     lo = np.broadcast_to(np.asarray(scale_lo, np.float32), (n,))
     hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
-    # Chunk size: the configured one, or the next power of two (>= 8) for small calls, so that
-    # few distinct shapes are ever compiled.
-    B = min(config.batch_size, max(8, 1 << max(n - 1, 0).bit_length()))
+    # Chunk size: the configured one; smaller calls round up (to a power of two up to 64, then to
+    # a multiple of 64) so few distinct shapes are ever compiled and padding stays small.
+    small = max(8, 1 << max(n - 1, 0).bit_length())
+    B = min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
     outs = []
     for start in range(0, n, B):
         idx = np.arange(start, min(start + B, n))

@@ -114,20 +114,23 @@ class _Line(NamedTuple):
 
 
 def _to_part(line: _Line, pos: jax.Array, quat: jax.Array):
-    """Taxel line origins (S,P,H,W,3) and directions (S,P,3) in the frames of parts (P,...).
+    """Taxel lines in the frames of parts (P,...), one array per coordinate.
 
-    The origin is affine in the taxel (x, y), so only the three (S,P,3) coefficient vectors are
-    rotated; the per-taxel origins are broadcast sums that fuse into the intersection maths.
+    Returns origins ``o`` and directions ``u``: three arrays each, (S,P,H,W) and (S,P,1,1). The
+    origin is affine in the taxel (x, y), so only (S,P,3) coefficient vectors are rotated, and
+    the per-coordinate maps are plain broadcast sums: everything downstream is elementwise, so
+    XLA fuses a part's intersection into one pass with no per-taxel 3-vectors in memory.
     """
     rot = _quat_to_mat(quat)  # (P,3,3), part -> object
     o0 = _dot("sk,pkj->spj", line.o0, rot) - _dot("pk,pkj->pj", pos, rot)[None]
     ax = _dot("sk,pkj->spj", line.ax, rot)
     ay = _dot("sk,pkj->spj", line.ay, rot)
     u = _dot("sk,pkj->spj", line.u, rot)
-    xs = line.xs[:, None, None, :, None]  # (S,1,1,W,1)
-    ys = line.ys[:, None, :, None, None]  # (S,1,H,1,1)
-    origins = o0[:, :, None, None, :] + xs * ax[:, :, None, None, :] + ys * ay[:, :, None, None, :]
-    return origins, u
+    x = line.xs[:, None, None, :]  # (S,1,1,W)
+    y = line.ys[:, None, :, None]  # (S,1,H,1)
+    c = lambda a, k: a[:, :, k, None, None]  # noqa: E731 (S,P,1,1) coordinate k
+    origins = [c(o0, k) + x * c(ax, k) + y * c(ay, k) for k in range(3)]
+    return origins, [c(u, k) for k in range(3)]
 
 
 def _depth_from_interval(lo, hi, thickness):
@@ -136,30 +139,36 @@ def _depth_from_interval(lo, hi, thickness):
     return jnp.where(reaches, jnp.clip(-lo, 0.0, thickness), 0.0)
 
 
+def _per_part(values: jax.Array, k: int) -> jax.Array:
+    """Column k of a (P, n) part parameter as (1,P,1,1), broadcasting against (S,P,H,W)."""
+    return values[None, :, k, None, None]
+
+
 def _ellipsoid_depth(line: _Line, arrays: ObjectArrays, thickness):
-    op, up = _to_part(line, arrays.ellip_pos, arrays.ellip_quat)
-    inv_r = 1.0 / arrays.ellip_radii  # (P,3)
-    O = op * inv_r[None, :, None, None, :]
-    U = (up * inv_r[None])[:, :, None, None, :]
-    a = jnp.sum(U * U, -1)
-    b = jnp.sum(O * U, -1)
-    c = jnp.sum(O * O, -1) - 1.0
+    o, u = _to_part(line, arrays.ellip_pos, arrays.ellip_quat)
+    inv_r = [1.0 / _per_part(arrays.ellip_radii, k) for k in range(3)]
+    O = [o[k] * inv_r[k] for k in range(3)]
+    U = [u[k] * inv_r[k] for k in range(3)]
+    a = U[0] * U[0] + U[1] * U[1] + U[2] * U[2]
+    b = O[0] * U[0] + O[1] * U[1] + O[2] * U[2]
+    c = O[0] * O[0] + O[1] * O[1] + O[2] * O[2] - 1.0
     lo, hi = _quadric(a, b, c)
     return _depth_from_interval(lo, hi, thickness), arrays.ellip_valid
 
 
 def _box_depth(line: _Line, arrays: ObjectArrays, thickness):
-    op, up = _to_part(line, arrays.box_pos, arrays.box_quat)
-    lo, hi = _slab(op, up[:, :, None, None, :], arrays.box_half[None, :, None, None, :])
-    return _depth_from_interval(lo.max(-1), hi.min(-1), thickness), arrays.box_valid
+    o, u = _to_part(line, arrays.box_pos, arrays.box_quat)
+    lo, hi = _slab(o[0], u[0], _per_part(arrays.box_half, 0))
+    for k in (1, 2):
+        k_lo, k_hi = _slab(o[k], u[k], _per_part(arrays.box_half, k))
+        lo, hi = jnp.maximum(lo, k_lo), jnp.minimum(hi, k_hi)
+    return _depth_from_interval(lo, hi, thickness), arrays.box_valid
 
 
 def _capsule_depth(line: _Line, arrays: ObjectArrays, thickness):
-    op, up = _to_part(line, arrays.caps_pos, arrays.caps_quat)
-    radius = arrays.caps_size[None, :, None, None, 0]
-    half = arrays.caps_size[None, :, None, None, 1]
-    ux, uy, uz = (up[:, :, None, None, k] for k in range(3))
-    ox, oy, oz = op[..., 0], op[..., 1], op[..., 2]
+    (ox, oy, oz), (ux, uy, uz) = _to_part(line, arrays.caps_pos, arrays.caps_quat)
+    radius = _per_part(arrays.caps_size, 0)
+    half = _per_part(arrays.caps_size, 1)
     # Finite cylinder: infinite cylinder about z, clipped to |z| <= half.
     a = ux * ux + uy * uy
     b = ox * ux + oy * uy
@@ -175,9 +184,7 @@ def _capsule_depth(line: _Line, arrays: ObjectArrays, thickness):
     intervals = [(cyl_lo, cyl_hi)]
     for sign in (1.0, -1.0):
         oz_c = oz - sign * half
-        intervals.append(
-            _quadric(u_sq, ox * ux + oy * uy + oz_c * uz, ox * ox + oy * oy + oz_c * oz_c - radius * radius)
-        )
+        intervals.append(_quadric(u_sq, b + oz_c * uz, c + oz_c * oz_c))
     # A capsule is convex: the union of its pieces' intervals is one interval.
     lo = jnp.full_like(cyl_lo, BIG)
     hi = jnp.full_like(cyl_lo, -BIG)

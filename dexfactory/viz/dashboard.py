@@ -53,11 +53,11 @@ def dashboard_tables(directory: str | Path, targets: dict | None = None) -> dict
                 "unhealthy": h["unhealthy"], "flat-line": h["flat-line"], "saturated": h["saturated"]}
                for f, h in sorted(health.items())]
     s = report["summary"]
-    integrity = [{"check": "complete episode files", "value": s["episodes"]},
-                 {"check": "schema failures", "value": s["schema_failures"]},
-                 {"check": "interrupted (.partial) files", "value": s["incomplete_files"]},
+    integrity = [{"check": "complete episode files", "value": str(s["episodes"])},
+                 {"check": "schema failures", "value": str(s["schema_failures"])},
+                 {"check": "interrupted (.partial) files", "value": str(s["incomplete_files"])},
                  {"check": "mean steps per episode",
-                  "value": round(sum(r.get("n_steps", 0) for r in records) / max(1, len(records)), 1)}]
+                  "value": f"{sum(r.get('n_steps', 0) for r in records) / max(1, len(records)):.1f}"}]
     flagged = [{"episode": r["episode_id"], "grasp type": r.get("grasp_name"), "object": r.get("object_id"),
                 "operator": r.get("operator_id"), "reasons": "; ".join(r["reasons"])}
                for r in records if not r["accepted"]]

@@ -2,7 +2,7 @@
 # randomization/default.yaml): deliberately outside or at the edge of its ranges, so
 # sim-to-real gaps measured against it are non-zero.
 name: default
-friction_scale: 0.7           # real rubber pads slip more than the nominal 0.6 sliding friction
+friction_scale: 1.5           # rubber fingertip pads grip better than the nominal 0.6 sliding friction (0.9)
 actuator_gain_scale: 0.8      # servo stiffness lower than the model's kp
 joint_damping_scale: 1.5
 object_mass_scale: 1.3

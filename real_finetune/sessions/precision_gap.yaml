@@ -1,6 +1,6 @@
 # A production session aimed at the grasp types where sim transfers worst (precision grasps).
 name: precision_gap
-hand: allegro
+hand: leap                    # the sim stand-in default (LEAP retargets within 5 mm; see benchmarks)
 grasp_types: [tip_pinch, tripod, lateral_pinch, medium_wrap]    # Feix names or ids
 objects: []                   # empty: the first `n_objects` of the object set
 object_set: household

@@ -32,7 +32,7 @@ from scipy.optimize import least_squares
 
 from dexfactory import taxonomy
 from dexfactory.scene.hands import load_hand
-from dexfactory.synth.templates import Contact, ReferenceObject, Template, save_template
+from dexfactory.synth.templates import Contact, HandGeometry, ReferenceObject, Template, save_template
 
 GAP = 2e-4            # m: fingers stop this far from the primitive
 TOUCH = 1.5e-3        # m: a body within this distance is a template contact
@@ -453,6 +453,14 @@ def build(hand, spec: Spec):
         q_thumb, thumb_err = pose_thumb(hand, b, q, thumb_idx, target)
         q = q_thumb
     contacts = _contacts(hand, b, q, with_normals=True)
+    # A finger's base link (its first contact body) touching is incidental to the grasp type; drop
+    # it when another link of that finger touches, so the contact set stays compact (it is still
+    # checked for penetration through the collider samples).
+    touching = {body for _, body, _ in contacts}
+    incidental = {cfg.contact_bodies[0] for cfg in hand.config.fingers.values()
+                  if cfg.contact_bodies[0] in touching and len(touching & set(cfg.contact_bodies)) > 1}
+    contacts = [c for c in contacts if c[1] not in incidental]
+    contacts = [(p, body, separating_normal(hand, q, body, p, n)) for p, body, n in contacts]
     groups = hand.contact_groups()
     touched = sorted({g for g, bodies in groups.items() for _, body, _ in contacts if body in bodies},
                      key=list(groups).index)
@@ -466,6 +474,20 @@ def build(hand, spec: Spec):
                                          pos=tuple(float(x) for x in centre), quat=tuple(float(x) for x in quat)),
     )
     return tpl, thumb_err
+
+
+def separating_normal(hand, q, body, point, normal, step=2e-3):
+    """``normal`` if stepping along it leaves the hand collider, else the collider's outward
+    normal at ``point`` (finite-difference gradient): flat-on-flat contacts can give a primitive
+    normal that is tangent to the hand surface at the contact."""
+    geo = HandGeometry(hand)
+    geo.set_q(q)
+    if geo.body_distance(body, (point + step * normal)[None])[0] > 0.5 * step:
+        return normal
+    h = 1e-4
+    grad = np.array([(geo.body_distance(body, (point + h * e)[None])[0]
+                      - geo.body_distance(body, (point - h * e)[None])[0]) / (2 * h) for e in np.eye(3)])
+    return grad / np.linalg.norm(grad)
 
 
 def _project(v, n):

@@ -7,7 +7,7 @@ q: [0.0, 1.522734, 1.621734, 0.217076, 0.0, 1.522734, 1.621734, 0.217076, 0.0, 1
 contacts:
 - body: palm
   point: [-0.005, 0.055134, 0.0111]
-  normal: [-1.0, 0.0, 0.0]
+  normal: [0.0, 0.0, 1.0]
 - body: ff_distal
   point: [-0.049067, -0.039342, 0.0355]
   normal: [0.0, 0.0, -1.0]
@@ -17,12 +17,9 @@ contacts:
 - body: rf_distal
   point: [-0.049067, 0.039342, 0.0355]
   normal: [0.0, 0.0, -1.0]
-- body: th_base
-  point: [-0.0545, -0.044754, 0.019004]
-  normal: [0.0, 0.0, 1.0]
 - body: th_distal
   point: [-0.03336, -0.059875, 0.03441]
-  normal: [0.0, 1.0, 0.0]
+  normal: [0.159543, 0.043168, -0.986247]
 required_groups: [index, middle, ring, thumb, palm]
 source: scenes/templates/make_templates.py (box [0.03, 0.06, 0.012], palm)
 reference_object:

@@ -1,0 +1,143 @@
+"""Engine throughput on an Allegro + tennis-ball scene: physics steps/s and validated grasps/s.
+
+For each engine (cpu = mujoco.batch on all cores; mjx-jax; mjx-warp when warp-lang and a GPU
+are present) and each batch size, two numbers:
+
+- ``steps_per_s``: world-steps per second of a 0.8 s close-and-squeeze schedule (the
+  validation test's approach) on B worlds, compile excluded (a warm-up run first);
+- ``grasps_per_s``: grasp candidates validated per second by the full six-direction test
+  (one nominal world per grasp, pushes forked from the squeeze; the cpu engine stops failed
+  pushes early), compile excluded.
+
+The grasps are the bundled example grasps of Allegro on the tennis ball (passing and failing),
+tiled to B with 1 mm root-position jitter so worlds differ. Writes JSON naming the device.
+
+    python benchmarks/engines.py --engines cpu,mjx-jax --batch-sizes 64,256 --out benchmarks/results/engines-cpu.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+
+def device_info() -> dict:
+    import jax
+
+    cpu = platform.processor()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    dev = jax.devices()[0]
+    return {
+        "cpu": cpu,
+        "cpu_cores": os.cpu_count(),
+        "jax_backend": jax.default_backend(),
+        "jax_device": getattr(dev, "device_kind", str(dev)),
+        "jax_version": jax.__version__,
+        "hostname": platform.node(),
+    }
+
+
+def make_grasps(n: int, seed: int = 0):
+    from dexfactory.validate import Grasps
+    from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
+
+    group = next(g for g in load_grasp_file(resolve_grasp_file("examples")) if (g.hand, g.object) == ("allegro", "tennis_ball"))
+    base = group.grasps
+    idx = np.arange(n) % len(base)
+    g = base.take(idx)
+    rng = np.random.default_rng(seed)
+    return Grasps(g.root_pos + rng.normal(scale=0.001, size=g.root_pos.shape), g.root_quat, g.pregrasp_q, g.grasp_q, g.squeeze_q)
+
+
+def bench_engine(name: str, batch_sizes: list[int], repeats: int) -> list[dict]:
+    from dexfactory.scene.assemble import assemble
+    from dexfactory.scene.hands import load_hand
+    from dexfactory.scene.objects import get_object
+    from dexfactory.sim import Phase, Schedule, State, make_backend
+    from dexfactory.validate import disturbance_test
+
+    engine, _, impl = name.partition("-")
+    backend = make_backend(engine, impl=impl or None) if engine == "mjx" else make_backend("cpu")
+    hand, obj = load_hand("allegro"), get_object("tennis_ball")
+    scene = assemble(hand, obj)
+    rows = []
+    for b in batch_sizes:
+        g = make_grasps(b)
+        state = State.initial(
+            scene.model,
+            scene.initial_qpos(g.pregrasp_q, root_pos=g.root_pos, root_quat=g.root_quat),
+            ctrl=g.pregrasp_q,
+            mocap_pos=g.root_pos[:, None],
+            mocap_quat=g.root_quat[:, None],
+        )
+        sched = Schedule((Phase("grasp", 100, ctrl=g.grasp_q), Phase("squeeze", 100, ctrl=g.squeeze_q)))
+        t0 = time.perf_counter()
+        backend.run(scene, sched, state)  # warm-up (compiles on mjx)
+        warm = time.perf_counter() - t0
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            backend.run(scene, sched, state)
+            times.append(time.perf_counter() - t0)
+        step_t = float(np.median(times))
+
+        t0 = time.perf_counter()
+        disturbance_test(hand, obj, g, engine=backend, replicas=0)  # warm-up
+        vwarm = time.perf_counter() - t0
+        vt, labels = [], None
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            res = disturbance_test(hand, obj, g, engine=backend, replicas=0)
+            vt.append(time.perf_counter() - t0)
+            labels = res.success
+        val_t = float(np.median(vt))
+        row = {
+            "engine": name,
+            "batch": b,
+            "steps_per_s": b * sched.total_steps / step_t,
+            "grasps_per_s": b / val_t,
+            "validated_steps_per_s": res.steps / val_t,
+            "success_rate": float(labels.mean()),
+            "warmup_s": warm,
+            "validate_warmup_s": vwarm,
+            "schedule_s": step_t,
+            "validate_s": val_t,
+        }
+        print(json.dumps({k: (round(v, 1) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
+        rows.append(row)
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--engines", default="cpu,mjx-jax", help="comma list of cpu, mjx-jax, mjx-warp")
+    ap.add_argument("--batch-sizes", default="64,256,1024")
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--out", type=Path, default=None)
+    args = ap.parse_args()
+    info = device_info()
+    results = []
+    for name in args.engines.split(","):
+        results += bench_engine(name.strip(), [int(x) for x in args.batch_sizes.split(",")], args.repeats)
+    out = args.out or Path("benchmarks/results") / f"engines-{info['jax_backend']}-{info['cpu_cores']}core.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_suffix(".tmp")
+    tmp.write_text(json.dumps({"benchmark": "engines", "scene": "allegro + tennis_ball", "device": info, "results": results}, indent=1))
+    tmp.replace(out)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
