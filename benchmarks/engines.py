@@ -61,7 +61,7 @@ def make_grasps(n: int, seed: int = 0):
     return Grasps(g.root_pos + rng.normal(scale=0.001, size=g.root_pos.shape), g.root_quat, g.pregrasp_q, g.grasp_q, g.squeeze_q)
 
 
-def bench_engine(name: str, batch_sizes: list[int], repeats: int) -> list[dict]:
+def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda row: None) -> list[dict]:
     from dexfactory.scene.assemble import assemble
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
@@ -117,25 +117,43 @@ def bench_engine(name: str, batch_sizes: list[int], repeats: int) -> list[dict]:
         }
         print(json.dumps({k: (round(v, 1) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
         rows.append(row)
+        on_row(row)
     return rows
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--engines", default="cpu,mjx-jax", help="comma list of cpu, mjx-jax, mjx-warp")
-    ap.add_argument("--batch-sizes", default="64,256,1024")
+    ap.add_argument("--batch-sizes", default="64,256,1024", help="comma list, or per engine: 'cpu=1024,4096;mjx-warp=4096,65536'")
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
     info = device_info()
-    results = []
-    for name in args.engines.split(","):
-        results += bench_engine(name.strip(), [int(x) for x in args.batch_sizes.split(",")], args.repeats)
     out = args.out or Path("benchmarks/results") / f"engines-{info['jax_backend']}-{info['cpu_cores']}core.json"
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(json.dumps({"benchmark": "engines", "scene": "allegro + tennis_ball", "device": info, "results": results}, indent=1))
-    tmp.replace(out)
+    results: list[dict] = []
+
+    def write(row=None) -> None:
+        # Rewritten after every measurement, so a run cut short still leaves its numbers.
+        if row is not None:
+            results.append(row)
+        tmp = out.with_suffix(".tmp")
+        tmp.write_text(json.dumps({"benchmark": "engines", "scene": "allegro + tennis_ball", "device": info, "results": results}, indent=1))
+        tmp.replace(out)
+
+    per_engine = {}
+    if "=" in args.batch_sizes:
+        for part in args.batch_sizes.split(";"):
+            k, v = part.split("=")
+            per_engine[k.strip()] = [int(x) for x in v.split(",")]
+    for name in (n.strip() for n in args.engines.split(",")):
+        sizes = per_engine.get(name) or [int(x) for x in args.batch_sizes.split(",")]
+        try:
+            bench_engine(name, sizes, args.repeats, on_row=write)
+        except Exception as exc:  # report the engine that failed and go on with the others
+            print(f"{name}: failed: {type(exc).__name__}: {exc}", flush=True)
+            write({"engine": name, "error": f"{type(exc).__name__}: {exc}"})
+    write()
     print(f"wrote {out}")
 
 

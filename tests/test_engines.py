@@ -92,3 +92,15 @@ def test_bad_phase_shapes_are_rejected(scene):
         make_backend("cpu").run(scene, Schedule((Phase("x", 10, ctrl=np.zeros((3, 16))),)), state)
     with pytest.raises(ValueError, match="multiple of record_every"):
         Phase("x", 10, record_every=3)
+
+
+def test_hand_root_starts_at_its_mocap_pose_and_follows_it(scene):
+    """The root's free joint is put at the mocap pose, and a moving mocap carries the hand."""
+    q = np.zeros((1, 16))
+    pos = np.array([[[0.1, -0.2, 0.3]]])
+    state = State.initial(scene.model, scene.initial_qpos(q), ctrl=q, mocap_pos=pos)
+    r = scene.root_qpos_adr
+    assert np.allclose(state.qpos[0, r : r + 3], pos[0, 0])
+    lifted = pos + np.array([0.0, 0.0, 0.1])
+    out = make_backend("cpu").run(scene, Schedule((Phase("lift", 250, mocap_pos=lifted), Phase("hold", 100))), state).final
+    assert np.allclose(out.qpos[0, r : r + 3], lifted[0, 0], atol=1e-3)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+import yaml
 from PIL import Image
 from typer.testing import CliRunner
 
@@ -50,7 +51,7 @@ def test_ball_1mm_off_the_pad_gives_no_contact():
     assert not frame.in_contact.any() and not frame.depth.any()
 
 
-def test_grasp_records_render_like_the_live_scene():
+def test_grasp_records_render_like_the_live_scene(tmp_path):
     hand = load_hand("allegro")
     ball = get_object("tennis_ball")
     q = open_hand(hand)
@@ -66,6 +67,12 @@ def test_grasp_records_render_like_the_live_scene():
     stored = render_grasps(hand, ball, root_pos[None], root_quat[None], q[None])
     assert stored.depth.shape == (1, 3, 24, 32)
     np.testing.assert_allclose(stored.depth[0], live.depth, atol=1e-6)
+    # The CLI renders the same grasp from a grasp file.
+    grasp = tmp_path / "grasp.yaml"
+    grasp.write_text(yaml.safe_dump({"root_pos": root_pos.tolist(), "root_quat": root_quat.tolist(), "q": q.tolist()}))
+    result = CliRunner().invoke(app, ["show", "--grasp", str(grasp), "--object", "tennis_ball", "--out", str(tmp_path / "g.png")])
+    assert result.exit_code == 0, result.output
+    assert f"index {live.force[1]:.2f}" in result.output and "thumb 0.00" in result.output
 
 
 def test_panel_and_cli_write_pngs(tmp_path):
@@ -84,3 +91,51 @@ def test_panel_and_cli_write_pngs(tmp_path):
     grasp.write_text("root_pos: [0.0, 0.0, 0.2]\nroot_quat: [1, 0, 0, 0]\nq: [0.0]\n")
     result = CliRunner().invoke(app, ["show", "--grasp", str(grasp), "--out", str(tmp_path / "g.png")])
     assert result.exit_code != 0 and "16 joints" in str(result.exception)
+
+
+@pytest.mark.parametrize("object_id", ["mug", "water_bottle", "egg", "juice_box", "screwdriver"])
+def test_depth_agrees_with_the_objects_own_signed_distance(object_id):
+    """Independent check against scene.objects' SDF: the surface sits where the depth says."""
+    from dexfactory.tactile import TactileConfig, object_arrays, render_batch
+    from dexfactory.tactile.geometry import quat_to_mat
+
+    obj = get_object(object_id)
+    scale = 1.1
+    rng = np.random.default_rng(5)
+    n = 6
+    quat = rng.normal(size=(n, 1, 4))
+    quat /= np.linalg.norm(quat, axis=-1, keepdims=True)
+    rot = quat_to_mat(quat)  # (n,1,3,3) pad -> world (= object frame: object at the origin)
+    # Pads facing the object centre from a random direction, touching its surface there.
+    centre = obj.bounds(scale).mean(axis=0)
+    from dexfactory.tactile.reference import entry_distance
+
+    arrays = object_arrays(obj, scale)
+    pad_pos = np.empty((n, 1, 3))
+    for i in range(n):
+        normal = rot[i, 0, :, 2]
+        far = centre - 0.5 * normal
+        pad_pos[i, 0] = far + (entry_distance(arrays, far[None], normal)[0] + 0.0015) * normal
+    config = TactileConfig()
+    frame = render_batch(pad_pos, quat, np.zeros((n, 3)), np.tile([1.0, 0, 0, 0], (n, 1)), arrays, config).numpy()
+    xs = (np.arange(config.width) + 0.5) / config.width * config.pad_size[0] - config.pad_size[0] / 2
+    ys = config.pad_size[1] / 2 - (np.arange(config.height) + 0.5) / config.height * config.pad_size[1]
+    X, Y = np.meshgrid(xs, ys)
+    eps = 5e-5
+    for i in range(n):
+        r = rot[i, 0]
+        base = pad_pos[i, 0] + X[..., None] * r[:, 0] + Y[..., None] * r[:, 1]  # (H, W, 3)
+        depth = frame.depth[i, 0]
+
+        def sdf(z):
+            return obj.signed_distance((base + np.asarray(z)[..., None] * r[:, 2]).reshape(-1, 3), scale).reshape(depth.shape)
+
+        partial = (depth > eps) & (depth < config.thickness - eps)
+        assert partial.sum() > 20
+        # The object fills the line outward of its surface point and not below it (towards the gel base).
+        assert np.mean(sdf(-depth + eps)[partial] < 0) > 0.98
+        assert np.mean(sdf(-depth - eps)[partial] > 0) > 0.98
+        # Where the depth is 0, the gel layer is free of the object.
+        free = depth == 0
+        for z in np.linspace(-config.thickness, 0, 7):
+            assert (sdf(np.full(depth.shape, z))[free] > -1e-9).all()

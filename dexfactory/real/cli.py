@@ -78,6 +78,23 @@ def collect(
                f"{res.wall_s:.1f} s; QA: {res.accepted} accepted, {res.rejected} rejected -> {res.qa_report}")
 
 
+@app.command()
+def qualify(
+    operator_id: str = typer.Argument("scripted", help="operator id"),
+    out: Path = typer.Option(Path("runs/real/qualification"), help="where the test episodes go"),
+    skill: float = typer.Option(0.9, help="scripted operator skill"),
+    hardware: str = typer.Option("sim"),
+) -> None:
+    """Standardised 10-object grasp test (> 85 % qualifies), run with the scripted operator on the stand-in."""
+    from dexfactory.real.collect import run_qualification  # noqa: PLC0415
+    from dexfactory.real.teleop import ScriptedOperator  # noqa: PLC0415
+
+    q = run_qualification(ScriptedOperator(operator_id, skill=skill, squeeze=1.2), out, hardware=hardware)
+    (Path(out) / f"qualification-{operator_id}.json").write_text(json.dumps(q.to_json(), indent=1))
+    typer.echo(f"{operator_id}: {q.successes}/{q.trials} = {100 * q.rate:.0f}% -> "
+               f"{'qualified' if q.qualified else 'not qualified'} (needs > {100 * q.pass_rate:.0f}%)")
+
+
 @app.command("qa")
 def qa_cmd(
     directory: Path = typer.Argument(..., help="episodes directory"),

@@ -92,7 +92,7 @@ class SessionResult:
 def run_session(plan: SessionPlan, out_dir: str | Path, *, robot: str = "sim", operator: str = "scripted",
                 hardware: str | Path | HardwareProfile = "sim", reality: str | Path | RealityProfile = "default",
                 qa: str | Path | QAThresholds = "default", cameras: bool = True, seed: int = 0,
-                operator_skill: dict[str, float] | None = None, noise_mm: float = 1.0,
+                operator_skill: dict[str, float] | None = None, noise_mm: float = 1.0, squeeze: float = 1.2,
                 progress=None) -> SessionResult:
     """Record every demo of ``plan`` into ``out_dir`` (practice ones under ``practice/``), then QA and coverage."""
     from dexfactory.real.qa import qa_directory  # noqa: PLC0415
@@ -126,7 +126,7 @@ def run_session(plan: SessionPlan, out_dir: str | Path, *, robot: str = "sim", o
         op = operators.get(demo.operator_id)
         if op is None:
             op = operators[demo.operator_id] = ScriptedOperator(
-                demo.operator_id, skill=skills.get(demo.operator_id, 0.9), noise_mm=noise_mm,
+                demo.operator_id, skill=skills.get(demo.operator_id, 0.9), noise_mm=noise_mm, squeeze=squeeze,
                 seed=seed + len(operators))
         retargeter.calibrate(op.open_keypoints())      # per-operator hand-size calibration
         rig = rigs.get(demo.object_id)
@@ -160,3 +160,47 @@ def run_session(plan: SessionPlan, out_dir: str | Path, *, robot: str = "sim", o
                          sum(d.practice for d in plan.demos), sum(r.status == "aborted" for r in results),
                          report["summary"]["accepted"], report["summary"]["rejected"], wall, t_rec,
                          wall - t_rec, str(out_dir / "qa_report.json"), [asdict(c) for c in cov])
+
+
+def run_qualification(operator: ScriptedOperator, out_dir: str | Path, *, test: str | Path = "qualification",
+                      hardware: str | Path = "sim", reality: str | Path = "default", cameras: bool = False):
+    """The standardised operator test on the stand-in: one grasp of the test's type on each of its
+    10 objects (sizes from small to large); returns a :class:`Qualification` (> 85 % qualifies)."""
+    from dexfactory.real.profiles import load_qualification  # noqa: PLC0415
+    from dexfactory.real.sessions import qualify  # noqa: PLC0415
+    from dexfactory.real.sim import SimRig  # noqa: PLC0415
+    from dexfactory.scene.hands import load_hand  # noqa: PLC0415
+    from dexfactory.scene.objects import load_object_set  # noqa: PLC0415
+    from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
+
+    cfg = load_qualification(test)
+    profile, reality_p = load_hardware(hardware), load_reality(reality)
+    hand = load_hand(profile.hand)
+    objects = sorted(load_object_set(cfg.object_set), key=lambda o: o.nominal_size)
+    if len(objects) < cfg.n_objects:
+        raise ConfigError(f"qualification {cfg.name!r}: object set {cfg.object_set!r} has only {len(objects)} objects")
+    picks = [objects[int(round(i))] for i in np.linspace(0, len(objects) - 1, cfg.n_objects)]   # spread over sizes
+    g = grasp_type(cfg.grasp_type)
+    retargeter = Retargeter(hand)
+    retargeter.calibrate(operator.open_keypoints())
+    outcomes = []
+    for k, obj in enumerate(picks):
+        rig = SimRig(hand, obj, profile, reality_p, cameras=cameras)
+        rec = Recorder(rig, retargeter, rig.limits, Path(out_dir), control_hz=profile.control_hz,
+                       human_model=operator.model)
+        wrist, quat = approach_pose(g.id, retargeter, operator, rig)
+        frames, _ = operator.episode(g.id, wrist, wrist_quat=quat)
+        meta = {"grasp_type": g.id, "grasp_name": g.name, "object_id": obj.id, "object_category": obj.category,
+                "operator_id": operator.operator_id, "success": False, "qualification": cfg.name}
+        res = rec.record(f"qual-{operator.operator_id}-{k:02d}", PollingSource(frames), meta,
+                         duration=operator.script.duration, phases=operator.script.phase_at,
+                         label=lambda d: sim_success(d, load_qa().lift_height_m))
+        rig.close()
+        ok = False
+        if res.status == "complete":
+            import h5py  # noqa: PLC0415
+
+            with h5py.File(res.path) as f:
+                ok = bool(json.loads(f["metadata"][()])["success"])
+        outcomes.append(ok)
+    return qualify(operator.operator_id, outcomes, cfg.pass_rate, cfg.n_objects)

@@ -108,6 +108,7 @@ class QAThresholds(_Strict):
     max_joint_velocity: float = Field(5.0, gt=0)
     max_tactile_dropout: float = Field(0.02, ge=0, le=1)
     min_stable_grasp_s: float = Field(2.0, ge=0)
+    contact_gap_s: float = Field(0.1, ge=0)            # contact drop-outs this short do not break the hold
     max_mean_jerk: float = Field(400.0, gt=0)
     contact_depth_m: float = Field(0.0005, gt=0)
     lift_height_m: float = Field(0.05, gt=0)

@@ -24,6 +24,7 @@ import h5py
 import numpy as np
 
 from dexfactory.data.episodes import check_episode, list_episodes, list_incomplete, read_sidecar
+from dexfactory.errors import DataError
 from dexfactory.real.profiles import QAThresholds
 
 
@@ -42,6 +43,16 @@ def required_fingers(grasp, default: int = 3) -> int:
         lo, _, hi = vf.partition("-")
         n += int(hi or lo) - int(lo) + 1
     return max(1, min(default, n))
+
+
+def _fill_gaps(flags: np.ndarray, max_gap: int) -> np.ndarray:
+    """Close runs of False no longer than ``max_gap`` between Trues (contact flicker at a boundary)."""
+    flags = np.asarray(flags, bool).copy()
+    idx = np.flatnonzero(flags)
+    for a, b in zip(idx[:-1], idx[1:]):
+        if 1 < b - a <= max_gap + 1:
+            flags[a:b] = True
+    return flags
 
 
 def _longest_run(flags: np.ndarray) -> int:
@@ -108,7 +119,8 @@ def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> d
     max_stable_contacts = int(n_contacts[stable].max()) if stable.any() else 0
     if max_stable_contacts < need:
         reasons.append(f"only {max_stable_contacts} finger contacts in the stable grasp phase (< {need})")
-    held_s = _longest_run((n_contacts >= need) & stable) * dt
+    gap = int(round(thresholds.contact_gap_s / dt))
+    held_s = _longest_run(_fill_gaps((n_contacts >= need) & stable, gap)) * dt
     if held_s < thresholds.min_stable_grasp_s:
         reasons.append(f"grasp held {held_s:.2f} s with >= {need} contacts (< {thresholds.min_stable_grasp_s:g} s)")
     # ---- joint velocity spikes (raw 100 Hz stream where present)
@@ -174,6 +186,8 @@ def qa_directory(directory: str | Path, thresholds: QAThresholds = QAThresholds(
     """QA every complete episode of ``directory``; write ``qa_report.json`` (atomically) and return it."""
     t0 = time.perf_counter()
     directory = Path(directory)
+    if not directory.is_dir():
+        raise DataError(f"{directory}: no such episodes directory; pass the --out of `dexfactory real collect`")
     records = [qa_episode(p, thresholds) for p in list_episodes(directory)]
     records = [r for r in records if not r.get("practice")]
     incomplete = [p.name for p in list_incomplete(directory)]

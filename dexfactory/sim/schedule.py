@@ -92,21 +92,45 @@ class State:
         mocap_pos: np.ndarray | None = None,
         mocap_quat: np.ndarray | None = None,
     ) -> "State":
-        """A state at rest: ``qpos`` (W, nq), ``ctrl`` (W, nu), mocap poses (W, nmocap, 3|4)."""
-        qpos = np.atleast_2d(np.asarray(qpos, dtype=float))
+        """A state at rest: ``qpos`` (W, nq), ``ctrl`` (W, nu), mocap poses (W, nmocap, 3|4).
+
+        A free body welded to a mocap body (the assembled hand's root) starts at its mocap
+        pose, whatever ``qpos`` says, so the weld starts relaxed.
+        """
+        qpos = np.atleast_2d(np.asarray(qpos, dtype=float)).copy()
         w = qpos.shape[0]
         if mocap_pos is None:
             mocap_pos = np.tile(model.body_pos[model.body_mocapid >= 0][None], (w, 1, 1))
         if mocap_quat is None:
             mocap_quat = np.tile(model.body_quat[model.body_mocapid >= 0][None], (w, 1, 1))
+        mocap_pos = np.asarray(mocap_pos, dtype=float).reshape(w, model.nmocap, 3)
+        mocap_quat = np.asarray(mocap_quat, dtype=float).reshape(w, model.nmocap, 4)
+        for mocap_id, qadr in _welded_free_roots(model):
+            qpos[:, qadr : qadr + 3] = mocap_pos[:, mocap_id]
+            qpos[:, qadr + 3 : qadr + 7] = mocap_quat[:, mocap_id]
         return State(
-            qpos=qpos.copy(),
+            qpos=qpos,
             qvel=np.zeros((w, model.nv)),
             act=np.zeros((w, model.na)),
             ctrl=np.broadcast_to(np.asarray(ctrl, dtype=float), (w, model.nu)).copy(),
-            mocap_pos=np.asarray(mocap_pos, dtype=float).reshape(w, model.nmocap, 3).copy(),
-            mocap_quat=np.asarray(mocap_quat, dtype=float).reshape(w, model.nmocap, 4).copy(),
+            mocap_pos=mocap_pos.copy(),
+            mocap_quat=mocap_quat.copy(),
         )
+
+
+def _welded_free_roots(model: mujoco.MjModel) -> list[tuple[int, int]]:
+    """(mocap id, qpos address) of each free-jointed body welded to a mocap body."""
+    out = []
+    for e in range(model.neq):
+        if model.eq_type[e] != mujoco.mjtEq.mjEQ_WELD or model.eq_objtype[e] != mujoco.mjtObj.mjOBJ_BODY:
+            continue
+        mocap_body, body = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+        if model.body_mocapid[mocap_body] < 0 or model.body_jntnum[body] != 1:
+            continue
+        jnt = model.body_jntadr[body]
+        if model.jnt_type[jnt] == mujoco.mjtJoint.mjJNT_FREE:
+            out.append((int(model.body_mocapid[mocap_body]), int(model.jnt_qposadr[jnt])))
+    return out
 
 
 @dataclass

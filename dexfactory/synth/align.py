@@ -117,9 +117,9 @@ class ObjectArrays:
     centre: np.ndarray    # (O, 3) bounding-box centre, object frame (unit scale)
 
     @classmethod
-    def from_objects(cls, objects: Sequence) -> "ObjectArrays":
-        P = max(len(o.parts) for o in objects)
-        F = max(o.parts_arrays(1.0)["planes"].shape[1] for o in objects)
+    def from_objects(cls, objects: Sequence, max_parts: int | None = None, max_planes: int | None = None) -> "ObjectArrays":
+        P = max_parts or max(len(o.parts) for o in objects)
+        F = max_planes or max(o.parts_arrays(1.0)["planes"].shape[1] for o in objects)
         arrs = [o.parts_arrays(1.0, max_parts=P, max_planes=F) for o in objects]
         return cls(
             kind=np.stack([a["kind"] for a in arrs]),
@@ -489,6 +489,45 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
     return {k: np.concatenate([o[i] for o in outs]) for i, k in enumerate(names)}
 
 
+def _pow2(n: int) -> int:
+    return 1 << max(int(n) - 1, 0).bit_length()
+
+
+def shape_bucket(obj) -> tuple[int, int]:
+    """(parts, planes) padding of an object: one of a few fixed shapes, (1, 1) (single sphere /
+    box / capsule), (1, 32), (4, 32) or (4, 2^k >= 128), so a whole object set compiles ~4 times."""
+    P, F = len(obj.parts), obj.parts_arrays(1.0)["planes"].shape[1]
+    F_b = 1 if F <= 1 else max(32, _pow2(F))
+    P_b = 1 if (P == 1 and F_b <= 32) else max(4, _pow2(P))
+    return P_b, F_b
+
+
+def _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config):
+    """Run :func:`optimise_candidates` once per object shape bucket and reassemble in order.
+
+    Every candidate pays for the padded part/plane count of its batch; grouping objects by
+    (parts, planes) keeps spheres and boxes from paying for a 4-part bottle's 128 planes, and the
+    fixed bucket shapes keep the number of compilations small.
+    """
+    buckets: dict[tuple[int, int], list[int]] = {}
+    for i, o in enumerate(objects):
+        buckets.setdefault(shape_bucket(o), []).append(i)
+    out = None
+    for (P, F), members in sorted(buckets.items()):
+        rows = np.flatnonzero(np.isin(oidx, members))
+        if len(rows) == 0:
+            continue
+        local = {g: k for k, g in enumerate(members)}
+        arrays = ObjectArrays.from_objects([objects[i] for i in members], max_parts=P, max_planes=F)
+        part = optimise_candidates(template_arrays, arrays, tidx[rows], np.array([local[o] for o in oidx[rows]]),
+                                   R0[rows], t0[rows], lo, hi, config)
+        if out is None:
+            out = {k: np.zeros((len(tidx),) + v.shape[1:], v.dtype) for k, v in part.items()}
+        for k, v in part.items():
+            out[k][rows] = v
+    return out
+
+
 def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8, 1.2),
           config: AlignConfig = AlignConfig(), template_arrays: TemplateArrays | None = None) -> AlignResult:
     """Stage 1 for every (template, object) pair with ``n_seeds`` seeds each; see module docstring.
@@ -504,14 +543,14 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     if template_arrays is None:
         from dexfactory.synth.templates import template_arrays as build_template_arrays
         template_arrays = build_template_arrays(hand, templates)
-    object_arrays = ObjectArrays.from_objects(objects)
     rng = np.random.default_rng(seed)
     T, O = len(template_arrays.contacts), len(objects)
     pairs = np.array([(t, o) for t in range(T) for o in range(O)], dtype=np.int64)
     R0, t0 = make_seeds(template_arrays, objects, pairs, n_seeds, rng, 0.5 * (lo + hi), config.in_plane_rotations)
     tidx = np.repeat(pairs[:, 0], n_seeds)
     oidx = np.repeat(pairs[:, 1], n_seeds)
-    out = optimise_candidates(template_arrays, object_arrays, tidx, oidx, R0, t0, lo, hi, config)
+    out = _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config)
+    extent = np.array([o.extent(1.0) for o in objects])
 
     mask = template_arrays.mask[tidx]
     centre = out["t"]  # object origin in the hand frame: the validation pushes act there
@@ -528,7 +567,7 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
         if len(rows) == 0:
             continue
         feats = pose_features(out["t"][rows], quat[rows], out["s"][rows],
-                              np.full(len(rows), object_arrays.extent[oi]), config.rotation_weight)
+                              np.full(len(rows), extent[oi]), config.rotation_weight)
         start = int(np.argmin(out["contact_error"][rows]))
         selected[rows[farthest_point_indices(feats, config.keep_per_pair, start)]] = True
     return AlignResult(

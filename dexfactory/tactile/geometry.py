@@ -176,7 +176,8 @@ def object_arrays(obj, scale: float = 1.0, *, min_counts: dict[str, int] | None 
     )
 
 
-def _group_counts(arrays: ObjectArrays) -> dict[str, int]:
+def group_counts(arrays: ObjectArrays) -> dict[str, int]:
+    """Part counts per group and the face count: the shapes ``min_counts`` pads to."""
     return {
         "ellip": len(arrays.ellip_valid),
         "box": len(arrays.box_valid),
@@ -196,6 +197,9 @@ def stack_object_arrays(objects: Sequence, scales: Sequence[float] | None = None
     if len(scales) != len(objects):
         raise AssetError(f"stack_object_arrays: {len(objects)} objects but {len(scales)} scales")
     singles = [object_arrays(o, s) for o, s in zip(objects, scales)]
-    counts = {k: max(_group_counts(a)[k] for a in singles) for k in _group_counts(singles[0])}
+    counts = {k: max(group_counts(a)[k] for a in singles) for k in group_counts(singles[0])}
     padded = [object_arrays(o, s, min_counts=counts) for o, s in zip(objects, scales)]
     return ObjectArrays(*(np.stack(field_values) for field_values in zip(*padded)))
+
+
+_group_counts = group_counts  # earlier private name, still imported by synth.pipeline

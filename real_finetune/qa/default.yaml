@@ -5,6 +5,7 @@ min_finger_contacts: 3        # during the stable grasp phase
 max_joint_velocity: 5.0       # rad/s spike = teleoperation glitch
 max_tactile_dropout: 0.02     # fraction of frames lost per sensor
 min_stable_grasp_s: 2.0       # contact (>= min_finger_contacts) held this long
+contact_gap_s: 0.1            # contact flicker up to this long does not break the hold
 max_mean_jerk: 400.0          # rad/s^3, mean |jerk| of the joint trajectory
 contact_depth_m: 0.0005       # tactile contact = deformation > 0.5 mm
 lift_height_m: 0.05           # task success: object raised this far

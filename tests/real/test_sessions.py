@@ -70,3 +70,14 @@ def test_coverage_counts_and_splits():
     assert 60 <= tripod.train <= 90 and tripod.val >= 5 and tripod.test >= 5          # ~50/10/10 proportions
     assert tripod.remaining({"train": 50, "val": 10, "test": 10})["train"] == 0
     assert split_of("ep-00001", {"train": 50, "val": 10, "test": 10}) == split_of("ep-00001", SplitTargets())
+
+
+def test_qualification_run_on_the_stand_in(tmp_path):
+    from dexfactory.real.collect import run_qualification
+    from dexfactory.real.teleop import EpisodeScript, ScriptedOperator
+
+    short = EpisodeScript(approach=0.2, pregrasp=0.1, grasp=0.4, hold=0.2, lift=0.6, lift_height=0.08)
+    q = run_qualification(ScriptedOperator("op_q", script=short, squeeze=1.2), tmp_path)
+    assert q.trials == 10 and 0 <= q.successes <= 10
+    assert q.qualified == (q.successes / 10 > 0.85)
+    assert len(list(tmp_path.glob("qual-op_q-*.h5"))) == 10
