@@ -12,7 +12,7 @@ from dexfactory.scene.objects import load_object_set
 from dexfactory.sim import make_backend
 from dexfactory.synth.config import RefineConfig
 from dexfactory.synth.refine import (ACCEPTED, MISSING_CONTACT, PENETRATION, RefineInputs, _collider_distances,
-                                     _place, group_bits, refine, scene_info)
+                                     place_hand, group_bits, refine, scene_info)
 
 
 @pytest.fixture(scope="module")
@@ -63,9 +63,9 @@ def test_springs_close_the_pinch_onto_the_object(pinch, refined):
     d = mujoco.MjData(scene.model)
     assert (res.reason == ACCEPTED).all(), res.reason
     for i in range(len(inputs)):
-        _place(scene, d, inputs.root_pos[i], inputs.root_quat[i], inputs.q[i])
+        place_hand(scene, d, inputs.root_pos[i], inputs.root_quat[i], inputs.q[i])
         before, _, _ = _collider_distances(scene, d, info, 0.05)
-        _place(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.grasp_q[i])
+        place_hand(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.grasp_q[i])
         after, _, _ = _collider_distances(scene, d, info, 0.05)
         for group in ("index", "thumb"):
             on_group = info.collider_group == info.group_names.index(group)
@@ -92,9 +92,13 @@ def test_rejects_missing_group_and_penetration(pinch):
     palm_face = np.asarray(pinch["hand"].config.palm_frame.pos)
     deep = _inputs(pinch, [[0.0, 0.0, 0.0]])
     deep.root_pos[:] = -(palm_face + [0.0, 0.0, 0.012])  # egg centre 1.2 cm off the palm face: ~1 cm deep
-    res = refine(scene, make_backend("cpu"), deep, RefineConfig())
+    res = refine(scene, make_backend("cpu"), deep, RefineConfig(move_root=False))
     assert res.reason.tolist() == [PENETRATION]
     assert res.max_penetration[0] > 1e-3
+    # With the root's loose weld on, the palm backs out along the object normal instead.
+    loose = refine(scene, make_backend("cpu"), deep, RefineConfig())
+    assert loose.max_penetration[0] < res.max_penetration[0] - 5e-3
+    assert loose.root_pos[0, 2] < deep.root_pos[0, 2] - 5e-3  # palm +z faces the egg: the root moved back
 
 
 def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
@@ -108,9 +112,7 @@ def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
         forces = []
         for ctrl in (res.grasp_q[i], res.squeeze_q[i]):
             mujoco.mj_resetData(m, d)
-            d.qpos[scene.hand_qpos_adr] = res.grasp_q[i]
-            d.mocap_pos[scene.mocap_id] = inputs.root_pos[i]
-            d.mocap_quat[scene.mocap_id] = inputs.root_quat[i]
+            place_hand(scene, d, res.root_pos[i], res.root_quat[i], res.grasp_q[i])
             d.ctrl[scene.actuator_ids] = ctrl
             for _ in range(100):
                 mujoco.mj_step(m, d)
@@ -121,9 +123,9 @@ def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
                 total += f6[0]
             forces.append(total)
         assert forces[1] > forces[0] + 0.5, forces
-        _place(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.pregrasp_q[i])
-        dist, _, _ = _collider_distances(scene, d, info, 0.05, which=info.finger_collider)
+        place_hand(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.pregrasp_q[i])
+        dist, _, _ = _collider_distances(scene, d, info, 0.05, which=info.tip_collider)
         at_limit = np.isclose(res.pregrasp_q[i], info.lower) | np.isclose(res.pregrasp_q[i], info.upper)
-        assert dist[info.finger_collider].min() >= 0.04 - 1e-6 or at_limit.any()
-        assert res.pregrasp_clearance[i] == pytest.approx(dist[info.finger_collider].min(), abs=1e-6)
+        assert dist[info.tip_collider].min() >= 0.04 - 1e-6 or at_limit.any()
+        assert res.pregrasp_clearance[i] == pytest.approx(dist[info.tip_collider].min(), abs=1e-6)
         assert np.all(res.pregrasp_q[i] >= info.lower - 1e-9) and np.all(res.pregrasp_q[i] <= info.upper + 1e-9)

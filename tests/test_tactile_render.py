@@ -262,3 +262,25 @@ def test_bad_input_raises_a_clear_error():
     with pytest.raises(DexfactoryError, match="thickness"):
         pad_pos, pad_quat = flat_pad()
         render_batch(pad_pos, pad_quat, np.zeros((1, 3)), IDENTITY[None], object_arrays(SPHERE), thickness=[-1.0])
+
+
+def test_large_batches_are_split_into_chunks(monkeypatch):
+    import dexfactory.tactile.render as render
+
+    rng = np.random.default_rng(8)
+    parts = compound()
+    obj_pos = rng.normal(size=(7, 3)) * 0.002
+    obj_quat = random_quats(rng, 7)
+    pad_pos, pad_quat = facing_pads(rng, obj_pos, 2, 0.012)
+    config = TactileConfig()
+    for arrays in (object_arrays(parts), stack_object_arrays([parts] * 7, np.linspace(0.9, 1.1, 7))):
+        whole = render_batch(pad_pos, pad_quat, obj_pos, obj_quat, arrays, config).numpy()
+        monkeypatch.setattr(render, "MAX_TAXELS_PER_CALL", 3 * 2 * 32 * 24)  # chunks of 3 worlds
+        split = render_batch(pad_pos, pad_quat, obj_pos, obj_quat, arrays, config).numpy()
+        monkeypatch.undo()
+        assert split.depth.shape == whole.depth.shape == (7, 2, 24, 32)
+        # Same maths; XLA may round differently at another batch size (float32 ulps).
+        np.testing.assert_allclose(split.depth, whole.depth, atol=1e-7)
+        np.testing.assert_allclose(split.force, whole.force, rtol=1e-5)
+        np.testing.assert_allclose(split.centroid, whole.centroid, atol=1e-7)
+        assert np.array_equal(split.in_contact, whole.in_contact)

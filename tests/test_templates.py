@@ -30,7 +30,9 @@ def test_all_templates_load_and_cover_the_taxonomy(hand):
     for t in templates:
         assert t.hand == hand.name and t.generation == 0
         assert set(t.required_groups) <= set(hand.contact_groups())
-        assert "thumb" in t.required_groups or t.feix_id in (15, 17, 2)  # hook / extension need no thumb
+        if t.feix_id in (3, 9, 11, 14, 16, 24):  # opposition grasps of the household set
+            assert "thumb" in t.required_groups, t.slug
+        assert len(t.required_groups) >= 2, t.slug
     assert len({template_id(t) for t in templates}) == len(templates)
 
 

@@ -35,6 +35,29 @@ def warp_available() -> bool:
     return importlib.util.find_spec("warp") is not None
 
 
+def data_axes(d):
+    """vmap axes of an mjx.Data: 0 for per-world leaves, None for the ones MJX-Warp shares.
+
+    MJX-Warp keeps some buffers (contact pools sized by ``naconmax``, index tables such as
+    ``_impl.cdof_tri_col``) once for all worlds; they must enter and leave ``vmap`` unbatched.
+    Which ones is MJX-Warp's own table (``mjx.warp.types._BATCH_DIM``/``_NDIM``, read through
+    its ``ffi._get_mapping_from_tree_path``: private, but the only place it is written down).
+    """
+    if getattr(d, "impl", None) is None or str(getattr(d.impl, "value", d.impl)).lower() != "warp":
+        return jax.tree.map(lambda _: 0, d)
+    from mujoco.mjx.warp import ffi as mjxw_ffi
+    from mujoco.mjx.warp import types as mjxw_types
+
+    def axis(path, _leaf):
+        batched = mjxw_ffi._get_mapping_from_tree_path(path, mjxw_types._BATCH_DIM["Data"])
+        if batched is None:  # not a Warp field: an ordinary per-world JAX array
+            return 0
+        ndim = mjxw_ffi._get_mapping_from_tree_path(path, mjxw_types._NDIM["Data"])
+        return 0 if batched and ndim is not None and ndim > 0 else None
+
+    return jax.tree_util.tree_map_with_path(axis, d)
+
+
 class MjxBackend:
     """Executes schedules with MJX. ``impl`` None picks warp when warp-lang is installed and a
     GPU is present, else jax."""
@@ -66,7 +89,8 @@ class MjxBackend:
             d = mjx.make_data(model, impl="warp", naconmax=self.naconmax_per_world * w, njmax=self.njmax)
         else:
             d = mjx.make_data(model, impl="jax")
-        return jax.tree.map(lambda x: jnp.broadcast_to(x, (w,) + x.shape) if hasattr(x, "shape") else x, d)
+        axes = data_axes(d)
+        return jax.tree.map(lambda x, a: x if a is None else jnp.broadcast_to(x, (w,) + x.shape), d, axes)
 
     def run(
         self,
@@ -125,7 +149,8 @@ def _phase_fn(impl: str, steps: int, chunk: int, record: tuple[str, ...], batche
         in_axes = jax.tree.map(lambda _: None, mx)
         if batched_fields:
             in_axes = in_axes.tree_replace({k: 0 for k in batched_fields})
-        step = jax.vmap(mjx.step, in_axes=(in_axes, 0))
+        d_axes = data_axes(d)
+        step = jax.vmap(mjx.step, in_axes=(in_axes, d_axes), out_axes=d_axes)
 
         def one_step(d, k):
             alpha = (k + 1.0) / steps

@@ -312,12 +312,20 @@ def _optimise_chunk(R0, t0, lo, hi, tidx, oidx, tpls, objs, cfg, steps, optimize
         value_and_grad = optax.value_and_grad_from_state(f)
 
         def step(carry, _):
-            p, st = carry
+            p, st, best_p, best_v = carry
             v, g = value_and_grad(p, state=st)
+            # keep the best finite iterate: L-BFGS can produce NaN once the gradient vanishes
+            better = jnp.isfinite(v) & (v < best_v)
+            best_p = jax.tree.map(lambda a, b: jnp.where(better, a, b), p, best_p)
+            best_v = jnp.where(better, v, best_v)
             upd, st = opt.update(g, st, p, value=v, grad=g, value_fn=f)
-            return (optax.apply_updates(p, upd), st), None
+            return (optax.apply_updates(p, upd), st, best_p, best_v), None
 
-        (params, _), _ = jax.lax.scan(step, (params, state), None, length=steps)
+        init = (params, state, params, jnp.asarray(jnp.inf, jnp.float32))
+        (last, _, best, best_v), _ = jax.lax.scan(step, init, None, length=steps)
+        v_last = f(last)
+        use_last = jnp.isfinite(v_last) & (v_last < best_v)
+        params = jax.tree.map(lambda a, b: jnp.where(use_last, a, b), last, best)
         R, t, s = _pose(params, R0_, t0_, lo_, hi_, cfg["unit"])
         d, n_err2, d_h, g_hand = _terms(params, R0_, t0_, lo_, hi_, tpl, obj, cfg["unit"], "collider_points")
         n_err = jnp.sqrt(n_err2)

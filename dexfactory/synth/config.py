@@ -13,6 +13,7 @@ from typing import Literal
 import pydantic
 
 from dexfactory.errors import ConfigError
+from dexfactory.synth.align import AlignConfig
 from dexfactory.yamlconfig import format_validation_error, load_model
 
 
@@ -28,15 +29,20 @@ class RefineConfig(_Strict):
     normal_gain: float = pydantic.Field(500.0, gt=0, description="N/m along the object normal")
     tangent_gain: float = pydantic.Field(100.0, gt=0, description="N/m in the tangent plane")
     max_spring_force: float = pydantic.Field(5.0, gt=0, description="N, clip per contact spring")
+    move_root: bool = pydantic.Field(True, description="let the hand root back out of penetrations (loose weld)")
+    max_root_step: float = pydantic.Field(0.004, gt=0, description="m the root may move per spring update")
+    root_slack: float = pydantic.Field(0.0005, ge=0, description="m of penetration the root ignores")
+    finger_root_share: float = pydantic.Field(0.0, ge=0, le=1, description="share of a finger penetration the root takes")
     contact_distance: float = pydantic.Field(0.002, gt=0, description="m: a required group must come this close")
     max_penetration: float = pydantic.Field(0.001, ge=0, description="m of hand-object penetration tolerated")
     max_qp_residual: float = pydantic.Field(1e-3, gt=0, description="contact-force QP residual threshold")
     friction: float = pydantic.Field(0.6, gt=0, description="friction coefficient of the refinement QP")
     squeeze_normal_force: float = pydantic.Field(2.0, gt=0, description="N: the strongest QP contact force at squeeze")
     pregrasp_clearance: float = pydantic.Field(0.04, gt=0, description="m: fingers opened until this clear")
-    pregrasp_iterations: int = pydantic.Field(6, ge=1, description="opening steps (J^T n) at most")
-    scale_bins: tuple[float, ...] = pydantic.Field((0.85, 1.0, 1.15), min_length=1,
-                                                    description="object scales a round aligns at (one scene each)")
+    pregrasp_iterations: int = pydantic.Field(10, ge=1, description="opening steps (J^T n) at most")
+    scale_step: float = pydantic.Field(0.05, gt=0, description="stage-1 scales snap to this grid (one scene per scale)")
+    scale_range: tuple[float, float] | None = pydantic.Field(
+        None, description="stage-1 scale search range; None = the randomisation preset's object_scale (or 1)")
 
 
 class GrowthConfig(_Strict):
@@ -64,6 +70,7 @@ class SynthConfig(_Strict):
     align_seeds: int = pydantic.Field(8, ge=1, description="stage-1 seeds per (template, object, scale)")
     max_chunk: int = pydantic.Field(256, ge=1, description="most candidates in one shard")
     tactile: bool = True
+    align: AlignConfig = AlignConfig()
     refine: RefineConfig = RefineConfig()
     growth: GrowthConfig = GrowthConfig()
 

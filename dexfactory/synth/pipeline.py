@@ -1,8 +1,8 @@
 """The synthesis job: rounds of align -> refine -> validate -> tactile -> store -> grow.
 
 Round r uses the base templates plus the templates grown from the validated grasps of rounds
-< r. Stage 1 aligns every (template, object) at each scale of ``refine.scale_bins``; a
-type-balanced subset of at most ``candidates_per_round`` survivors goes on. Candidates are
+< r. Stage 1 aligns every (template, object) over the object-scale range (scales snapped to
+``refine.scale_step``); a type-balanced subset of at most ``candidates_per_round`` survivors goes on. Candidates are
 grouped by (object, scale) — one fixed-object refinement scene and one validation scene each —
 and processed in chunks of at most ``max_chunk``; every chunk becomes one shard.
 
@@ -27,7 +27,7 @@ import numpy as np
 from dexfactory import __version__
 from dexfactory.data.shards import ShardStore, read_shard
 from dexfactory.synth.config import SynthConfig
-from dexfactory.synth.refine import REJECT_REASONS, RefineInputs, refine
+from dexfactory.synth.refine import REJECT_REASONS, RefineInputs, place_hand, refine
 
 CODE_VERSION = __version__
 
@@ -107,27 +107,31 @@ def load_context(config: SynthConfig) -> JobContext:
 
 
 def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
-    """Align every (template, object) at each scale bin; keep a type-balanced candidate set."""
+    """Align every (template, object) over the scale range; keep a type-balanced candidate set."""
     from dexfactory.synth.align import align, quat_to_mat
 
     cfg = ctx.config
     t0 = time.perf_counter()
     parts = []
-    aligned = accepted = 0
-    for b, scale in enumerate(cfg.refine.scale_bins):
-        res = align(ctx.hand, templates, ctx.objects, n_seeds=cfg.align_seeds,
-                    seed=_seed(cfg.seed, round_index, "align", b) % (2**31), scale_range=(scale, scale))
-        aligned += len(res)
-        accepted += int(res.accepted.sum())
-        kept = res.subset(res.selected)
-        if len(kept) == 0:
-            continue
+    lo, hi = scale_range(ctx)
+    res = align(ctx.hand, templates, ctx.objects, n_seeds=cfg.align_seeds,
+                seed=_seed(cfg.seed, round_index, "align") % (2**31), scale_range=(lo, hi), config=cfg.align)
+    aligned = len(res)
+    accepted = int(res.accepted.sum())
+    kept = res.subset(res.selected)
+    if len(kept):
         root_pos, root_quat = kept.root_pose_in_object()
         R = quat_to_mat(kept.object_quat)  # object -> hand
-        targets = kept.contact_points_object()
+        # Snap scales to the grid (one refinement/validation scene per scale): the object is
+        # rescaled about its origin with the hand held, moving contacts by |s'/s - 1| * r
+        # (< 1.5 mm for a 6 cm object at a 0.05 step); stage 2 closes that gap.
+        step = cfg.refine.scale_step
+        snapped = np.clip(np.round(kept.object_scale / step) * step, lo, hi)
+        ratio = snapped / kept.object_scale
+        targets = kept.contact_points_object() * ratio[:, None, None]
         normals = -np.einsum("nji,nkj->nki", R, kept.surface_normals)  # inward (hand) -> outward (object)
         parts.append(dict(object_index=kept.object_index, template_index=kept.template_index,
-                          scale=np.full(len(kept), float(scale)), root_pos=root_pos, root_quat=root_quat,
+                          scale=np.round(snapped, 6), root_pos=root_pos, root_quat=root_quat,
                           targets=targets, target_normals=normals))
     if parts:
         k = max(p["targets"].shape[1] for p in parts)
@@ -148,6 +152,14 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
                 aligned=aligned, align_accepted=accepted)
     plan.chunks = make_chunks(plan.object_index, plan.scale, cfg.max_chunk)
     return plan
+
+
+def scale_range(ctx: JobContext) -> tuple[float, float]:
+    """The stage-1 object-scale range: the config's, else the preset's ``object_scale``, else 1."""
+    if ctx.config.refine.scale_range is not None:
+        return tuple(float(x) for x in ctx.config.refine.scale_range)
+    r = getattr(ctx.preset, "object_scale", None)
+    return (float(r.min), float(r.max)) if r is not None else (1.0, 1.0)
 
 
 def balanced_subset(types: np.ndarray, budget: int, rng: np.random.Generator) -> np.ndarray:
@@ -196,10 +208,7 @@ def _template_local_contacts(ctx: JobContext, scene, template) -> tuple[np.ndarr
     if key not in ctx.local_contacts:
         m = scene.model
         d = mujoco.MjData(m)
-        d.qpos[scene.hand_qpos_adr] = template.q
-        d.mocap_pos[scene.mocap_id] = 0.0
-        d.mocap_quat[scene.mocap_id] = (1.0, 0.0, 0.0, 0.0)
-        mujoco.mj_kinematics(m, d)
+        place_hand(scene, d, np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]), np.asarray(template.q))
         bodies, local = [], []
         for c in template.contacts:
             b = scene.body_id(c.body)
@@ -250,10 +259,7 @@ def tactile_frames(ctx: JobContext, scene, root_pos, root_quat, q) -> tuple[np.n
     pos = np.zeros((n, len(sensors), 3))
     quat = np.zeros((n, len(sensors), 4))
     for i in range(n):
-        d.qpos[scene.hand_qpos_adr] = q[i]
-        d.mocap_pos[scene.mocap_id] = root_pos[i]
-        d.mocap_quat[scene.mocap_id] = root_quat[i]
-        mujoco.mj_kinematics(m, d)
+        place_hand(scene, d, root_pos[i], root_quat[i], q[i])
         pos[i], quat[i] = pad_poses(m, d, sensors)
     bucket = 64  # pad the batch so one compile serves every chunk
     rows = -(-n // bucket) * bucket
@@ -297,7 +303,7 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int) -> tuple[dict, 
 
     t = time.perf_counter()
     if len(acc):
-        grasps = Grasps(root_pos=inputs.root_pos[acc], root_quat=inputs.root_quat[acc],
+        grasps = Grasps(root_pos=ref.root_pos[acc], root_quat=ref.root_quat[acc],
                         pregrasp_q=ref.pregrasp_q[acc], grasp_q=ref.grasp_q[acc], squeeze_q=ref.squeeze_q[acc],
                         object_scale=np.full(len(acc), scale))
         val = disturbance_test(ctx.hand, obj, grasps, engine=ctx.backend, replicas=cfg.replicas,
@@ -310,7 +316,7 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int) -> tuple[dict, 
 
     t = time.perf_counter()
     if cfg.tactile:
-        depth, contact = tactile_frames(ctx, scene, inputs.root_pos[acc], inputs.root_quat[acc], ref.squeeze_q[acc])
+        depth, contact = tactile_frames(ctx, scene, ref.root_pos[acc], ref.root_quat[acc], ref.squeeze_q[acc])
     else:
         depth = np.zeros((len(acc), 0, 0, 0), np.float32)
         contact = np.zeros((len(acc), 0, 0, 0), bool)
@@ -329,8 +335,8 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int) -> tuple[dict, 
         "object_category": np.array([obj.category] * n),
         "object_scale": np.full(n, scale),
         "grasp_type": types[acc],
-        "root_pos": inputs.root_pos[acc],
-        "root_quat": inputs.root_quat[acc],
+        "root_pos": ref.root_pos[acc],
+        "root_quat": ref.root_quat[acc],
         "pregrasp_q": ref.pregrasp_q[acc],
         "grasp_q": ref.grasp_q[acc],
         "squeeze_q": ref.squeeze_q[acc],
@@ -441,6 +447,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     rounds_run = 0
     stopped = False
     run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
+    prior_wall = float(store.manifest["state"].get("wall_seconds", 0.0))  # earlier (killed) runs
     for r in range(config.max_rounds):
         if store.manifest["total_success"] >= config.n:
             break
@@ -464,7 +471,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
             cols, params, stats = process_chunk(ctx, plan, c)
             stats["seconds"] = time.perf_counter() - t
             run_seconds += stats["seconds"]
-            store.append(cols, params, round=r, chunk=c, stats=stats, state={"run_seconds": run_seconds})
+            store.append(cols, params, round=r, chunk=c, stats=stats,
+                         state={"run_seconds": run_seconds, "wall_seconds": prior_wall + time.perf_counter() - t_start})
             new_chunks += 1
             notify("chunk", round=r, chunk=c, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
                    success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
@@ -475,8 +483,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
         if stopped:
             break
     complete = store.manifest["total_success"] >= config.n or (not stopped and rounds_run == config.max_rounds)
-    store.update_state(complete=complete, wall_seconds=float(store.manifest["state"].get("wall_seconds", 0.0))
-                       + time.perf_counter() - t_start)
+    store.update_state(complete=complete, wall_seconds=prior_wall + time.perf_counter() - t_start)
     write_report(out)
     notify("done", total_success=store.manifest["total_success"], total_rows=store.manifest["total_rows"])
     return JobSummary(out=out, total_rows=store.manifest["total_rows"], total_success=store.manifest["total_success"],

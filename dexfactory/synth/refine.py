@@ -16,13 +16,13 @@ within 2 mm, or a contact-force QP residual above 1e-3. Survivors get
   (``validate.metrics.balanced_contact_forces``) scaled so the strongest contact pushes with
   ``squeeze_normal_force`` newtons; K the actuator kp ("inverse P control", Dexonomy);
 - ``pregrasp_q``: the fingers opened along J^T n (moving their closest points straight away
-  from the object) until every finger collider is ``pregrasp_clearance`` (4 cm) clear, or their
-  joint limits stop them.
+  from the object) until the colliders of each finger's last two links are
+  ``pregrasp_clearance`` (4 cm) clear, or their joint limits stop them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -59,6 +59,8 @@ class RefineResult:
     """Per candidate (N rows): verdict, grasp/squeeze/pregrasp, contacts and analytic metrics."""
 
     reason: np.ndarray  # (N,) int, ACCEPTED or a reject code
+    root_pos: np.ndarray  # (N, 3) refined hand root position, object frame (the root yields, see _move_roots)
+    root_quat: np.ndarray  # (N, 4)
     grasp_q: np.ndarray  # (N, dof)
     squeeze_q: np.ndarray
     pregrasp_q: np.ndarray
@@ -133,6 +135,7 @@ class _SceneInfo:
     group_names: list[str]
     group_bodies: list[np.ndarray]  # body ids per group
     finger_collider: np.ndarray  # bool per collider: on a finger (not the palm)
+    tip_collider: np.ndarray  # bool per collider: on a finger's last two links (what the pregrasp opens)
     dof_adr: np.ndarray
     qpos_adr: np.ndarray
     kp: np.ndarray  # (dof,)
@@ -158,9 +161,11 @@ def scene_info(scene) -> _SceneInfo:
     palm = names.index("palm") if "palm" in names else -2
     root = int(scene.hand_bodies[0])
     finger = (collider_group != palm) & (collider_body != root)
+    distal = {scene.body_id(b) for f, bodies in groups.items() if f != "palm" for b in bodies[-2:]}
+    tip = finger & np.isin(collider_body, sorted(distal))
     return _SceneInfo(
         colliders=colliders, collider_body=collider_body, collider_group=collider_group,
-        group_names=names, group_bodies=group_bodies, finger_collider=finger,
+        group_names=names, group_bodies=group_bodies, finger_collider=finger, tip_collider=tip,
         dof_adr=np.asarray(scene.hand_dof_adr, dtype=int), qpos_adr=np.asarray(scene.hand_qpos_adr, dtype=int),
         kp=np.asarray(scene.nominal_kp, dtype=float)[np.asarray(scene.actuator_ids)],
         lower=np.asarray(scene.hand.lower, dtype=float), upper=np.asarray(scene.hand.upper, dtype=float),
@@ -177,11 +182,16 @@ def group_bits(info: _SceneInfo, names) -> int:
     return bits
 
 
-def _place(scene, data: mujoco.MjData, root_pos, root_quat, q) -> None:
+def place_hand(scene, data: mujoco.MjData, root_pos, root_quat, q) -> None:
+    """Kinematics of the hand at root pose (object frame) + joints ``q``; mj_jac-ready."""
     data.qpos[:] = scene.model.qpos0
     data.qpos[scene.hand_qpos_adr] = q
     data.mocap_pos[scene.mocap_id] = root_pos
     data.mocap_quat[scene.mocap_id] = root_quat
+    r = getattr(scene, "root_qpos_adr", -1)
+    if r is not None and r >= 0:  # the root is a free body welded to the mocap: place it there too
+        data.qpos[r : r + 3] = root_pos
+        data.qpos[r + 3 : r + 7] = root_quat
     mujoco.mj_kinematics(scene.model, data)
     mujoco.mj_comPos(scene.model, data)  # cdof, needed by mj_jac
 
@@ -272,10 +282,20 @@ def refine(scene, backend, inputs: RefineInputs, config, *, world_bucket: int | 
         targets, target_normals = inputs.targets, inputs.target_normals
     diverged = out.diverged.copy()
     state = out.final
+    data = mujoco.MjData(m)
+    root_pos = inputs.root_pos.astype(float).copy()
     for _ in range(config.iterations):
         xfrc = spring_wrenches(scene, inputs, targets, target_normals, rec["xpos"], rec["xquat"], rec["xipos"], config)
         q_now = rec["qpos"][:, info.qpos_adr]
         state = _with_ctrl(state, _ctrl_rows(scene, q_now))
+        if config.move_root:
+            new_root = _move_roots(scene, info, data, root_pos, inputs.root_quat, q_now, diverged, config)
+            moved = new_root - root_pos
+            root_pos = new_root
+            qpos = state.qpos.copy()
+            r = scene.root_qpos_adr
+            qpos[:, r : r + 3] += moved  # the welded root moves with its mocap
+            state = replace(state, mocap_pos=root_pos[:, None, :].copy(), qpos=qpos)
         out = backend.run(scene, Schedule((Phase("spring", config.substeps, xfrc=xfrc),)), state, record=record)
         steps += config.substeps
         diverged |= out.diverged
@@ -288,9 +308,35 @@ def refine(scene, backend, inputs: RefineInputs, config, *, world_bucket: int | 
     steps += config.substeps
     diverged |= out.diverged
     grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
+    inputs = replace(inputs, root_pos=root_pos)
     result = measure(scene, inputs, grasp_q, diverged, config, info)
     result.physics_steps = steps
     return result
+
+
+def _move_roots(scene, info: _SceneInfo, data, root_pos, root_quat, q, diverged, config) -> np.ndarray:
+    """The hand root's loose weld (Dexonomy frees the root; ours is mocap): back the root out
+    of the object along the object normal where a collider penetrates (the palm fully, a finger
+    at a fraction, as its joints can also yield), at most ``max_root_step`` per update."""
+    out = root_pos.copy()
+    palm = info.group_names.index("palm") if "palm" in info.group_names else -2
+    weight = np.where((info.collider_group == palm) | ~info.finger_collider, 1.0, config.finger_root_share)
+    for i in range(len(root_pos)):
+        if diverged[i]:
+            continue
+        place_hand(scene, data, root_pos[i], root_quat[i], q[i])
+        dist, _, obj_pt = _collider_distances(scene, data, info, 0.01)
+        deep = np.flatnonzero(dist < -config.root_slack)
+        if len(deep) == 0:
+            continue
+        normals = object_normals(scene.obj, obj_pt[deep], scene.scale)
+        push = np.max((-(dist[deep]) * weight[deep])[:, None] * normals, axis=0, initial=0.0) + \
+            np.min((-(dist[deep]) * weight[deep])[:, None] * normals, axis=0, initial=0.0)
+        norm = np.linalg.norm(push)
+        if norm > config.max_root_step:
+            push *= config.max_root_step / norm
+        out[i] += push
+    return out
 
 
 def _ctrl_rows(scene, q: np.ndarray) -> np.ndarray:
@@ -300,8 +346,6 @@ def _ctrl_rows(scene, q: np.ndarray) -> np.ndarray:
 
 
 def _with_ctrl(state: State, ctrl: np.ndarray) -> State:
-    from dataclasses import replace
-
     return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
 
 
@@ -322,7 +366,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
         if diverged[i]:
             reason[i] = DIVERGED
             continue
-        _place(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
+        place_hand(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
         dist[i], hand_pts[i], obj_pts[i] = _collider_distances(scene, data, info, _PROBE)
     reason[(reason == ACCEPTED) & limits_bad] = JOINT_LIMITS
     max_pen = np.maximum(-dist.min(axis=1), 0.0)
@@ -359,7 +403,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
         q1[acc] = q1_epsilon(pts[acc], -normals_out[acc], mu=config.friction, mask=mask[acc])
         forces = _padded_forces(pts[acc], -normals_out[acc], mask[acc], mu=config.friction)
         for k, i in enumerate(acc):
-            _place(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
+            place_hand(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
             squeeze_q[i] = _squeeze(scene, data, info, grasp_q[i], hand_pts[i][order[i]],
                                     info.collider_body[order[i]], forces[k], mask[i], config)
             pregrasp_q[i], clearance[i] = _pregrasp(scene, data, info, inputs.root_pos[i], inputs.root_quat[i],
@@ -377,7 +421,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
         c_pos = np.pad(c_pos, ((0, 0), (0, pad), (0, 0)))
         c_nrm = np.pad(c_nrm, ((0, 0), (0, pad), (0, 0)))
     return RefineResult(
-        reason=reason, grasp_q=grasp_q, squeeze_q=squeeze_q, pregrasp_q=pregrasp_q,
+        reason=reason, root_pos=inputs.root_pos.copy(), root_quat=inputs.root_quat.copy(), grasp_q=grasp_q, squeeze_q=squeeze_q, pregrasp_q=pregrasp_q,
         pregrasp_clearance=clearance, qp_residual=qp, q1=q1, n_contacts=n_contacts,
         finger_contacts=bits, max_penetration=max_pen,
         contact_body=c_body, contact_pos=c_pos * (c_body[..., None] >= 0), contact_normal=c_nrm * (c_body[..., None] >= 0),
@@ -441,21 +485,23 @@ def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, c
 
 
 def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> tuple[np.ndarray, float]:
-    """Open the fingers along J^T n until every finger collider is ``pregrasp_clearance`` clear."""
+    """Open the fingers along J^T n until the colliders of every finger's last two links are
+    ``pregrasp_clearance`` clear (links near the palm cannot get 4 cm away without moving the
+    root, which the grasp record shares between pregrasp and grasp), or the joints stop."""
     m = scene.model
     target = config.pregrasp_clearance
     q = q.copy()
     jacp = np.zeros((3, m.nv))
     clear = 0.0
     for _ in range(config.pregrasp_iterations):
-        _place(scene, data, root_pos, root_quat, q)
-        dist, hand_pt, obj_pt = _collider_distances(scene, data, info, target + 0.01, which=info.finger_collider)
-        d_f = dist[info.finger_collider]
+        place_hand(scene, data, root_pos, root_quat, q)
+        dist, hand_pt, obj_pt = _collider_distances(scene, data, info, target + 0.01, which=info.tip_collider)
+        d_f = dist[info.tip_collider]
         clear = float(d_f.min()) if len(d_f) else target
         if clear >= target:
             break
         dq = np.zeros(m.nv)
-        for i in np.flatnonzero(info.finger_collider & (dist < target)):
+        for i in np.flatnonzero(info.tip_collider & (dist < target)):
             away = hand_pt[i] - obj_pt[i]
             norm = np.linalg.norm(away)
             if norm < 1e-9 or dist[i] < 0:
@@ -463,10 +509,10 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
                 norm = 1.0
             away = away / norm
             mujoco.mj_jac(m, data, jacp, None, hand_pt[i], int(info.collider_body[i]))
-            g = jacp.T @ away
+            g = jacp[:, info.dof_adr].T @ away  # hand joints only (the root is not the fingers')
             gg = float(g @ g)
             if gg > 1e-12:
-                dq += g * (target - dist[i]) / gg
+                dq[info.dof_adr] += g * (target - dist[i]) / gg
         step = dq[info.dof_adr]
         if not np.any(step):
             break

@@ -93,8 +93,7 @@ def _plots(summary: dict, out: Path) -> list[str]:
                     ax.text(j, i, int(grid[i, j]), ha="center", va="center", fontsize=6, color="w")
         fig.colorbar(im, ax=ax, label="validated grasps")
         ax.set_title("validated grasps per (type, category)")
-        fig.tight_layout()
-        fig.savefig(out / "grasps_per_type_category.png", dpi=110)
+        fig.savefig(out / "grasps_per_type_category.png", dpi=110, bbox_inches="tight")
         plt.close(fig)
         files.append("grasps_per_type_category.png")
 
@@ -163,7 +162,7 @@ def write_report(job_dir: str | Path) -> Path:
         f"- engine: `{cfg.get('engine')}`, randomization `{cfg.get('randomization')}`, K = {cfg.get('replicas')} replicas, "
         f"seed {cfg.get('seed')}, code {manifest.get('code_version')}, config hash `{manifest['config_hash'][:12]}`",
         f"- validated grasps (success): **{summary['success']}** of {summary['rows']} refined "
-        f"({summary['candidates']} stage-2 candidates); types with a success: {len(summary['types_with_success'])}",
+        f"({int(summary['candidates'])} stage-2 candidates); types with a success: {len(summary['types_with_success'])}",
         f"- complete: {manifest.get('complete')} (target n = {cfg.get('n')})",
         f"- wall time (all runs of this job): {wall:.1f} s; stage 1 {summary['align_seconds']:.1f} s, "
         f"stage 2 {summary['stage'].get('refine_s', 0):.1f} s, validation {summary['stage'].get('validate_s', 0):.1f} s, "

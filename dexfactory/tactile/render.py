@@ -35,6 +35,10 @@ from dexfactory.tactile.geometry import ObjectArrays
 
 #: Stand-in for an infinite ray parameter (m); finite so that 0 * BIG stays 0.
 BIG = 1.0e6
+#: Taxels (worlds x sensors x H x W) rendered per device call; larger batches are split so that
+#: device memory stays bounded (2^28: 116k worlds of 3 sensors at 32x24, 1,165 at 320x240; on
+#: one H100 a 262,144-world batch at 32x24 in one call ran out of memory).
+MAX_TAXELS_PER_CALL = 2**28
 #: Below this |cos| a ray counts as parallel to a plane / axis.
 PARALLEL_EPS = 1.0e-9
 
@@ -358,10 +362,21 @@ def render_batch(
     thick = _per_sensor(thickness, (n_sensors,), config.thickness, "thickness")
     arrays = ObjectArrays(*(jnp.asarray(a) for a in object_arrays))
     run = _compiled(config.width, config.height, object_arrays.batched)
-    return run(
-        pad_pos, pad_quat, size, thick, obj_pos, obj_quat, arrays,
-        jnp.float32(config.contact_threshold), jnp.float32(config.stiffness), jnp.float32(config.surface_offset),
-    )
+    scalars = (jnp.float32(config.contact_threshold), jnp.float32(config.stiffness), jnp.float32(config.surface_offset))
+    n_worlds = pad_pos.shape[0]
+    chunk = max(1, MAX_TAXELS_PER_CALL // (n_sensors * config.width * config.height))
+    if n_worlds <= chunk:
+        return run(pad_pos, pad_quat, size, thick, obj_pos, obj_quat, arrays, *scalars)
+    # Bound device memory: equal chunks (the last one padded, so one compile serves all).
+    pieces = []
+    for start in range(0, n_worlds, chunk):
+        rows = jnp.minimum(jnp.arange(start, start + chunk), n_worlds - 1)
+        take = lambda a: a[rows]  # noqa: E731
+        chunk_arrays = ObjectArrays(*(take(a) for a in arrays)) if object_arrays.batched else arrays
+        frame = run(take(pad_pos), take(pad_quat), size, thick, take(obj_pos), take(obj_quat), chunk_arrays, *scalars)
+        pieces.append(frame)
+    frame = TactileFrame(*(jnp.concatenate(parts)[:n_worlds] for parts in zip(*pieces)))
+    return frame
 
 
 # ---------------------------------------------------------------------------------------------

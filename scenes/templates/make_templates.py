@@ -36,6 +36,7 @@ from dexfactory.synth.templates import Contact, HandGeometry, ReferenceObject, T
 
 GAP = 2e-4            # m: fingers stop this far from the primitive
 TOUCH = 1.5e-3        # m: a body within this distance is a template contact
+DEEP = 3e-3           # m: ... unless it is more than this deep inside the primitive (a pass-through)
 FLEX_DOT = 0.7        # |joint axis . distal joint axis| below this = abduction joint
 
 
@@ -60,7 +61,7 @@ class Spec:
 
 SPECS = [
     # power, on the palm
-    Spec(1, "capsule", (0.045, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.045),
+    Spec(1, "capsule", (0.045, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.012, 0.0, 0.045),
          thumb="dir:-0.5,0,0.85", thumb_y=-0.055),
     Spec(2, "capsule", (0.016, 0.09), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.016),
          thumb="dir:-0.3,0,0.95", thumb_y=-0.05),
@@ -76,7 +77,7 @@ SPECS = [
          thumb="open"),
     Spec(17, "capsule", (0.015, 0.09), {"index": "open", "middle": "wrap", "ring": "wrap"}, pos=(0.0, 0.0, 0.015),
          preset={"index": 0.1}, thumb="dir:-0.3,0,0.95", thumb_y=-0.045),
-    Spec(30, "box", (0.03, 0.06, 0.012), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(-0.005, 0.0, 0.012),
+    Spec(30, "box", (0.03, 0.06, 0.012), {"index": "wrap", "middle": "wrap", "ring": "wrap"}, pos=(0.01, 0.0, 0.012),
          axis=(1.0, 0.0, 0.0), thumb="dir:0,-1,0.3"),
     # precision / intermediate, anchored on a fingertip pad
     Spec(24, "sphere", (0.009,), {"index": "tip", "middle": "curl", "ring": "curl"}, place="pad:index",
@@ -254,6 +255,28 @@ def close_finger(hand, b, q, finger, flex, mode):
     return q
 
 
+def release_finger(hand, b, q, finger, flex):
+    """Open a finger that penetrates the primitive (all flexion joints together, toward zero)
+    to the most closed pose that does not."""
+    bodies = list(hand.config.fingers[finger].contact_bodies)
+    if b.bodies_min_dist(q, bodies) >= -GAP:
+        return q
+    closed = q.copy()
+    opened = q.copy()
+    opened[flex] = np.clip(0.0, hand.safe_lower[flex], hand.safe_upper[flex])
+
+    def f(a):  # a = 0: as closed, a = 1: open
+        return b.bodies_min_dist(closed + a * (opened - closed), bodies) + 2 * GAP
+
+    lo, hi = 0.0, 1.0
+    if f(hi) < GAP:
+        return opened
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if f(mid) >= GAP else (mid, hi)
+    return closed + hi * (opened - closed)
+
+
 def moved_bodies(b, joint, bodies):
     """The bodies of ``bodies`` that ``joint`` moves (its body and that body's descendants)."""
     m = b.model
@@ -281,7 +304,7 @@ def pose_thumb(hand, b, q, thumb_idx, target):
         qq[thumb_idx] = x
         b.fk(qq)
         r = [(d.site_xpos[site] - target) * 10.0]
-        pen = [min(b.dist(g)[0] - GAP, 0.0) * 30.0 for g in geoms]
+        pen = [min(b.dist(g)[0] - GAP, 0.0) * 300.0 for g in geoms]
         return np.concatenate(r + [np.array(pen)])
 
     best = None
@@ -416,14 +439,14 @@ def build(hand, spec: Spec):
         anchor_flex = [j for f in anchors for j in joints[f][1]]
         q = solve_pinch(hand, b, q, anchor_flex, thumb_idx, anchors, 2 * size[thin], side)
         p, n, along = anchor_frame(hand, b, q, anchors, side)
-        for _ in range(3):  # shrink the primitive until the thumb does not penetrate it
+        for _ in range(8):  # shrink the primitive until the thumb does not penetrate it
             centre = p + n * (size[thin] + GAP)
             quat = primitive_quat(spec.kind, n, along, side, to_root)
             b.set_primitive(spec.kind, size, centre, quat)
             pen = thumb_gap(hand, b, q)
             if pen >= 0:
                 break
-            size[thin] = max(size[thin] + 0.5 * pen - GAP, 0.5 * size[thin])
+            size[thin] = max(size[thin] + 0.7 * pen - GAP, 0.6 * size[thin], 1e-3)
         spec = Spec(**{**spec.__dict__, "size": tuple(size)})
     b.set_primitive(spec.kind, spec.size, centre, quat)
 
@@ -432,6 +455,10 @@ def build(hand, spec: Spec):
         if finger == "thumb" or mode in (None, "open", "curl"):
             continue
         q = close_finger(hand, b, q, finger, flex, mode)
+
+    for finger, (abd, flex) in joints.items():
+        if finger != "thumb":
+            q = release_finger(hand, b, q, finger, flex)
 
     thumb_err = None
     if spec.place != "palm":
@@ -530,7 +557,7 @@ def _contacts(hand, b, q, with_normals=False):
     for g in b.colliders:
         d, fromto = b.dist(g)
         body = b.body_of[g]
-        if d <= TOUCH and (body not in best or d < best[body][0]):
+        if -DEEP <= d <= TOUCH and (body not in best or d < best[body][0]):
             best[body] = (d, fromto[:3].copy(), fromto[3:].copy())
     out = []
     for body, (d, p_hand, p_obj) in best.items():

@@ -15,9 +15,9 @@ contacts:
   point: [-0.00836, -0.008447, 0.114552]
   normal: [0.999544, -0.009102, 0.028801]
 required_groups: [index, middle, thumb]
-source: scenes/templates/make_templates.py (box [0.012, 0.06, 0.006220097961977052], pad:index,middle,ring)
+source: scenes/templates/make_templates.py (box [0.012, 0.06, 0.006], pad:index,middle,ring)
 reference_object:
   kind: box
-  size: [0.012, 0.06, 0.006220097961977052]
-  pos: [-0.0014034850071958926, -0.0021929097996137106, 0.10496196836917038]
+  size: [0.012, 0.06, 0.006]
+  pos: [-0.0011834874688731534, -0.0021949130870490842, 0.1049683073626108]
   quat: [0.6966286351219155, 0.011538027600521427, -0.7171243023088785, -0.017554306744242576]

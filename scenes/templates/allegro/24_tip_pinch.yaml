@@ -9,12 +9,12 @@ contacts:
   point: [-0.004429, -0.043247, 0.114509]
   normal: [-0.993461, 0.086918, -0.074026]
 - body: th_distal
-  point: [-0.020496, -0.043445, 0.116922]
-  normal: [0.926543, 0.109396, -0.359931]
+  point: [-0.020469, -0.043474, 0.116984]
+  normal: [0.928808, 0.106986, -0.354781]
 required_groups: [index, thumb]
-source: scenes/templates/make_templates.py (sphere [0.008122994463212999], pad:index)
+source: scenes/templates/make_templates.py (sphere [0.007852192248498199], pad:index)
 reference_object:
   kind: sphere
-  size: [0.008122994463212999]
-  pos: [-0.01269738236429552, -0.04252401699184322, 0.11389284418308941]
+  size: [0.007852192248498199]
+  pos: [-0.012428350827280176, -0.04254755452737635, 0.11391289052955528]
   quat: [1.0, 0.0, 0.0, 0.0]
