@@ -69,6 +69,8 @@ def main(argv=None) -> int:
     ap.add_argument("--no-tactile", action="store_true")
     ap.add_argument("--job-dir", type=Path, default=None, help="where the shards go (default: a temp dir)")
     ap.add_argument("--out", type=Path, default=None, help="result JSON (default benchmarks/results/synth-<device>.json)")
+    ap.add_argument("--from-job", type=Path, default=None,
+                    help="summarise an existing (possibly killed) job directory instead of running one")
     args = ap.parse_args(argv)
 
     from dexfactory.data import load_manifest
@@ -80,12 +82,20 @@ def main(argv=None) -> int:
                       impl=args.impl, replicas=args.replicas, candidates_per_round=args.candidates_per_round,
                       max_chunk=args.max_chunk, max_rounds=args.rounds, tactile=False if args.no_tactile else None)
     device = device_name(args.engine)
-    job_dir = args.job_dir or Path(tempfile.mkdtemp(prefix="synth-bench-"))
-    t0 = time.perf_counter()
-    summary = run_job(cfg, job_dir)
-    wall = time.perf_counter() - t0
-    manifest = load_manifest(job_dir)
-    s = summarize(manifest)
+    if args.from_job:
+        job_dir = args.from_job
+        manifest = load_manifest(job_dir)
+        s = summarize(manifest)
+        # A killed job never wrote its final wall time: stage 1 + the chunk times are a lower bound.
+        wall = max(manifest["state"].get("wall_seconds", 0.0), s["align_seconds"] + s["seconds"])
+        complete = manifest["complete"]
+    else:
+        job_dir = args.job_dir or Path(tempfile.mkdtemp(prefix="synth-bench-"))
+        t0 = time.perf_counter()
+        complete = run_job(cfg, job_dir).complete
+        wall = time.perf_counter() - t0
+        manifest = load_manifest(job_dir)
+        s = summarize(manifest)
     per_type = {
         str(t): {
             "candidates": int(e["candidates"]), "refined": int(e["refined"]), "success": int(e["success"]),
@@ -112,10 +122,10 @@ def main(argv=None) -> int:
         "types_with_success": len(s["types_with_success"]),
         "acceptance_per_type": per_type,
         "replicas": manifest["config"]["replicas"],
-        "peak_rss_bytes": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
+        "peak_rss_bytes": None if args.from_job else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
         "peak_device_bytes": gpu_peak_bytes() if args.engine == "mjx" else None,
         "job_dir": str(job_dir),
-        "complete": summary.complete,
+        "complete": complete,
     }
     out = args.out or Path(__file__).resolve().parent / "results" / f"synth-{slug(device)}-{args.engine}.json"
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -6,7 +6,6 @@ turns a :class:`~dexfactory.errors.DexfactoryError` into one message and exit st
 
 from __future__ import annotations
 
-import importlib
 import json
 import os
 import sys
@@ -170,23 +169,14 @@ def validate_cmd(
 
 
 def _add_stage_apps() -> None:
-    """Wire the stage sub-commands that are installed (each lives in its stage's package)."""
-    for module, name, help_text in (
-        ("dexfactory.synth.cli", "synth", "Grasp synthesis"),
-        ("dexfactory.tactile.cli", "tactile", "Tactile proxies"),
-        ("dexfactory.real.cli", "real", "Real-robot collection"),
-    ):
-        try:
-            mod = importlib.import_module(module)
-        except ModuleNotFoundError as exc:
-            if exc.name == module:
-                continue
-            raise
-        sub = getattr(mod, "app", None)
-        if isinstance(sub, typer.Typer):
-            app.add_typer(sub, name=name, help=help_text)
-        elif callable(getattr(mod, name, None)):
-            app.command(name)(getattr(mod, name))
+    """Wire the stage sub-commands; each lives in its stage's package and imports lazily."""
+    from dexfactory.real.cli import app as real_app
+    from dexfactory.synth.cli import app as synth_app
+    from dexfactory.tactile.cli import app as tactile_app
+
+    app.add_typer(synth_app, name="synth", help="Grasp synthesis")
+    app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
+    app.add_typer(real_app, name="real", help="Real-robot collection")
 
 
 def main() -> None:

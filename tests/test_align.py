@@ -114,3 +114,22 @@ def test_rotation_helpers_round_trip():
     Rb = A._rotation_between(u, v)
     np.testing.assert_allclose(np.einsum("nij,nj->ni", Rb, u / np.linalg.norm(u, axis=1, keepdims=True)),
                                v / np.linalg.norm(v, axis=1, keepdims=True), atol=1e-9)
+
+
+def test_resampling_pass_adds_accepted_poses_only_where_the_first_pass_found_one(allegro, pinch_and_power):
+    objs = [sphere(t.reference_object.size[0], f"ball_{t.feix_id}") for t in pinch_and_power]
+    first = A.align(allegro, pinch_and_power, objs, n_seeds=8, seed=0, config=CFG)
+    cfg = CFG.model_copy(update={"resample_seeds": 8})
+    both = A.align(allegro, pinch_and_power, objs, n_seeds=8, seed=0, config=cfg)
+    assert len(both) > len(first)
+    assert both.accepted.sum() > first.accepted.sum()
+    productive = set(zip(first.template_index[first.accepted].tolist(), first.object_index[first.accepted].tolist()))
+    extra = slice(len(first), None)
+    assert set(zip(both.template_index[extra].tolist(), both.object_index[extra].tolist())) <= productive
+
+
+def test_adam_optimizer_runs(allegro, pinch_and_power):
+    objs = [sphere(pinch_and_power[0].reference_object.size[0])]
+    cfg = A.AlignConfig(optimizer="adam", steps=30, batch_size=8, qp_iters=50)
+    res = A.align(allegro, pinch_and_power[:1], objs, n_seeds=8, seed=0, config=cfg)
+    assert np.isfinite(res.contact_error).all() and res.contact_error.min() < 5e-3

@@ -43,6 +43,7 @@ import trimesh as _trimesh
 from scipy.spatial import ConvexHull, QhullError
 
 from dexfactory import resources
+from dexfactory.scene.frames import quat_to_mat
 from dexfactory.errors import AssetError, ConfigError, UnknownNameError
 from dexfactory.yamlconfig import format_validation_error, read_yaml
 
@@ -79,19 +80,7 @@ DEFAULT_RGBA = (0.6, 0.6, 0.6, 1.0)
 # ---------------------------------------------------------------------------------------------
 
 
-def quat_to_mat(quat: np.ndarray) -> np.ndarray:
-    """Rotation matrix (..., 3, 3) of unit quaternions (..., 4) in wxyz order."""
-    q = np.asarray(quat, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
+
 
 
 def cylinder_vertices(radius: float, half_height: float, segments: int = DEFAULT_CYLINDER_SEGMENTS) -> np.ndarray:

@@ -60,6 +60,8 @@ from typing import Literal, Sequence
 import jax
 import jax.numpy as jnp
 import numpy as np
+
+from dexfactory.scene.frames import invert_pose, quat_to_mat  # noqa: F401  (re-exported)
 import optax
 import pydantic
 
@@ -89,6 +91,9 @@ class AlignConfig(pydantic.BaseModel):
     qp_torsional: float = pydantic.Field(0.02, ge=0, description="m, torsional friction of the stage-1 QP (protocol: condim 4, 0.02)")
     qp_iters: int = pydantic.Field(200, ge=1, description="FISTA iterations of the stage-1 QP")
     keep_per_pair: int = pydantic.Field(16, ge=1, description="FPS survivors per (template, object)")
+    resample_seeds: int = pydantic.Field(0, ge=0, description="second pass: seeds per (template, object) that had an accepted pose, drawn around its accepted poses")
+    resample_rotation_deg: float = pydantic.Field(20.0, ge=0, description="second pass: std of the seed rotation noise")
+    resample_translation: float = pydantic.Field(0.005, ge=0, description="m, second pass: std of the seed translation noise")
     rotation_weight: float = pydantic.Field(0.5, ge=0, description="FPS pose metric: weight of rotation-matrix distance")
     batch_size: int = pydantic.Field(512, ge=1, description="candidates per compiled chunk")
 
@@ -173,16 +178,7 @@ def mat_to_quat(R: np.ndarray) -> np.ndarray:
     return out.reshape(*R.shape[:-2], 4)
 
 
-def quat_to_mat(q: np.ndarray) -> np.ndarray:
-    """Unit quaternions (..., 4) wxyz -> rotation matrices (..., 3, 3) (numpy)."""
-    q = np.asarray(q, dtype=np.float64)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+
 
 
 def _rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -309,7 +305,14 @@ def _optimise_chunk(R0, t0, lo, hi, tidx, oidx, tpls, objs, cfg, steps, optimize
         def f(p):
             return _loss(p, R0_, t0_, lo_, hi_, tpl, obj, cfg)
 
-        value_and_grad = optax.value_and_grad_from_state(f)
+        if optimizer == "lbfgs":  # reuses the line search's last evaluation
+            value_and_grad = optax.value_and_grad_from_state(f)
+        else:
+            plain = jax.value_and_grad(f)
+
+            def value_and_grad(p, state):
+                del state
+                return plain(p)
 
         def step(carry, _):
             p, st, best_p, best_v = carry
@@ -376,12 +379,7 @@ class AlignResult:
         return np.einsum("nji,nkj->nki", R, self.surface_points - self.object_pos[:, None, :])
 
 
-def invert_pose(pos: np.ndarray, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse of rigid poses (N, 3) + (N, 4) wxyz: returns ``(-R^T p, conj(q))``."""
-    R = quat_to_mat(quat)
-    inv_pos = -np.einsum("nji,nj->ni", R, pos)
-    inv_quat = np.asarray(quat, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
-    return inv_pos, inv_quat
+
 
 
 def farthest_point_indices(features: np.ndarray, k: int, start: int = 0) -> np.ndarray:
@@ -536,6 +534,38 @@ def _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, 
     return out
 
 
+def _accept(out: dict, mask: np.ndarray, config: AlignConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The stage-1 filters: contact error, normal error, penetration, friction-cone QP residual."""
+    centre = out["t"]  # object origin in the hand frame: the validation pushes act there
+    qp = metrics.qp_residual(out["surface_points"], out["surface_normals"], mu=config.qp_friction,
+                             torsional=config.qp_torsional, mask=mask, centre=centre, iters=config.qp_iters)
+    accepted = ((out["contact_error"] <= config.max_contact_error)
+                & (out["normal_error"] <= config.max_normal_error)
+                & (out["penetration"] <= config.max_penetration)
+                & (qp <= config.max_qp_residual))
+    return accepted, qp
+
+
+def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray, config: AlignConfig,
+                    rng: np.random.Generator):
+    """``config.resample_seeds`` new seeds per (template, object) with accepted poses: an accepted
+    pose turned by a random rotation (std ``resample_rotation_deg``) and shifted (std
+    ``resample_translation``)."""
+    R0s, t0s, ts, os_ = [], [], [], []
+    k = config.resample_seeds
+    for ti, oi in sorted(set(zip(tidx[accepted].tolist(), oidx[accepted].tolist()))):
+        rows = np.flatnonzero(accepted & (tidx == ti) & (oidx == oi))
+        pick = rng.choice(rows, size=k)
+        axis = rng.normal(size=(k, 3))
+        axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+        angle = np.radians(config.resample_rotation_deg) * rng.normal(size=k)
+        R0s.append(np.einsum("nij,njk->nik", _axis_angle(axis, angle), out["R"][pick]))
+        t0s.append(out["t"][pick] + rng.normal(scale=config.resample_translation, size=(k, 3)))
+        ts.append(np.full(k, ti))
+        os_.append(np.full(k, oi))
+    return np.concatenate(R0s), np.concatenate(t0s), np.concatenate(ts), np.concatenate(os_)
+
+
 def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8, 1.2),
           config: AlignConfig = AlignConfig(), template_arrays: TemplateArrays | None = None) -> AlignResult:
     """Stage 1 for every (template, object) pair with ``n_seeds`` seeds each; see module docstring.
@@ -559,15 +589,17 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     oidx = np.repeat(pairs[:, 1], n_seeds)
     out = _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config)
     extent = np.array([o.extent(1.0) for o in objects])
-
+    accepted, qp = _accept(out, template_arrays.mask[tidx], config)
+    if config.resample_seeds and accepted.any():
+        # Second pass: a pair that aligned once tends to align again near that pose, while most
+        # pairs never align at all; spend the extra seeds where the first pass found a basin.
+        R0b, t0b, tb, ob = _resample_seeds(out, accepted, tidx, oidx, config, rng)
+        out_b = _optimise_by_shape_bucket(template_arrays, objects, tb, ob, R0b, t0b, lo, hi, config)
+        acc_b, qp_b = _accept(out_b, template_arrays.mask[tb], config)
+        out = {k: np.concatenate([out[k], out_b[k]]) for k in out}
+        tidx, oidx = np.concatenate([tidx, tb]), np.concatenate([oidx, ob])
+        accepted, qp = np.concatenate([accepted, acc_b]), np.concatenate([qp, qp_b])
     mask = template_arrays.mask[tidx]
-    centre = out["t"]  # object origin in the hand frame: the validation pushes act there
-    qp = metrics.qp_residual(out["surface_points"], out["surface_normals"], mu=config.qp_friction,
-                             torsional=config.qp_torsional, mask=mask, centre=centre, iters=config.qp_iters)
-    accepted = ((out["contact_error"] <= config.max_contact_error)
-                & (out["normal_error"] <= config.max_normal_error)
-                & (out["penetration"] <= config.max_penetration)
-                & (qp <= config.max_qp_residual))
     quat = mat_to_quat(out["R"])
     selected = np.zeros(len(tidx), bool)
     for ti, oi in pairs:

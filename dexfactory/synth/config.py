@@ -67,10 +67,13 @@ class SynthConfig(_Strict):
     seed: int = 0
     max_rounds: int = pydantic.Field(6, ge=1)
     candidates_per_round: int = pydantic.Field(1400, ge=1, description="aligned candidates sent to stage 2 per round")
-    align_seeds: int = pydantic.Field(8, ge=1, description="stage-1 seeds per (template, object, scale)")
+    align_seeds: int = pydantic.Field(12, ge=1, description="stage-1 first-pass seeds per (template, object)")
     max_chunk: int = pydantic.Field(256, ge=1, description="most candidates in one shard")
     tactile: bool = True
-    align: AlignConfig = AlignConfig()
+    # Quick-start stage 1: a coarse first pass over every (template, object), then most seeds
+    # spent around the poses that aligned (resampling), a light penetration term in the loss
+    # (every collider point is still checked at the end), and more survivors per pair.
+    align: AlignConfig = AlignConfig(loss_collider_points=16, resample_seeds=128, keep_per_pair=64)
     refine: RefineConfig = RefineConfig()
     growth: GrowthConfig = GrowthConfig()
 

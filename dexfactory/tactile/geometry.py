@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
+
+from dexfactory.scene.frames import quat_to_mat  # noqa: F401  (re-exported for the tactile modules)
 from scipy.spatial import ConvexHull, QhullError
 
 from dexfactory.errors import AssetError
@@ -63,19 +65,7 @@ class ObjectArrays(NamedTuple):
         return np.ndim(self.ellip_valid) == 2
 
 
-def quat_to_mat(quat: np.ndarray) -> np.ndarray:
-    """Rotation matrix (..., 3, 3) of unit quaternions (..., 4) in wxyz order (MuJoCo's)."""
-    q = np.asarray(quat, dtype=np.float64)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
+
 
 
 def hull_planes(vertices: np.ndarray, *, part: str = "mesh part") -> np.ndarray:

@@ -24,6 +24,7 @@ import pydantic
 
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
+from dexfactory.scene.frames import quat_angle_deg
 from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
 from dexfactory.sim import Phase, Schedule, State, make_backend
 
@@ -99,10 +100,7 @@ class ValidationResult:
     info: dict = field(default_factory=dict)
 
 
-def quat_angle_deg(quat: np.ndarray) -> np.ndarray:
-    """Rotation angle (deg) of unit quaternions (..., 4) wxyz from the identity."""
-    w = np.clip(np.abs(quat[..., 0]) / np.maximum(np.linalg.norm(quat, axis=-1), 1e-12), 0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(w))
+
 
 
 def _object_motion(scene: Scene, qpos: np.ndarray, pos0=np.zeros(3)) -> tuple[np.ndarray, np.ndarray]:

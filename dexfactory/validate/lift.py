@@ -13,13 +13,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
+from dexfactory.scene.frames import quat_between, quat_conj, quat_mul, rotate
 from dexfactory.randomize import WorldParams, nominal
 from dexfactory.scene.assemble import assemble
 from dexfactory.sim import Phase, Schedule, State, make_backend
-from dexfactory.validate.disturbance import Grasps, ValidationProtocol, quat_angle_deg
+from dexfactory.scene.frames import quat_angle_deg
+from dexfactory.validate.disturbance import Grasps, ValidationProtocol
 
 
 @dataclass
@@ -30,34 +31,16 @@ class LiftResult:
     rot_deg: np.ndarray  # (N,) rotation of the object relative to its start
 
 
-def _conj(q):
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def _quat_mul(a, b):
-    out = np.zeros(4)
-    mujoco.mju_mulQuat(out, np.asarray(a, dtype=float), np.asarray(b, dtype=float))
-    return out
 
 
-def _rotate(q, v):
-    out = np.zeros(3)
-    mujoco.mju_rotVecQuat(out, np.asarray(v, dtype=float), np.asarray(q, dtype=float))
-    return out
 
 
-def _quat_between(a, b):
-    """Shortest rotation taking unit vector a to unit vector b."""
-    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
-    c = float(np.dot(a, b))
-    if c < -1 + 1e-9:  # opposite: any perpendicular axis
-        axis = np.cross(a, [1.0, 0.0, 0.0])
-        if np.linalg.norm(axis) < 1e-6:
-            axis = np.cross(a, [0.0, 1.0, 0.0])
-        axis /= np.linalg.norm(axis)
-        return np.array([0.0, *axis])
-    q = np.array([1.0 + c, *np.cross(a, b)])
-    return q / np.linalg.norm(q)
+
+
+
+
 
 
 def lift_test(
@@ -94,13 +77,13 @@ def lift_test(
         mocap_quat = np.zeros((n_i, 1, 4))
         for i in range(n_i):
             # World rotation turning the palm normal (object frame) to point down.
-            normal = _rotate(_quat_mul(g.root_quat[i], palm_axis), np.array([0.0, 0.0, 1.0]))
-            turn = _quat_between(normal, np.array([0.0, 0.0, -1.0]))
-            z_low = min(_rotate(turn, v)[2] for v in verts)
+            normal = rotate(quat_mul(g.root_quat[i], palm_axis), np.array([0.0, 0.0, 1.0]))
+            turn = quat_between(normal, np.array([0.0, 0.0, -1.0]))
+            z_low = min(rotate(turn, v)[2] for v in verts)
             obj_quat[i] = turn
             obj_pos[i] = [0.0, 0.0, -z_low + 1e-4]
-            mocap_pos[i, 0] = obj_pos[i] + _rotate(turn, g.root_pos[i])
-            mocap_quat[i, 0] = _quat_mul(turn, g.root_quat[i])
+            mocap_pos[i, 0] = obj_pos[i] + rotate(turn, g.root_pos[i])
+            mocap_quat[i, 0] = quat_mul(turn, g.root_quat[i])
         qpos = scene.initial_qpos(g.pregrasp_q, obj_pos, obj_quat, root_pos=mocap_pos[:, 0], root_quat=mocap_quat[:, 0])
         a = scene.object_qpos_adr
         state = State.initial(scene.model, qpos, ctrl=g.pregrasp_q, mocap_pos=mocap_pos, mocap_quat=mocap_quat)
@@ -118,7 +101,7 @@ def lift_test(
         rise = q_end[:, a + 2] - obj_pos[:, 2]
         # Object relative to the hand: it should have moved with the mocap root by `lift`.
         slip_i = np.linalg.norm(q_end[:, a : a + 3] - (obj_pos + np.array([0.0, 0.0, lift])), axis=1)
-        rot_i = quat_angle_deg(np.array([_quat_mul(_conj(qe), q0) for qe, q0 in zip(q_end[:, a + 3 : a + 7], obj_quat)]))
+        rot_i = quat_angle_deg(quat_mul(quat_conj(q_end[:, a + 3 : a + 7]), obj_quat))
         ok = (slip_i < protocol.max_translation) & (rot_i < protocol.max_rotation_deg) & ~r.diverged
         success[idx], height[idx], slip[idx], rot[idx] = ok, rise, slip_i, rot_i
     return LiftResult(success=success, lift_height=height, slip=slip, rot_deg=rot)

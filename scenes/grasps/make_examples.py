@@ -15,11 +15,11 @@ from __future__ import annotations
 import itertools
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import yaml
 
 from dexfactory.scene.assemble import assemble
+from dexfactory.scene.frames import quat_conj, rotate
 from dexfactory.scene.hands import load_hand
 from dexfactory.scene.objects import get_object
 from dexfactory.sim import Phase, Schedule, State, make_backend
@@ -29,14 +29,10 @@ PAIRS = {"allegro": ["tennis_ball", "baseball", "cube_5cm"], "leap": ["tennis_ba
 KEEP = 3
 
 
-def _quat_conj(q):
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def _rotate(q, v):
-    mat = np.zeros(9)
-    mujoco.mju_quat2Mat(mat, q)
-    return mat.reshape(3, 3) @ v
+
+
 
 
 def caged_candidates(hand, obj):
@@ -61,8 +57,8 @@ def caged_candidates(hand, obj):
     settled = make_backend("cpu").run(scene, Schedule((Phase("close", 200, ctrl=target), Phase("hold", 100))), state).final
     a = scene.object_qpos_adr
     opos, oquat = settled.qpos[:, a : a + 3], settled.qpos[:, a + 3 : a + 7]
-    root_pos = np.array([_rotate(_quat_conj(oquat[i]), root[i] - opos[i]) for i in range(n)])
-    root_quat = np.array([_quat_conj(oquat[i]) for i in range(n)])
+    root_pos = np.array([rotate(quat_conj(oquat[i]), root[i] - opos[i]) for i in range(n)])
+    root_quat = np.array([quat_conj(oquat[i]) for i in range(n)])
     grasp = settled.qpos[:, scene.hand_qpos_adr]
     squeeze = np.clip(grasp + 0.15 * np.sign(target - pre), lo, hi)
     return Grasps(root_pos, root_quat, pre, grasp, squeeze), np.linalg.norm(opos, axis=1)
