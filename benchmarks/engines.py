@@ -19,29 +19,21 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
 import time
 from pathlib import Path
 
 import numpy as np
+from device_info import cpu_cores, cpu_model
 
 
 def device_info() -> dict:
     import jax
 
-    cpu = platform.processor()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
     dev = jax.devices()[0]
     return {
-        "cpu": cpu,
-        "cpu_cores": os.cpu_count(),
+        "cpu": cpu_model(),
+        "cpu_cores": cpu_cores(),
         "jax_backend": jax.default_backend(),
         "jax_device": getattr(dev, "device_kind", str(dev)),
         "jax_version": jax.__version__,

@@ -10,12 +10,12 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import time
 from pathlib import Path
 
 import jax
 import numpy as np
+from device_info import cpu_model
 
 from dexfactory.real.retarget import Retargeter
 from dexfactory.real.teleop import ScriptedOperator
@@ -24,14 +24,6 @@ from dexfactory.scene.hands import load_hand
 GRASPS = ("medium_wrap", "tip_pinch", "tripod", "lateral_pinch", "power_sphere", "palmar_pinch")
 
 
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def device_name() -> str:

@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 import re
 import resource
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+from device_info import cpu_cores, cpu_model
 
 
 def device_name(engine: str) -> str:
@@ -27,17 +28,7 @@ def device_name(engine: str) -> str:
 
         dev = jax.devices()[0]
         return f"{dev.platform}-{getattr(dev, 'device_kind', 'unknown')}"
-    model = platform.processor() or "cpu"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    import os
-
-    return f"cpu-{os.cpu_count()}core-{model}"
+    return f"cpu-{cpu_cores()}core-{cpu_model()}"
 
 
 def slug(text: str) -> str:
