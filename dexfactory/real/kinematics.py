@@ -20,9 +20,6 @@ from dexfactory.errors import AssetError
 _HINGE, _SLIDE = int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)
 
 
-
-
-
 def _axis_angle(axis: np.ndarray, angle):
     """Rotation matrix about a fixed unit ``axis`` by a traced ``angle`` (Rodrigues)."""
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])

@@ -220,7 +220,7 @@ class Recorder:
         hv = np.stack(raw_human)
         human = np.stack([np.interp(t, ht, hv[:, i]) for i in range(hv.shape[1])], axis=1)
         images = {c: _latest_at(t, np.asarray(cam_t[c]), cam_img[c]) for c in cam_t if cam_img[c]}
-        tactile, tactile_valid = {}, {}
+        tactile = {}
         for f in tac_t:
             if not tac_img[f]:
                 continue

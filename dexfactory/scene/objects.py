@@ -80,9 +80,6 @@ DEFAULT_RGBA = (0.6, 0.6, 0.6, 1.0)
 # ---------------------------------------------------------------------------------------------
 
 
-
-
-
 def cylinder_vertices(radius: float, half_height: float, segments: int = DEFAULT_CYLINDER_SEGMENTS) -> np.ndarray:
     """Vertices (2*segments, 3) of a prism inscribed in a z-axis cylinder (first at +x)."""
     phi = 2 * np.pi * np.arange(segments) / segments

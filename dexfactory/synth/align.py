@@ -178,9 +178,6 @@ def mat_to_quat(R: np.ndarray) -> np.ndarray:
     return out.reshape(*R.shape[:-2], 4)
 
 
-
-
-
 def _rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Rotation matrices (N, 3, 3) taking unit vectors u (N, 3) onto v (N, 3)."""
     u = u / np.linalg.norm(u, axis=-1, keepdims=True)
@@ -377,9 +374,6 @@ class AlignResult:
         """Surface points of the contacts in the (scaled) object frame, (N, K, 3)."""
         R = quat_to_mat(self.object_quat)
         return np.einsum("nji,nkj->nki", R, self.surface_points - self.object_pos[:, None, :])
-
-
-
 
 
 def farthest_point_indices(features: np.ndarray, k: int, start: int = 0) -> np.ndarray:

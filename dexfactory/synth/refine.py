@@ -184,14 +184,10 @@ def group_bits(info: _SceneInfo, names) -> int:
 
 def place_hand(scene, data: mujoco.MjData, root_pos, root_quat, q) -> None:
     """Kinematics of the hand at root pose (object frame) + joints ``q``; mj_jac-ready."""
-    data.qpos[:] = scene.model.qpos0
-    data.qpos[scene.hand_qpos_adr] = q
+    # Hand root and joints placed; a free object stays at its origin pose (qpos0).
+    data.qpos[:] = scene.initial_qpos(q, root_pos=root_pos, root_quat=root_quat)[0]
     data.mocap_pos[scene.mocap_id] = root_pos
     data.mocap_quat[scene.mocap_id] = root_quat
-    r = getattr(scene, "root_qpos_adr", -1)
-    if r is not None and r >= 0:  # the root is a free body welded to the mocap: place it there too
-        data.qpos[r : r + 3] = root_pos
-        data.qpos[r + 3 : r + 7] = root_quat
     mujoco.mj_kinematics(scene.model, data)
     mujoco.mj_comPos(scene.model, data)  # cdof, needed by mj_jac
 

@@ -65,9 +65,6 @@ class ObjectArrays(NamedTuple):
         return np.ndim(self.ellip_valid) == 2
 
 
-
-
-
 def hull_planes(vertices: np.ndarray, *, part: str = "mesh part") -> np.ndarray:
     """Half-spaces (F, 4) ``n . p <= d`` (unit n) of the convex hull of ``vertices``.
 

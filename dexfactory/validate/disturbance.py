@@ -24,8 +24,8 @@ import pydantic
 
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
-from dexfactory.scene.frames import quat_angle_deg
 from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
+from dexfactory.scene.frames import quat_angle_deg
 from dexfactory.sim import Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
@@ -98,9 +98,6 @@ class ValidationResult:
     steps: int = 0  # physics steps executed over all worlds
     seconds: float = 0.0
     info: dict = field(default_factory=dict)
-
-
-
 
 
 def _object_motion(scene: Scene, qpos: np.ndarray, pos0=np.zeros(3)) -> tuple[np.ndarray, np.ndarray]:

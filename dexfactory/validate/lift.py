@@ -15,11 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dexfactory.scene.frames import quat_between, quat_conj, quat_mul, rotate
 from dexfactory.randomize import WorldParams, nominal
 from dexfactory.scene.assemble import assemble
+from dexfactory.scene.frames import quat_angle_deg, quat_between, quat_conj, quat_mul, rotate
 from dexfactory.sim import Phase, Schedule, State, make_backend
-from dexfactory.scene.frames import quat_angle_deg
 from dexfactory.validate.disturbance import Grasps, ValidationProtocol
 
 
@@ -29,18 +28,6 @@ class LiftResult:
     lift_height: np.ndarray  # (N,) m the object rose
     slip: np.ndarray  # (N,) m change of the object position relative to the hand
     rot_deg: np.ndarray  # (N,) rotation of the object relative to its start
-
-
-
-
-
-
-
-
-
-
-
-
 
 
 def lift_test(
@@ -79,7 +66,7 @@ def lift_test(
             # World rotation turning the palm normal (object frame) to point down.
             normal = rotate(quat_mul(g.root_quat[i], palm_axis), np.array([0.0, 0.0, 1.0]))
             turn = quat_between(normal, np.array([0.0, 0.0, -1.0]))
-            z_low = min(rotate(turn, v)[2] for v in verts)
+            z_low = rotate(turn, verts)[:, 2].min()
             obj_quat[i] = turn
             obj_pos[i] = [0.0, 0.0, -z_low + 1e-4]
             mocap_pos[i, 0] = obj_pos[i] + rotate(turn, g.root_pos[i])

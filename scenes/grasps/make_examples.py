@@ -29,12 +29,6 @@ PAIRS = {"allegro": ["tennis_ball", "baseball", "cube_5cm"], "leap": ["tennis_ba
 KEEP = 3
 
 
-
-
-
-
-
-
 def caged_candidates(hand, obj):
     scene = assemble(hand, obj)
     lo, hi = hand.safe_lower, hand.safe_upper
