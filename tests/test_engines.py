@@ -104,3 +104,13 @@ def test_hand_root_starts_at_its_mocap_pose_and_follows_it(scene):
     lifted = pos + np.array([0.0, 0.0, 0.1])
     out = make_backend("cpu").run(scene, Schedule((Phase("lift", 250, mocap_pos=lifted), Phase("hold", 100))), state).final
     assert np.allclose(out.qpos[0, r : r + 3], lifted[0, 0], atol=1e-3)
+
+
+def test_mjx_batch_buckets_fit_with_bounded_padding():
+    from dexfactory.sim.mjx import bucket
+
+    sizes = [bucket(w) for w in range(1, 5000)]
+    assert all(b >= w for w, b in zip(range(1, 5000), sizes))
+    assert all(b < max(65, 3 * w // 2 + 1) for w, b in zip(range(1, 5000), sizes))  # padding under half
+    assert len(set(sizes)) <= 16  # a handful of compiled sizes
+    assert bucket(5, minimum=1) == 6 and bucket(64, minimum=1) == 64 and bucket(3) == 64

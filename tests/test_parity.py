@@ -1,8 +1,11 @@
 """The cpu and mjx engines run the same grasps to the same labels and near-equal trajectories.
 
-MJX under JAX compiles for about a minute on a 2-core CPU, so this test keeps two grasps and
-reuses one backend (its compiled phases are cached).
+Both MJX implementations run here: ``jax``, and ``warp`` (its kernels run on Warp's CPU
+device when there is no GPU). MJX-JAX compiles for about a minute on a 2-core CPU, so the
+tests keep two grasps and reuse one backend per impl (compiled phases are cached).
 """
+
+import importlib.util
 
 import numpy as np
 import pytest
@@ -20,9 +23,11 @@ OBJECT_TOL = 0.002
 JOINT_TOL = 0.05
 
 
-@pytest.fixture(scope="module")
-def mjx_backend():
-    return make_backend("mjx", impl="jax")
+@pytest.fixture(scope="module", params=["jax", "warp"])
+def mjx_backend(request):
+    if request.param == "warp" and importlib.util.find_spec("warp") is None:
+        pytest.skip("warp-lang is not installed")
+    return make_backend("mjx", impl=request.param)
 
 
 @pytest.fixture(scope="module")
@@ -52,3 +57,12 @@ def test_success_labels_agree(allegro, tennis_ball, two_grasps, mjx_backend):
     assert list(cpu.success) == [True, False]
     assert np.array_equal(cpu.success, mjx.success)
     assert np.abs(cpu.disp[0] - mjx.disp[0]).max() < 0.01
+
+
+def test_randomised_worlds_agree(allegro, tennis_ball, two_grasps, mjx_backend):
+    """Per-world physics (friction, mass, gains, damping) reach every world on both engines."""
+    kw = dict(replicas=2, randomization="default", seed=3)
+    cpu = disturbance_test(allegro, tennis_ball, two_grasps, engine="cpu", **kw)
+    mjx = disturbance_test(allegro, tennis_ball, two_grasps, engine=mjx_backend, **kw)
+    assert np.array_equal(cpu.replica_success, mjx.replica_success)
+    assert np.array_equal(cpu.success, mjx.success)

@@ -25,6 +25,7 @@ class CpuBackend:
 
     name = "cpu"
     impl = "mujoco.batch"
+    cheap_resize = True  # any batch size runs without compiling
 
     def __init__(self, nthread: int = 0):
         self.nthread = nthread or (os.cpu_count() or 1)

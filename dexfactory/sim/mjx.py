@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import importlib.util
+from dataclasses import replace
 
 import jax
 import jax.numpy as jnp
@@ -18,7 +19,7 @@ import numpy as np
 
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import WorldParams
-from dexfactory.sim.schedule import Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
+from dexfactory.sim.schedule import Phase, Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
 
 _STATE_FIELDS = ("qpos", "qvel", "act", "ctrl", "mocap_pos", "mocap_quat")
 
@@ -64,7 +65,7 @@ class MjxBackend:
 
     name = "mjx"
 
-    def __init__(self, impl: str | None = None, naconmax_per_world: int = 24, njmax: int = 160):
+    def __init__(self, impl: str | None = None, naconmax_per_world: int | None = None, njmax: int | None = None, min_bucket: int | None = None):
         if impl is None:
             impl = "warp" if warp_available() and jax.default_backend() == "gpu" else "jax"
         if impl not in ("jax", "warp"):
@@ -72,8 +73,13 @@ class MjxBackend:
         if impl == "warp" and not warp_available():
             raise DexfactoryError("mjx impl='warp' needs warp-lang: pip install 'dexfactory[warp]' (GPU machines)")
         self.impl = impl
+        # A new batch size costs MJX-Warp seconds of XLA compile, MJX-JAX minutes on a CPU.
+        self.cheap_resize = impl == "warp"
         self.naconmax_per_world = naconmax_per_world
         self.njmax = njmax
+        # Smallest padded batch: on a GPU a few dozen worlds cost what one does; on a CPU
+        # padding is paid in full.
+        self.min_bucket = min_bucket if min_bucket is not None else (64 if jax.default_backend() == "gpu" else 1)
         self._models: dict[int, tuple] = {}
 
     def _device_model(self, model: mujoco.MjModel):
@@ -83,10 +89,24 @@ class MjxBackend:
             self._models[key] = (model, mjx.put_model(model, impl=self.impl))
         return self._models[key][1]
 
+    def _pool_sizes(self, model: mujoco.MjModel) -> tuple[int, int]:
+        """MJX-Warp's contact pool per world and constraint rows per world.
+
+        Defaults from the model: one contact per explicit pair, 24 to 64 (a grasp touches a
+        few pairs at once; the pool is shared by all worlds); constraint rows for twice that
+        many contacts (``condim`` rows each), plus the weld's 6 and one per limited joint.
+        """
+        per_world = self.naconmax_per_world or int(np.clip(model.npair, 24, 64))
+        condim = int(model.pair_dim.max()) if model.npair else 3
+        # Twice the pool share: a world squeezing a mesh can hold more contacts than the average.
+        njmax = self.njmax or 2 * per_world * condim + 6 * model.neq + int(model.jnt_limited.sum())
+        return per_world, njmax
+
     def _make_data(self, model: mujoco.MjModel, w: int):
         mjx = _mjx()
         if self.impl == "warp":
-            d = mjx.make_data(model, impl="warp", naconmax=self.naconmax_per_world * w, njmax=self.njmax)
+            per_world, njmax = self._pool_sizes(model)
+            d = mjx.make_data(model, impl="warp", naconmax=per_world * w, njmax=njmax)
         else:
             d = mjx.make_data(model, impl="jax")
         axes = data_axes(d)
@@ -100,11 +120,32 @@ class MjxBackend:
         params: WorldParams | None = None,
         record: tuple[str, ...] = ("qpos",),
     ) -> Rollout:
+        """Run ``schedule`` from ``state``; the batch is padded to a bucket size (see ``bucket``)."""
         check_schedule(scene, schedule, state)
+        w = state.n_worlds
+        b = bucket(w, self.min_bucket)
+        if b == w:
+            return self._run(scene, schedule, state, params, record)
+        # MJX compiles once per world count: pad with copies of world 0, then drop them.
+        rows = np.concatenate([np.arange(w), np.zeros(b - w, dtype=int)])
+        out = self._run(
+            scene,
+            Schedule(tuple(_take_phase(p, rows) for p in schedule.phases)),
+            state.take(rows),
+            None if params is None else params.take(rows),
+            record,
+        )
+        keep = np.arange(w)
+        out.records = {k: v[:w] for k, v in out.records.items()}
+        out.final = out.final.take(keep)
+        out.diverged = out.diverged[:w]
+        return out
+
+    def _run(self, scene, schedule: Schedule, state: State, params: WorldParams | None, record: tuple[str, ...]) -> Rollout:
         m = scene.model
         w = state.n_worlds
         mx = self._device_model(m)
-        fields = {k: jnp.asarray(v) for k, v in world_fields(scene, params).items()}
+        fields = _device_world_fields(scene, params)
         if fields:
             mx = mx.tree_replace(fields)
         d = self._make_data(m, w)
@@ -135,6 +176,37 @@ class MjxBackend:
         )
 
 
+def _device_world_fields(scene, params: WorldParams | None) -> dict:
+    """``world_fields`` on the device, built from the distinct rows of ``params`` only.
+
+    Batches repeat rows (forked pushes, padding, nominal worlds): building the (W, ...)
+    model fields on the host for 400K worlds took seconds a call, gathering them here
+    does not.
+    """
+    if params is None:
+        return {}
+    table = np.stack([np.asarray(v, dtype=float) for v in params.as_dict().values()], axis=1)
+    if (table == table[0]).all():  # one physics for all worlds (no randomisation): skip the sort
+        first, inverse = np.zeros(1, dtype=int), np.zeros(len(table), dtype=int)
+    else:
+        _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
+    rows = jnp.asarray(inverse.reshape(-1))
+    return {k: jnp.asarray(v)[rows] for k, v in world_fields(scene, params.take(first)).items()}
+
+
+def bucket(w: int, minimum: int = 64) -> int:
+    """The padded batch size for ``w`` worlds: the least of 2^k and 3 * 2^(k-2) that fits and
+    is at least ``minimum`` (padding under half the batch, a handful of compiled sizes)."""
+    w = max(int(w), int(minimum), 1)
+    pow2 = 1 << (w - 1).bit_length()
+    return pow2 * 3 // 4 if pow2 >= 4 and pow2 * 3 // 4 >= w else pow2
+
+
+def _take_phase(phase: Phase, rows: np.ndarray) -> Phase:
+    per_world = ("ctrl", "mocap_pos", "object_force", "xfrc")
+    return replace(phase, **{k: getattr(phase, k)[rows] for k in per_world if getattr(phase, k) is not None})
+
+
 @functools.lru_cache(maxsize=64)
 def _phase_fn(impl: str, steps: int, chunk: int, record: tuple[str, ...], batched_fields: tuple[str, ...]):
     """A jitted phase: scan over records, each a scan over ``chunk`` steps with a ramped ctrl.
@@ -146,25 +218,33 @@ def _phase_fn(impl: str, steps: int, chunk: int, record: tuple[str, ...], batche
 
     def run(mx, d, start, target, xfrc):
         (ctrl0, mocap0), (ctrl1, mocap1) = start, target
-        in_axes = jax.tree.map(lambda _: None, mx)
-        if batched_fields:
-            in_axes = in_axes.tree_replace({k: 0 for k in batched_fields})
-        d_axes = data_axes(d)
-        step = jax.vmap(mjx.step, in_axes=(in_axes, d_axes), out_axes=d_axes)
+        # vmap over flat leaf lists, not over the Model/Data pytrees: an in_axes prefix with
+        # None leaves does not flatten against MJX-Warp's Data/Model under every jax release.
+        fields = {k: getattr(mx, k) for k in batched_fields}
+        d_leaves, d_tree = jax.tree.flatten(d)
+        d_axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
 
-        def one_step(d, k):
+        def step_flat(mx, fields, leaves):
+            d = jax.tree.unflatten(d_tree, leaves)
+            return jax.tree.leaves(mjx.step(mx.tree_replace(fields) if fields else mx, d))
+
+        step_leaves = jax.vmap(step_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
+
+        def one_step(leaves, k):
             alpha = (k + 1.0) / steps
-            d = d.replace(
+            d = jax.tree.unflatten(d_tree, leaves).replace(
                 ctrl=ctrl0 + (ctrl1 - ctrl0) * alpha,
                 mocap_pos=mocap0 + (mocap1 - mocap0) * alpha,
                 xfrc_applied=xfrc,
             )
-            return step(mx, d), None
+            return step_leaves(mx, fields, jax.tree.leaves(d)), None
 
-        def one_chunk(d, start):
-            d, _ = jax.lax.scan(one_step, d, start + jnp.arange(chunk))
-            return d, {f: getattr(d, f) for f in record}
+        def one_chunk(leaves, start):
+            leaves, _ = jax.lax.scan(one_step, leaves, start + jnp.arange(chunk))
+            d = jax.tree.unflatten(d_tree, leaves)
+            return leaves, {f: getattr(d, f) for f in record}
 
-        return jax.lax.scan(one_chunk, d, jnp.arange(0, steps, chunk))
+        leaves, recs = jax.lax.scan(one_chunk, d_leaves, jnp.arange(0, steps, chunk))
+        return jax.tree.unflatten(d_tree, leaves), recs
 
     return jax.jit(run)

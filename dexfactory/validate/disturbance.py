@@ -6,8 +6,9 @@ a constant 1 N force pushes the object's centre of mass along +x, -x, +y, -y, +z
 each, checked every 0.2 s. Success: translation < 5 cm and rotation < 15° at every check in all
 six directions. The approach runs once per world and the six pushes fork from its end state,
 which is the same experiment as re-running the approach six times (the approach is
-deterministic) at a quarter of the cost; a push world that has failed stops early on the cpu
-engine. Displacements are measured from the object's initial pose, so a squeeze that shoves
+deterministic) at a quarter of the cost; a push world that has failed stops early (the
+pushes run one check interval at a time over the worlds still passing) on engines where a new
+batch size is cheap: cpu and MJX-Warp, not MJX-JAX, which compiles for minutes per size. Displacements are measured from the object's initial pose, so a squeeze that shoves
 the object away also fails.
 
 Worlds per grasp: one at the nominal protocol physics (its result is ``success``, comparable to
@@ -47,7 +48,7 @@ class ValidationProtocol(pydantic.BaseModel):
     max_translation: float = 0.05  # m
     max_rotation_deg: float = 15.0
     hard: bool = False  # halves sliding friction, torsional x0.1 (Dexonomy's hard mode)
-    early_stop: bool = True  # stop a push world once it failed (cpu engine)
+    early_stop: bool = True  # stop a push world once it failed (engines with cheap_resize)
 
     def effective_physics(self) -> PhysicsOptions:
         if not self.hard:
@@ -163,7 +164,7 @@ def run_disturbance(
     n_checks = protocol.push_steps // protocol.check_every
     max_disp = np.zeros(6 * w)
     max_rot = np.zeros(6 * w)
-    if protocol.early_stop and backend.name == "cpu":
+    if protocol.early_stop and backend.cheap_resize:
         alive = np.flatnonzero(~np.repeat(bad_approach, 6))
         max_disp[np.repeat(bad_approach, 6)] = np.inf
         current = pushed
