@@ -69,12 +69,27 @@ def test_root_pose_inverts_object_pose(result):
 
 def test_wrong_scale_range_rejects(allegro, pinch_and_power):
     # Same shapes as the fixture (2 templates x 2 spheres x 8 seeds): reuses its compilation.
-    tiny = [sphere(0.1 * t.reference_object.size[0], f"tiny_{t.feix_id}") for t in pinch_and_power]
-    res = A.align(allegro, pinch_and_power, tiny, n_seeds=8, seed=0, scale_range=(0.8, 1.2), config=CFG)
+    # Half-size spheres are still large enough to hold every template's contacts (so every pair is
+    # optimised) but too small to match them at any scale in range.
+    small = [sphere(0.5 * t.reference_object.size[0], f"small_{t.feix_id}") for t in pinch_and_power]
+    res = A.align(allegro, pinch_and_power, small, n_seeds=8, seed=0, scale_range=(0.8, 1.2), config=CFG)
+    assert {(0, 0), (1, 1)} <= set(zip(res.template_index.tolist(), res.object_index.tolist()))
     assert not res.accepted.any()
     assert res.contact_error.min() > 1e-3
     with pytest.raises(ConfigError):
-        A.align(allegro, pinch_and_power, tiny, n_seeds=8, seed=0, scale_range=(1.2, 0.8), config=CFG)
+        A.align(allegro, pinch_and_power, small, n_seeds=8, seed=0, scale_range=(1.2, 0.8), config=CFG)
+
+
+def test_pairs_too_small_for_the_contacts_are_skipped(allegro, pinch_and_power):
+    arrays = template_arrays(allegro, pinch_and_power)
+    marble = sphere(0.008, "marble")
+    pairs = A.compatible_pairs(arrays, [marble, sphere(0.04)], 1.2)
+    # Templates load in file order (power sphere, tip pinch): the pinch fits on both spheres, the
+    # power sphere's contacts span more than a marble.
+    assert [t.feix_id for t in pinch_and_power] == [11, 24]
+    assert {tuple(p) for p in pairs.tolist()} == {(0, 1), (1, 0), (1, 1)}
+    res = A.align(allegro, pinch_and_power[:1], [marble], n_seeds=8, seed=0, config=CFG)
+    assert len(res) == 0 and not res.selected.any()
 
 
 def test_batched_equals_per_candidate(allegro, pinch_and_power):
@@ -126,6 +141,27 @@ def test_resampling_pass_adds_accepted_poses_only_where_the_first_pass_found_one
     productive = set(zip(first.template_index[first.accepted].tolist(), first.object_index[first.accepted].tolist()))
     extra = slice(len(first), None)
     assert set(zip(both.template_index[extra].tolist(), both.object_index[extra].tolist())) <= productive
+    # Capped to each template's best pair: one resampled pair per template at most.
+    three = objs + [sphere(0.03, "other")]
+    capped = A.align(allegro, pinch_and_power, three, n_seeds=8, seed=0,
+                     config=cfg.model_copy(update={"resample_pairs": 1}))
+    n_first = 8 * len(A.compatible_pairs(template_arrays(allegro, pinch_and_power), three, 1.2,
+                                         slack=2 * cfg.max_contact_error))
+    extra = slice(n_first, None)
+    pairs = set(zip(capped.template_index[extra].tolist(), capped.object_index[extra].tolist()))
+    assert 1 <= len(pairs) <= 2 and len({t for t, _ in pairs}) == len(pairs)
+
+
+def test_retry_picks_the_closest_pairs_of_templates_that_found_nothing():
+    # Template 0 aligned on object 1; template 1 never did: its two closest objects are retried.
+    tidx = np.array([0, 0, 1, 1, 1, 1, 1, 1])
+    oidx = np.array([0, 1, 0, 0, 1, 1, 2, 2])
+    err = np.array([9, 0, 5e-3, 8e-3, 9e-3, 2e-2, 4e-3, 6e-3])
+    accepted = np.array([False, True, False, False, False, False, False, False])
+    cfg = A.AlignConfig(retry_seeds=4, retry_pairs=2)
+    pairs = A._retry_pairs({"contact_error": err}, accepted, tidx, oidx, cfg)
+    assert pairs.tolist() == [[1, 2], [1, 0]]
+    assert len(A._retry_pairs({"contact_error": err}, accepted, tidx, oidx, A.AlignConfig())) == 0
 
 
 def test_adam_optimizer_runs(allegro, pinch_and_power):

@@ -88,7 +88,6 @@ def test_rejects_missing_group_and_penetration(pinch):
     res = refine(pinch["scene"], make_backend("cpu"), missing, RefineConfig())
     assert res.reason.tolist() == [MISSING_CONTACT]
     scene = pinch["scene"]
-    d = mujoco.MjData(scene.model)
     palm_face = np.asarray(pinch["hand"].config.palm_frame.pos)
     deep = _inputs(pinch, [[0.0, 0.0, 0.0]])
     deep.root_pos[:] = -(palm_face + [0.0, 0.0, 0.012])  # egg centre 1.2 cm off the palm face: ~1 cm deep

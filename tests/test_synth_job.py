@@ -195,3 +195,51 @@ def test_growth_turns_validated_grasps_into_next_generation_templates():
     # A parent already at the last generation does not grow.
     capped = grow(hand, [parent], rows, round_index=0, config=GrowthConfig(per_type=2, max_generation=parent.generation))
     assert capped == []
+
+
+def test_chunks_are_interleaved_over_grasp_types():
+    from dexfactory.synth.pipeline import interleave_types, make_chunks
+
+    # Objects 0..2; type 11 only on objects 0 and 1, types 13 and 24 only on object 2 (last).
+    obj = np.array([0, 0, 1, 1, 2, 2, 2, 2])
+    types = np.array([11, 11, 11, 11, 13, 13, 24, 24])
+    chunks = make_chunks(obj, np.ones(len(obj)), max_chunk=2)
+    out = interleave_types(chunks, types)
+    assert sorted(np.concatenate(out).tolist()) == list(range(len(obj)))
+    # Four chunks (two of type 11 first): a job that stops after three has tried every type.
+    assert len(out) == 4
+    assert {int(t) for c in out[:3] for t in types[c]} == {11, 13, 24}
+
+
+def test_chunk_order_probes_every_type_then_follows_success_rates():
+    from types import SimpleNamespace
+
+    from dexfactory.synth.pipeline import Plan, chunk_order
+
+    # Chunks of 2 candidates: type 11 x4 (objects 0, 0, 1, 1), type 20 x3, type 24 x2 (object 0).
+    templates = [SimpleNamespace(feix_id=t) for t in (11, 20, 24)]
+    tidx = np.array([0] * 8 + [1] * 6 + [2] * 4)
+    obj = np.array([0, 0, 0, 0, 1, 1, 1, 1] + [0] * 10)
+    chunks = [np.arange(i, i + 2) for i in range(0, 18, 2)]
+    z = np.zeros(len(tidx))
+    plan = Plan(round=0, templates=templates, object_index=obj, template_index=tidx, scale=z, root_pos=z,
+                root_quat=z, targets=z, target_normals=z, chunks=chunks)
+    # Stored results (type, candidates, successes): 11 holds object 0, fails on object 1; 20
+    # always fails; 24 passes half.
+    results = {0: (11, 2, 2), 1: (11, 2, 2), 2: (11, 8, 0), 3: (11, 8, 0), 4: (20, 2, 0), 5: (20, 2, 0),
+               6: (20, 2, 0), 7: (24, 2, 1), 8: (24, 2, 1)}
+    store = SimpleNamespace(manifest={"shards": []})
+    order = []
+    for c in chunk_order(plan, store, 0, probe_per_type=2):  # each chunk stored before the next choice
+        order.append(c)
+        t, n, ok = results[c]
+        store.manifest["shards"].append({"round": 0, "chunk": c,
+                                         "stats": {"per_type": {str(t): {"candidates": n, "success": ok}}}})
+    assert order[:3] == [0, 4, 7]            # one probe chunk per type
+    assert order[3] == 5                     # a second probe for the type that validated nothing
+    # Then the best estimate first: 11 again (its rate 1, object 1 unseen), then, once object 1
+    # failed, 24 (1/2) before 11's other object-1 chunk; 20 last.
+    assert order[4:] == [1, 2, 8, 3, 6]
+    assert sorted(order) == list(range(len(chunks)))
+    # A resumed job (every chunk already stored) walks the same order.
+    assert list(chunk_order(plan, store, 0, probe_per_type=2)) == order

@@ -27,6 +27,12 @@ template's approach axis ``a`` (palm +z): R0 turns n_p onto -a (that surface fac
 spins about ``a``; t0 puts the object's bounding-box centre on the template's grasp centre (the
 point nearest to all contact normal lines: a wrap's axis, a sphere grasp's centre).
 
+Passes: (template, object) pairs whose contacts span more than the object's bounding-box
+diagonal are skipped (:func:`compatible_pairs`); the first pass runs ``n_seeds`` per pair; a
+retry pass (``retry_seeds``) re-seeds the closest pairs of templates that found nothing; a
+resampling pass (``resample_seeds``) seeds around accepted poses (of each template's
+``resample_pairs`` best pairs).
+
 Rejection (``AlignConfig``): max contact error > 1 mm, max normal error ``||n_obj + n_hand||``
 > 0.3, hand penetration (collider sample points inside the object) > ``max_penetration``, and the
 friction-cone QP residual of the aligned contacts (``metrics.qp_residual``, the six validation
@@ -92,6 +98,9 @@ class AlignConfig(pydantic.BaseModel):
     qp_iters: int = pydantic.Field(200, ge=1, description="FISTA iterations of the stage-1 QP")
     keep_per_pair: int = pydantic.Field(16, ge=1, description="FPS survivors per (template, object)")
     resample_seeds: int = pydantic.Field(0, ge=0, description="second pass: seeds per (template, object) that had an accepted pose, drawn around its accepted poses")
+    retry_seeds: int = pydantic.Field(0, ge=0, description="first pass again with this many new seeds per pair, for templates none of whose pairs aligned")
+    retry_pairs: int = pydantic.Field(4, ge=1, description="retry: each such template's pairs with the smallest first-pass contact error")
+    resample_pairs: int = pydantic.Field(0, ge=0, description="second pass: at most this many pairs per template, those with the most accepted first-pass poses (0 = every pair with one)")
     resample_rotation_deg: float = pydantic.Field(20.0, ge=0, description="second pass: std of the seed rotation noise")
     resample_translation: float = pydantic.Field(0.005, ge=0, description="m, second pass: std of the seed translation noise")
     rotation_weight: float = pydantic.Field(0.5, ge=0, description="FPS pose metric: weight of rotation-matrix distance")
@@ -542,12 +551,25 @@ def _accept(out: dict, mask: np.ndarray, config: AlignConfig) -> tuple[np.ndarra
 
 def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray, config: AlignConfig,
                     rng: np.random.Generator):
-    """``config.resample_seeds`` new seeds per (template, object) with accepted poses: an accepted
-    pose turned by a random rotation (std ``resample_rotation_deg``) and shifted (std
-    ``resample_translation``)."""
+    """``config.resample_seeds`` new seeds per (template, object) with accepted poses (each
+    template's ``config.resample_pairs`` best pairs if set): an accepted pose turned by a random
+    rotation (std ``resample_rotation_deg``) and shifted (std ``resample_translation``)."""
     R0s, t0s, ts, os_ = [], [], [], []
     k = config.resample_seeds
-    for ti, oi in sorted(set(zip(tidx[accepted].tolist(), oidx[accepted].tolist()))):
+    counts: dict[tuple[int, int], int] = {}
+    for key in zip(tidx[accepted].tolist(), oidx[accepted].tolist()):
+        counts[key] = counts.get(key, 0) + 1
+    if config.resample_pairs:
+        # Per template, the pairs that aligned most often: enough candidates for stage 2 at a
+        # fraction of the cost of resampling every pair that aligned once.
+        ranked = sorted(counts, key=lambda p: (p[0], -counts[p], p[1]))
+        keep, per_t = set(), {}
+        for ti, oi in ranked:
+            if per_t.get(ti, 0) < config.resample_pairs:
+                keep.add((ti, oi))
+                per_t[ti] = per_t.get(ti, 0) + 1
+        counts = {p: c for p, c in counts.items() if p in keep}
+    for ti, oi in sorted(counts):
         rows = np.flatnonzero(accepted & (tidx == ti) & (oidx == oi))
         pick = rng.choice(rows, size=k)
         axis = rng.normal(size=(k, 3))
@@ -558,6 +580,56 @@ def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.
         ts.append(np.full(k, ti))
         os_.append(np.full(k, oi))
     return np.concatenate(R0s), np.concatenate(t0s), np.concatenate(ts), np.concatenate(os_)
+
+
+def _retry_pairs(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray, config: AlignConfig) -> np.ndarray:
+    """(template, object) pairs (M, 2) to retry: for every template without an accepted pose,
+    its ``config.retry_pairs`` pairs whose best first-pass contact error was smallest."""
+    if not config.retry_seeds:
+        return np.zeros((0, 2), np.int64)
+    out_pairs = []
+    for ti in np.unique(tidx):
+        if accepted[tidx == ti].any():
+            continue
+        objs = np.unique(oidx[tidx == ti])
+        best = [out["contact_error"][(tidx == ti) & (oidx == o)].min() for o in objs]
+        out_pairs.extend((int(ti), int(objs[i])) for i in np.argsort(best)[: config.retry_pairs])
+    return np.array(out_pairs, dtype=np.int64).reshape(-1, 2)
+
+
+def _extra_pass(previous, template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config):
+    """Optimise and filter more candidates; ``previous`` and the result are
+    ``(out, tidx, oidx, accepted, qp)`` with the new rows appended."""
+    out, t_prev, o_prev, acc_prev, qp_prev = previous
+    new = _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config)
+    acc, qp = _accept(new, template_arrays.mask[tidx], config)
+    return ({k: np.concatenate([out[k], new[k]]) for k in out}, np.concatenate([t_prev, tidx]),
+            np.concatenate([o_prev, oidx]), np.concatenate([acc_prev, acc]), np.concatenate([qp_prev, qp]))
+
+
+def _empty_result(k: int) -> AlignResult:
+    """No candidates (no (template, object) pair can align)."""
+    z = np.zeros(0)
+    return AlignResult(template_index=np.zeros(0, np.int64), object_index=np.zeros(0, np.int64),
+                       object_id=np.zeros(0, dtype=str), object_pos=np.zeros((0, 3)), object_quat=np.zeros((0, 4)),
+                       object_scale=z, contact_error=z, normal_error=z, penetration=z, qp_residual=z,
+                       accepted=np.zeros(0, bool), selected=np.zeros(0, bool), surface_points=np.zeros((0, k, 3)),
+                       surface_normals=np.zeros((0, k, 3)), contact_mask=np.zeros((0, k), bool))
+
+
+def compatible_pairs(template_arrays: TemplateArrays, objects: Sequence, scale_hi: float,
+                     slack: float = 0.0) -> np.ndarray:
+    """(template, object) index pairs (M, 2) whose template contacts can all lie on the object:
+    the contacts' largest pairwise distance must not exceed the object's bounding-box diagonal
+    at the largest scale (plus ``slack``, m). Skipping the rest (a power sphere on a marble)
+    changes no result, only what stage 1 spends."""
+    diag = np.array([np.linalg.norm(np.ptp(o.bounds(1.0), axis=0)) for o in objects]) * scale_hi + slack
+    out = []
+    for t in range(len(template_arrays.contacts)):
+        p = template_arrays.contacts[t][template_arrays.mask[t]]
+        span = np.max(np.linalg.norm(p[:, None] - p[None], axis=-1))
+        out.extend((t, o) for o in np.flatnonzero(span <= diag))
+    return np.array(out, dtype=np.int64).reshape(-1, 2)
 
 
 def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8, 1.2),
@@ -576,23 +648,30 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
         from dexfactory.synth.templates import template_arrays as build_template_arrays
         template_arrays = build_template_arrays(hand, templates)
     rng = np.random.default_rng(seed)
-    T, O = len(template_arrays.contacts), len(objects)
-    pairs = np.array([(t, o) for t in range(T) for o in range(O)], dtype=np.int64)
+    pairs = compatible_pairs(template_arrays, objects, hi, slack=2 * config.max_contact_error)
+    if len(pairs) == 0:
+        return _empty_result(template_arrays.mask.shape[1])
     R0, t0 = make_seeds(template_arrays, objects, pairs, n_seeds, rng, 0.5 * (lo + hi), config.in_plane_rotations)
     tidx = np.repeat(pairs[:, 0], n_seeds)
     oidx = np.repeat(pairs[:, 1], n_seeds)
     out = _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config)
     extent = np.array([o.extent(1.0) for o in objects])
     accepted, qp = _accept(out, template_arrays.mask[tidx], config)
+    retry = _retry_pairs(out, accepted, tidx, oidx, config)
+    if len(retry):
+        # A template with few seeds per pair can miss its basins everywhere (one surface point per
+        # pair at 8 seeds); try its most promising pairs again before giving up on its type.
+        R0b, t0b = make_seeds(template_arrays, objects, retry, config.retry_seeds, rng, 0.5 * (lo + hi),
+                              config.in_plane_rotations)
+        tb, ob = np.repeat(retry[:, 0], config.retry_seeds), np.repeat(retry[:, 1], config.retry_seeds)
+        out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
+                                                    tb, ob, R0b, t0b, lo, hi, config)
     if config.resample_seeds and accepted.any():
         # Second pass: a pair that aligned once tends to align again near that pose, while most
         # pairs never align at all; spend the extra seeds where the first pass found a basin.
         R0b, t0b, tb, ob = _resample_seeds(out, accepted, tidx, oidx, config, rng)
-        out_b = _optimise_by_shape_bucket(template_arrays, objects, tb, ob, R0b, t0b, lo, hi, config)
-        acc_b, qp_b = _accept(out_b, template_arrays.mask[tb], config)
-        out = {k: np.concatenate([out[k], out_b[k]]) for k in out}
-        tidx, oidx = np.concatenate([tidx, tb]), np.concatenate([oidx, ob])
-        accepted, qp = np.concatenate([accepted, acc_b]), np.concatenate([qp, qp_b])
+        out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
+                                                    tb, ob, R0b, t0b, lo, hi, config)
     mask = template_arrays.mask[tidx]
     quat = mat_to_quat(out["R"])
     selected = np.zeros(len(tidx), bool)

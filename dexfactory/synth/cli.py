@@ -26,7 +26,7 @@ def synth(
     replicas: Optional[int] = typer.Option(None, help="K randomised replicas per grasp [2]"),
     seed: Optional[int] = typer.Option(None, help="job seed [0]"),
     max_rounds: Optional[int] = typer.Option(None, "--rounds", help="most align->grow rounds [6]"),
-    candidates_per_round: Optional[int] = typer.Option(None, "--candidates-per-round", help="stage-2 candidates per round [1400]"),
+    candidates_per_round: Optional[int] = typer.Option(None, "--candidates-per-round", help="stage-2 candidates per round [3000]"),
     config: Optional[Path] = typer.Option(None, "--config", help="job config YAML (flags override its fields)"),
     tactile: Optional[bool] = typer.Option(None, "--tactile/--no-tactile", help="render tactile maps [on]"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),

@@ -66,14 +66,21 @@ class SynthConfig(_Strict):
     replicas: int = pydantic.Field(2, ge=1, description="K randomised replicas per grasp (soft success)")
     seed: int = 0
     max_rounds: int = pydantic.Field(6, ge=1)
-    candidates_per_round: int = pydantic.Field(1400, ge=1, description="aligned candidates sent to stage 2 per round")
-    align_seeds: int = pydantic.Field(12, ge=1, description="stage-1 first-pass seeds per (template, object)")
-    max_chunk: int = pydantic.Field(256, ge=1, description="most candidates in one shard")
+    candidates_per_round: int = pydantic.Field(3000, ge=1, description="aligned candidates sent to stage 2 per round (the job stops at n, so the last ones may never run)")
+    probe_per_type: int = pydantic.Field(64, ge=1, description="candidates per type tried first in a round; the rest go in order of the types' success rate")
+    align_seeds: int = pydantic.Field(8, ge=1, description="stage-1 first-pass seeds per (template, object)")
+    max_chunk: int = pydantic.Field(64, ge=1, description="most candidates in one shard (small: the per-type probes take whole chunks)")
     tactile: bool = True
-    # Quick-start stage 1: a coarse first pass over every (template, object), then most seeds
-    # spent around the poses that aligned (resampling), a light penetration term in the loss
-    # (every collider point is still checked at the end), and more survivors per pair.
-    align: AlignConfig = AlignConfig(loss_collider_points=16, resample_seeds=128, keep_per_pair=64)
+    # Quick-start stage 1: a coarse first pass over every (template, object), retried on the most
+    # promising pairs of templates that found nothing, then most seeds spent around the poses
+    # that aligned (resampling, each template's best few pairs), a light penetration term in the
+    # loss (every collider point is still checked at the end), and more survivors per pair. Its
+    # filters are loose: a rigid template matches a household object only approximately (wraps,
+    # pinches on flat faces); stage 2 pulls the contacts on and applies the strict filters (2 mm
+    # contacts, 1 mm penetration, QP residual 1e-3).
+    align: AlignConfig = AlignConfig(loss_collider_points=16, steps=30, retry_seeds=24, resample_seeds=160,
+                                     resample_pairs=3, keep_per_pair=128, max_contact_error=3e-3,
+                                     max_normal_error=0.5, max_penetration=5e-3, max_qp_residual=0.75)
     refine: RefineConfig = RefineConfig()
     growth: GrowthConfig = GrowthConfig()
 

@@ -4,7 +4,8 @@ Round r uses the base templates plus the templates grown from the validated gras
 < r. Stage 1 aligns every (template, object) over the object-scale range (scales snapped to
 ``refine.scale_step``); a type-balanced subset of at most ``candidates_per_round`` survivors goes on. Candidates are
 grouped by (object, scale) — one fixed-object refinement scene and one validation scene each —
-and processed in chunks of at most ``max_chunk``; every chunk becomes one shard.
+and processed in chunks of one grasp type and at most ``max_chunk`` candidates, in the order of
+:func:`chunk_order`; every chunk becomes one shard.
 
 Resumability: everything a round does is a deterministic function of the config, the round
 index and the shards already stored (templates grown from stored grasps are rebuilt from the
@@ -150,7 +151,8 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
     cat = {key: v[pick] for key, v in cat.items()}
     plan = Plan(round=round_index, templates=templates, **cat, align_seconds=time.perf_counter() - t0,
                 aligned=aligned, align_accepted=accepted)
-    plan.chunks = make_chunks(plan.object_index, plan.scale, cfg.max_chunk)
+    types = np.array([templates[t].feix_id for t in plan.template_index], dtype=int)
+    plan.chunks = interleave_types(make_chunks(plan.object_index, plan.scale, cfg.max_chunk, types), types)
     return plan
 
 
@@ -178,15 +180,33 @@ def balanced_subset(types: np.ndarray, budget: int, rng: np.random.Generator) ->
     return np.sort(np.array(out, dtype=int))
 
 
-def make_chunks(object_index: np.ndarray, scale: np.ndarray, max_chunk: int) -> list[np.ndarray]:
-    """Candidate indices grouped by (object, scale), split into pieces of at most ``max_chunk``."""
+def make_chunks(object_index: np.ndarray, scale: np.ndarray, max_chunk: int,
+                types: np.ndarray | None = None) -> list[np.ndarray]:
+    """Candidate indices grouped by (object, scale) — and grasp type if ``types`` is given, so a
+    chunk's cost and success belong to one type — split into pieces of at most ``max_chunk``."""
     chunks = []
-    keys = sorted(set(zip(object_index.tolist(), np.round(scale, 6).tolist())))
-    for o, s in keys:
-        idx = np.flatnonzero((object_index == o) & (np.round(scale, 6) == s))
+    types = np.zeros(len(object_index), dtype=int) if types is None else np.asarray(types)
+    keys = sorted(set(zip(object_index.tolist(), np.round(scale, 6).tolist(), types.tolist())))
+    for o, s, t in keys:
+        idx = np.flatnonzero((object_index == o) & (np.round(scale, 6) == s) & (types == t))
         n_pieces = -(-len(idx) // max_chunk)
         chunks.extend(np.array_split(idx, n_pieces))
     return chunks
+
+
+def interleave_types(chunks: list[np.ndarray], types: np.ndarray) -> list[np.ndarray]:
+    """``chunks`` reordered round-robin over grasp types: first every type's first chunk, then
+    every type's second, ... The job stops once ``n`` grasps validated, so without this the
+    types whose objects come last in the (object, scale) order would never be tried."""
+    seen: dict[int, int] = defaultdict(int)
+    rank = []
+    for c in chunks:
+        present = np.unique(types[c]).tolist()
+        rank.append(min(seen[t] for t in present))
+        for t in present:
+            seen[t] += 1
+    order = sorted(range(len(chunks)), key=lambda i: (rank[i], i))
+    return [chunks[i] for i in order]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -387,6 +407,69 @@ def chunk_stats(types, reason, acc, val, timings) -> dict:
     return {"per_type": per_type, "reasons": reasons, **{k: float(v) for k, v in timings.items()}}
 
 
+def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type: int, prior: float = 16.0):
+    """Chunk indices of a round in processing order (a generator: each choice waits for the
+    chunks before it to be stored).
+
+    1. Probe: the chunks, in their interleaved order, that give every grasp type its first
+       ``probe_per_type`` candidates (coverage).
+    2. The next ``probe_per_type`` candidates of every type the probe validated none of (a type
+       can be rare rather than absent).
+    3. The rest one at a time, best estimated success rate first: the rate of the chunk's
+       (type, object) so far, shrunk towards its type's rate by ``prior`` candidates (a type that
+       holds one object well may fail on the next).
+
+    The job stops at ``n`` validated grasps, so cheap types fill the dataset and a failing one
+    costs little. Every choice uses only the stored shards of chunks chosen before it, so a
+    resumed job makes the same choices.
+    """
+    types = [{plan.templates[plan.template_index[i]].feix_id for i in c} for c in plan.chunks]
+    objects = [int(plan.object_index[c[0]]) for c in plan.chunks]
+    chosen: list[int] = []
+
+    def probe(candidates, wanted, limit, taken):
+        for c in candidates:
+            if any(t in wanted and taken[t] < limit for t in types[c]):
+                chosen.append(c)
+                for i in plan.chunks[c]:
+                    taken[plan.templates[plan.template_index[i]].feix_id] += 1
+                yield c
+
+    def counts():
+        by_type: dict[int, list[int]] = defaultdict(lambda: [0, 0])
+        by_pair: dict[tuple[int, int], list[int]] = defaultdict(lambda: [0, 0])
+        picked = {c: objects[c] for c in chosen}
+        for s in store.manifest["shards"]:
+            if s["round"] == round_index and s["chunk"] in picked:
+                for t, e in s["stats"]["per_type"].items():
+                    for acc in (by_type[int(t)], by_pair[(int(t), picked[s["chunk"]])]):
+                        acc[0] += e["candidates"]
+                        acc[1] += e["success"]
+        return by_type, by_pair
+
+    all_types = set().union(*types) if types else set()
+    yield from probe(range(len(plan.chunks)), all_types, probe_per_type, defaultdict(int))
+    by_type, _ = counts()
+    failed = {t for t in all_types if by_type[t][1] == 0}
+    yield from probe([c for c in range(len(plan.chunks)) if c not in set(chosen)], failed, probe_per_type,
+                     defaultdict(int))
+    def estimate(c, by_type, by_pair):
+        best = 0.0
+        for t in types[c]:
+            n_t, ok_t = by_type[t]
+            n, ok = by_pair[(t, objects[c])]
+            best = max(best, (ok + prior * ok_t / max(n_t, 1)) / (n + prior))
+        return best
+
+    rest = [c for c in range(len(plan.chunks)) if c not in set(chosen)]
+    while rest:
+        by_type, by_pair = counts()
+        c = min(rest, key=lambda c: (-estimate(c, by_type, by_pair), c))
+        rest.remove(c)
+        chosen.append(c)
+        yield c
+
+
 # ----------------------------------------------------------------------------------------------
 # template growth from stored grasps
 
@@ -462,7 +545,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                                "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
                                "align_seconds": plan.align_seconds,
                                "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
-        for c in range(len(plan.chunks)):
+        for c in chunk_order(plan, store, r, config.probe_per_type):
             if (r, c) in done:
                 continue
             if store.manifest["total_success"] >= config.n:

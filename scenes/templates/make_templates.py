@@ -24,7 +24,7 @@ them against the hand (bodies, 3 mm surface tolerance, joint limits, Feix id).
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -37,6 +37,7 @@ from dexfactory.synth.templates import Contact, HandGeometry, ReferenceObject, T
 GAP = 2e-4            # m: fingers stop this far from the primitive
 TOUCH = 1.5e-3        # m: a body within this distance is a template contact
 DEEP = 3e-3           # m: ... unless it is more than this deep inside the primitive (a pass-through)
+PATCH = 5e-4         # m: collider samples this much farther than the closest one are in the contact patch
 FLEX_DOT = 0.7        # |joint axis . distal joint axis| below this = abduction joint
 
 
@@ -57,6 +58,8 @@ class Spec:
     thumb: str = "opposite"                    # opposite | dir:x,y,z (from the centre) | open
     thumb_y: float | None = None               # capsule: where along the axis the thumb lands (palm y)
     side_pad: bool = False                     # anchor on the radial (-y) side of the link, not the pad
+    thumb_touch: bool = False                  # thumb distal must touch (capsule: its straight part); the
+                                               # thumb target is only a preference
 
 
 SPECS = [
@@ -100,6 +103,26 @@ SPECS = [
          preset={"index": 0.45, "middle": 0.55, "ring": 0.55}),
 ]
 
+
+# Per-hand changes to SPECS. Allegro: its thumb swings in the palm's y-z plane, so across a
+# cylinder lying along the palm y axis it can only press on the cylinder's end (which no
+# household cylinder shares with the capsule's round cap); tilting the axis lets the thumb reach
+# the side. Sizes follow household objects within the 0.8-1.2 scale range: the large-diameter
+# wrap a wine bottle / soda can (r 38 / 33 mm), index extension a marker (r 9.5 mm), lateral a
+# coin (2 mm thick, 24 mm across).
+HAND_SPECS = {
+    "allegro": {
+        1: {"size": (0.039, 0.09), "pos": (0.0, 0.0, 0.039), "axis": (0.3, 0.954, 0.0), "thumb_touch": True},
+        16: {"size": (0.01, 0.0012, 0.01)},
+        17: {"size": (0.011, 0.09), "pos": (0.0, 0.0, 0.011), "thumb_touch": True},
+    },
+}
+
+
+def specs_for(hand_name: str) -> list[Spec]:
+    """SPECS with the hand's HAND_SPECS changes applied."""
+    changes = HAND_SPECS.get(hand_name, {})
+    return [replace(s, **changes.get(s.feix_id, {})) for s in SPECS]
 
 def _mat(quat):
     m = np.zeros(9)
@@ -177,6 +200,18 @@ class Builder:
         n = self.R @ n
         return n / np.linalg.norm(n)
 
+    def sdf(self, points):
+        """Signed distance (> 0 outside) of points (N, 3) to the primitive."""
+        local = (np.asarray(points, float) - self.pos) @ self.R
+        if self.kind == "sphere":
+            return np.linalg.norm(local, axis=1) - self.size[0]
+        if self.kind == "capsule":
+            axis = np.zeros_like(local)
+            axis[:, 2] = np.clip(local[:, 2], -self.size[1], self.size[1])
+            return np.linalg.norm(local - axis, axis=1) - self.size[0]
+        q = np.abs(local) - self.size
+        return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+
     def surface_point(self, direction, along=None):
         """Point on the primitive surface in ``direction`` from its centre (capsule: at ``along``)."""
         d = np.asarray(direction, float) / np.linalg.norm(direction)
@@ -233,7 +268,7 @@ def bisect(f, lo, hi, iters=30, scan=48):
 
 def close_finger(hand, b, q, finger, flex, mode):
     bodies_all = list(hand.config.fingers[finger].contact_bodies)
-    lo, hi = hand.safe_lower, hand.safe_upper
+    hi = hand.safe_upper
     if mode == "tip":
         start = q.copy()
         target = q.copy()
@@ -291,32 +326,47 @@ def moved_bodies(b, joint, bodies):
     return out
 
 
-def pose_thumb(hand, b, q, thumb_idx, target):
-    """Least squares over the thumb joints: tip site onto ``target``, colliders outside."""
+def pose_thumb(hand, b, q, thumb_idx, target, touch=False):
+    """Least squares over the thumb joints: tip site onto ``target``, colliders outside.
+
+    ``touch``: the distal link must touch the primitive (a capsule: on its straight part, which
+    is what a cylinder shares with it) and ``target`` is only a weak preference; the Allegro thumb
+    cannot reach most wrap targets with its tip, so a hard target left it pressing on the cap.
+    Returns the pose and the miss (tip to target, or distal link to the surface with ``touch``).
+    """
     m, d = b.model, b.data
     site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, hand.config.fingers["thumb"].tip_site)
-    bodies = set(hand.config.fingers["thumb"].contact_bodies)
+    bodies = list(hand.config.fingers["thumb"].contact_bodies)
     geoms = [g for g in b.colliders if b.body_of[g] in bodies]
+    distal = [g for g in geoms if b.body_of[g] == bodies[-1]]
     lo, hi = hand.safe_lower[thumb_idx], hand.safe_upper[thumb_idx]
+    straight = b.size[1] - 0.01 if b.kind == "capsule" else None
 
     def resid(x):
         qq = q.copy()
         qq[thumb_idx] = x
         b.fk(qq)
-        r = [(d.site_xpos[site] - target) * 10.0]
         pen = [min(b.dist(g)[0] - GAP, 0.0) * 300.0 for g in geoms]
+        if not touch:
+            return np.concatenate([(d.site_xpos[site] - target) * 10.0, np.array(pen)])
+        gap, fromto = min((b.dist(g) for g in distal), key=lambda t: t[0])
+        r = [(d.site_xpos[site] - target) * 1.0, [(gap - GAP) * 30.0]]
+        if straight is not None:
+            along = float(np.dot(fromto[3:] - b.pos, b.R[:, 2]))
+            r.append([max(abs(along) - straight, 0.0) * 30.0])
         return np.concatenate(r + [np.array(pen)])
 
     best = None
-    for frac in (0.3, 0.5, 0.7):
+    for frac in ((0.2, 0.35, 0.5, 0.65, 0.8) if touch else (0.3, 0.5, 0.7)):
         x0 = lo + frac * (hi - lo)
-        sol = least_squares(resid, x0, bounds=(lo, hi), diff_step=1e-3, max_nfev=200)
+        sol = least_squares(resid, x0, bounds=(lo, hi), diff_step=1e-3, max_nfev=300 if touch else 200)
         if best is None or sol.cost < best.cost:
             best = sol
     q = q.copy()
     q[thumb_idx] = best.x
-    # settle onto the surface: scale the last two joints toward contact
     b.fk(q)
+    if touch:
+        return q, abs(min(b.dist(g)[0] for g in distal))
     return q, float(np.linalg.norm(d.site_xpos[site] - target))
 
 
@@ -439,14 +489,24 @@ def build(hand, spec: Spec):
         anchor_flex = [j for f in anchors for j in joints[f][1]]
         q = solve_pinch(hand, b, q, anchor_flex, thumb_idx, anchors, 2 * size[thin], side)
         p, n, along = anchor_frame(hand, b, q, anchors, side)
-        for _ in range(8):  # shrink the primitive until the thumb does not penetrate it
-            centre = p + n * (size[thin] + GAP)
-            quat = primitive_quat(spec.kind, n, along, side, to_root)
-            b.set_primitive(spec.kind, size, centre, quat)
-            pen = thumb_gap(hand, b, q)
-            if pen >= 0:
-                break
-            size[thin] = max(size[thin] + 0.7 * pen - GAP, 0.6 * size[thin], 1e-3)
+        quat = primitive_quat(spec.kind, n, along, side, to_root)
+
+        def thumb_clear(t):  # thumb gap with the primitive's thin size t, resting on the anchors
+            size[thin] = t
+            b.set_primitive(spec.kind, size, p + n * (t + GAP), quat)
+            return thumb_gap(hand, b, q)
+
+        # Shrink the primitive until the thumb just touches it (bisection: the gap is not linear
+        # in the size, and a step past the touching size leaves the thumb out of the template).
+        full = size[thin]
+        if thumb_clear(full) < 0:
+            lo, hi = 1e-3, full
+            if thumb_clear(lo) >= 0:
+                for _ in range(20):
+                    mid = 0.5 * (lo + hi)
+                    lo, hi = (mid, hi) if thumb_clear(mid) >= 0 else (lo, mid)
+            thumb_clear(lo)
+        centre = p + n * (size[thin] + GAP)
         spec = Spec(**{**spec.__dict__, "size": tuple(size)})
     b.set_primitive(spec.kind, spec.size, centre, quat)
 
@@ -477,7 +537,7 @@ def build(hand, spec: Spec):
                 along = float(np.dot(palm_pos + to_root([0, spec.thumb_y, 0]) - centre, b.R[:, 2]))
                 direction = _project(direction, b.R[:, 2])
             target = b.surface_point(direction, along)
-        q_thumb, thumb_err = pose_thumb(hand, b, q, thumb_idx, target)
+        q_thumb, thumb_err = pose_thumb(hand, b, q, thumb_idx, target, touch=spec.thumb_touch)
         q = q_thumb
     contacts = _contacts(hand, b, q, with_normals=True)
     # A finger's base link (its first contact body) touching is incidental to the grasp type; drop
@@ -550,6 +610,47 @@ def _quat_y_along(n, x_hint):
     return q
 
 
+def _collider_samples(b, g):
+    """Dense points (N, 3) on the surface of collider geom ``g`` (capsule / box / sphere), root frame."""
+    m, d = b.model, b.data
+    size = m.geom_size[g]
+    ang = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+        u = np.linspace(-1, 1, 9)
+        faces = []
+        for k in range(3):
+            i, j = [a for a in range(3) if a != k]
+            uu, vv = np.meshgrid(u, u)
+            for sign in (-1, 1):
+                f = np.zeros((uu.size, 3))
+                f[:, i], f[:, j], f[:, k] = uu.ravel() * size[i], vv.ravel() * size[j], sign * size[k]
+                faces.append(f)
+        local = np.concatenate(faces)
+    else:
+        r, h = size[0], (size[1] if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE else 0.0)
+        ring = np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], -1) * r
+        local = [ring + [0, 0, z] for z in np.linspace(-h, h, 11)]
+        for lat in np.linspace(0.25, 1.0, 4) * np.pi / 2:   # hemispherical ends
+            cap = np.stack([np.cos(ang) * np.cos(lat), np.sin(ang) * np.cos(lat), np.full_like(ang, np.sin(lat))], -1) * r
+            local += [cap + [0, 0, h], cap * [1, 1, -1] - [0, 0, h]]
+        local = np.concatenate(local)
+    return local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g]
+
+
+def _patch_centre(b, g, d_min, p_hand):
+    """The middle of a collider's contact patch: a link lying along a face or a cylinder touches
+    along a line, where ``mj_geomDistance`` returns an arbitrary end; the middle is what an
+    object shorter than the reference primitive can still match. A sphere touches at a point."""
+    if b.kind == "sphere":
+        return p_hand
+    pts = _collider_samples(b, g)
+    dist = b.sdf(pts)
+    near = pts[dist <= max(d_min, dist.min()) + PATCH]
+    if len(near) < 2 or np.ptp(near, axis=0).max() < 2e-3:
+        return p_hand
+    return near[np.argmin(np.linalg.norm(near - near.mean(axis=0), axis=1))]
+
+
 def _contacts(hand, b, q, with_normals=False):
     """(point, body[, normal]) for every hand body within TOUCH of the primitive."""
     b.fk(q)
@@ -558,11 +659,12 @@ def _contacts(hand, b, q, with_normals=False):
         d, fromto = b.dist(g)
         body = b.body_of[g]
         if -DEEP <= d <= TOUCH and (body not in best or d < best[body][0]):
-            best[body] = (d, fromto[:3].copy(), fromto[3:].copy())
+            best[body] = (d, g, fromto[:3].copy())
     out = []
-    for body, (d, p_hand, p_obj) in best.items():
+    for body, (d, g, p_hand) in best.items():
+        p_hand = _patch_centre(b, g, d, p_hand)
         if with_normals:
-            out.append((p_hand, body, b.inward_normal(p_obj)))
+            out.append((p_hand, body, b.inward_normal(p_hand)))
         else:
             out.append((p_hand, body))
     return out
@@ -571,7 +673,7 @@ def _contacts(hand, b, q, with_normals=False):
 def main(hands):
     for name in hands:
         hand = load_hand(name)
-        for spec in SPECS:
+        for spec in specs_for(name):
             tpl, thumb_err = build(hand, spec)
             path = save_template(tpl, hand)
             err = "" if thumb_err is None else f", thumb target miss {thumb_err * 1e3:.1f} mm"

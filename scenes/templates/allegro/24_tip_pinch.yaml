@@ -9,12 +9,12 @@ contacts:
   point: [-0.004429, -0.043247, 0.114509]
   normal: [-0.993461, 0.086918, -0.074026]
 - body: th_distal
-  point: [-0.020469, -0.043474, 0.116984]
-  normal: [0.928808, 0.106986, -0.354781]
+  point: [-0.020513, -0.043428, 0.116886]
+  normal: [0.925196, 0.11081, -0.362951]
 required_groups: [index, thumb]
-source: scenes/templates/make_templates.py (sphere [0.007852192248498199], pad:index)
+source: scenes/templates/make_templates.py (sphere [0.008279235839843751], pad:index)
 reference_object:
   kind: sphere
-  size: [0.007852192248498199]
-  pos: [-0.012428350827280176, -0.04254755452737635, 0.11391289052955528]
+  size: [0.008279235839843751]
+  pos: [-0.01285260213509626, -0.04251043683350491, 0.11388127829256839]
   quat: [1.0, 0.0, 0.0, 0.0]
