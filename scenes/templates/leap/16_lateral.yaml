@@ -9,8 +9,8 @@ contacts:
   point: [-0.040681, -0.011667, 0.109237]
   normal: [5.0e-06, -8.0e-06, -1.0]
 - body: th_ds
-  point: [-0.021937, -0.035211, 0.099385]
-  normal: [0.8, 0.6, -1.0e-06]
+  point: [-0.026125, -0.032308, 0.096316]
+  normal: [0.420012, 0.864056, -0.277483]
 required_groups: [index, thumb]
 source: scenes/templates/make_templates.py (box [0.02, 0.001, 0.015], side:index)
 reference_object:

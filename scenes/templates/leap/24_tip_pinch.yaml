@@ -9,12 +9,12 @@ contacts:
   point: [-0.033551, -0.0076, 0.131369]
   normal: [-0.932293, -3.0e-06, -0.361704]
 - body: th_ds
-  point: [-0.050369, -0.00761, 0.124952]
-  normal: [0.936223, 0.001118, 0.351406]
+  point: [-0.050368, -0.00761, 0.12495]
+  normal: [0.936223, 0.001117, 0.351406]
 required_groups: [index, thumb]
-source: scenes/templates/make_templates.py (sphere [0.008660491514203223], pad:index)
+source: scenes/templates/make_templates.py (sphere [0.008900344848632814], pad:index)
 reference_object:
   kind: sphere
-  size: [0.008660491514203223]
-  pos: [-0.041811324942089445, -0.007599865849356559, 0.12816425918047003]
+  size: [0.008900344848632814]
+  pos: [-0.04203493852401947, -0.007599866469615567, 0.12807750326993345]
   quat: [1.0, 0.0, 0.0, 0.0]
