@@ -7,6 +7,11 @@ import os
 import pytest
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+# XLA's multi-threaded Eigen pool on the CPU can wedge on large vmapped graphs (every thread
+# parked, the result never ready; seen here on MJX-JAX's vmapped step with 2 cores): run it
+# single-threaded in tests. Set before jax is first imported.
+if "--xla_cpu_multi_thread_eigen" not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "") + " --xla_cpu_multi_thread_eigen=false").strip()
 
 
 @pytest.fixture(scope="session")

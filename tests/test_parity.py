@@ -60,7 +60,13 @@ def test_success_labels_agree(allegro, tennis_ball, two_grasps, mjx_backend):
 
 
 def test_randomised_worlds_agree(allegro, tennis_ball, two_grasps, mjx_backend):
-    """Per-world physics (friction, mass, gains, damping) reach every world on both engines."""
+    """Per-world physics (friction, mass, gains, damping) reach every world on both engines.
+
+    MJX-Warp only: both impls share the per-world field path, and MJX-JAX would compile two
+    more batch sizes, for minutes on a 2-core CPU.
+    """
+    if mjx_backend.impl == "jax":
+        pytest.skip("per-world fields share one code path; checked on impl='warp'")
     kw = dict(replicas=2, randomization="default", seed=3)
     cpu = disturbance_test(allegro, tennis_ball, two_grasps, engine="cpu", **kw)
     mjx = disturbance_test(allegro, tennis_ball, two_grasps, engine=mjx_backend, **kw)
