@@ -2,8 +2,8 @@
 
 Round r uses the base templates plus the templates grown from the validated grasps of rounds
 < r. Stage 1 aligns every (template, object) over the object-scale range (scales snapped to
-``refine.scale_step``); a type-balanced subset of at most ``candidates_per_round`` survivors goes on. Candidates are
-grouped by (object, scale) — one fixed-object refinement scene and one validation scene each —
+``refine.scale_step``); a type-balanced subset of at most ``candidates_per_round`` survivors
+goes on. Candidates are grouped by (object, scale) — one fixed-object refinement scene and one validation scene each —
 and processed in chunks of one grasp type and at most ``max_chunk`` candidates, in the order of
 :func:`chunk_order`; every chunk becomes one shard.
 
@@ -451,8 +451,10 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
     yield from probe(range(len(plan.chunks)), all_types, probe_per_type, defaultdict(int))
     by_type, _ = counts()
     failed = {t for t in all_types if by_type[t][1] == 0}
-    yield from probe([c for c in range(len(plan.chunks)) if c not in set(chosen)], failed, probe_per_type,
+    probed = set(chosen)
+    yield from probe([c for c in range(len(plan.chunks)) if c not in probed], failed, probe_per_type,
                      defaultdict(int))
+
     def estimate(c, by_type, by_pair):
         best = 0.0
         for t in types[c]:

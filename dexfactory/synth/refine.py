@@ -243,22 +243,12 @@ def contact_points_world(scene, inputs: RefineInputs, xpos, xquat) -> np.ndarray
     return xpos[rows, body] + np.einsum("ncij,ncj->nci", rot, inputs.contact_local)
 
 
-def refine(scene, backend, inputs: RefineInputs, config, *, world_bucket: int | None = None) -> RefineResult:
+def refine(scene, backend, inputs: RefineInputs, config) -> RefineResult:
     """Run stage 2 for N candidates on ``scene`` (object fixed) with ``backend``; see module doc.
 
-    ``config`` is a :class:`dexfactory.synth.config.RefineConfig`. ``world_bucket`` pads the
-    batch to a multiple of it (default: 256 on mjx, none on cpu).
+    ``config`` is a :class:`dexfactory.synth.config.RefineConfig`. (The mjx engine pads each
+    batch to a bucket size itself, so any N compiles one of a handful of shapes.)
     """
-    if world_bucket is None:
-        world_bucket = 256 if getattr(backend, "name", "cpu") == "mjx" else 0
-    n = len(inputs)
-    pad = (-n) % world_bucket if world_bucket else 0
-    if pad:
-        # Fixed batch sizes: MJX compiles once per world count, so pad with copies of row 0.
-        take = np.concatenate([np.arange(n), np.zeros(pad, dtype=int)])
-        padded = RefineInputs(**{k: (None if v is None else v[take]) for k, v in vars(inputs).items()})
-        full = refine(scene, backend, padded, config, world_bucket=0)
-        return full.take(np.arange(n))
     m = scene.model
     info = scene_info(scene)
     qpos0 = scene.initial_qpos(inputs.q)

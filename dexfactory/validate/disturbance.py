@@ -8,8 +8,9 @@ six directions. The approach runs once per world and the six pushes fork from it
 which is the same experiment as re-running the approach six times (the approach is
 deterministic) at a quarter of the cost; a push world that has failed stops early (the
 pushes run one check interval at a time over the worlds still passing) on engines where a new
-batch size is cheap: cpu and MJX-Warp, not MJX-JAX, which compiles for minutes per size. Displacements are measured from the object's initial pose, so a squeeze that shoves
-the object away also fails.
+batch size is cheap: cpu and MJX-Warp, not MJX-JAX, which compiles for minutes per size.
+Displacements are measured from the object's initial pose, so a squeeze that shoves the object
+away also fails.
 
 Worlds per grasp: one at the nominal protocol physics (its result is ``success``, comparable to
 Dexonomy / DexGraspBench), plus ``replicas`` randomised worlds (``soft_success`` is the fraction
