@@ -45,6 +45,13 @@ def gpu_peak_bytes() -> int | None:
         return None
 
 
+def print_progress(t0: float):
+    """A ``run_job`` progress callback printing one line per event (seconds since ``t0``)."""
+    def progress(event, **info):
+        print(f"[{time.perf_counter() - t0:7.1f} s] {event} " + " ".join(f"{k}={v}" for k, v in info.items()), flush=True)
+    return progress
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--engine", choices=("cpu", "mjx"), default="cpu")
@@ -60,6 +67,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-tactile", action="store_true")
     ap.add_argument("--job-dir", type=Path, default=None, help="where the shards go (default: a temp dir)")
     ap.add_argument("--out", type=Path, default=None, help="result JSON (default benchmarks/results/synth-<device>.json)")
+    ap.add_argument("--progress", action="store_true", help="print a line per round and chunk (stdout)")
     ap.add_argument("--from-job", type=Path, default=None,
                     help="summarise an existing (possibly killed) job directory instead of running one")
     args = ap.parse_args(argv)
@@ -83,7 +91,7 @@ def main(argv=None) -> int:
     else:
         job_dir = args.job_dir or Path(tempfile.mkdtemp(prefix="synth-bench-"))
         t0 = time.perf_counter()
-        complete = run_job(cfg, job_dir).complete
+        complete = run_job(cfg, job_dir, progress=print_progress(t0) if args.progress else None).complete
         wall = time.perf_counter() - t0
         manifest = load_manifest(job_dir)
         s = summarize(manifest)

@@ -128,3 +128,20 @@ def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
         assert dist[info.tip_collider].min() >= 0.04 - 1e-6 or at_limit.any()
         assert res.pregrasp_clearance[i] == pytest.approx(dist[info.tip_collider].min(), abs=1e-6)
         assert np.all(res.pregrasp_q[i] >= info.lower - 1e-9) and np.all(res.pregrasp_q[i] <= info.upper + 1e-9)
+
+
+def test_host_pool_gives_the_same_refinement(pinch, refined, monkeypatch):
+    """Stage 2's geometry over two worker processes: the same verdicts, poses and metrics."""
+    from dexfactory.synth import hostpool
+
+    monkeypatch.setattr(hostpool, "MIN_ROWS", 1)  # split even three candidates over the workers
+    inputs, expected = refined
+    pool = hostpool.HostPool(2)
+    try:
+        got = refine(pinch["scene"], make_backend("cpu"), inputs, RefineConfig(), pool=pool)
+        assert pool._executor is not None  # the rows really went to the workers
+    finally:
+        pool.close()
+    for name, want in vars(expected).items():
+        if isinstance(want, np.ndarray):
+            np.testing.assert_array_equal(getattr(got, name), want, err_msg=name)

@@ -243,3 +243,16 @@ def test_chunk_order_probes_every_type_then_follows_success_rates():
     assert sorted(order) == list(range(len(chunks)))
     # A resumed job (every chunk already stored) walks the same order.
     assert list(chunk_order(plan, store, 0, probe_per_type=2)) == order
+
+
+def test_mjx_engine_gets_gpu_sizing_unless_set():
+    from dexfactory.synth.config import load_config
+
+    cpu = load_config(None)
+    gpu = load_config(None, engine="mjx", n=100_000)
+    assert (cpu.max_chunk, cpu.chunk_by_type, cpu.candidates_per_round) == (64, True, 3000)
+    assert (gpu.max_chunk, gpu.chunk_by_type, gpu.candidates_per_round) == (4096, False, 300_000)
+    assert gpu.align.keep_per_pair > cpu.align.keep_per_pair
+    assert gpu.align.steps == cpu.align.steps  # sizing only: the quick start's optimiser and filters
+    assert load_config(None, engine="mjx", max_chunk=8).max_chunk == 8
+    assert "host_workers" not in gpu.hashed()  # process count changes no result: resume across machines

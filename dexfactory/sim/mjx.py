@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import importlib.util
+from collections import OrderedDict
 from dataclasses import replace
 
 import jax
@@ -81,6 +82,7 @@ class MjxBackend:
         # padding is paid in full.
         self.min_bucket = min_bucket if min_bucket is not None else (64 if jax.default_backend() == "gpu" else 1)
         self._models: dict[int, tuple] = {}
+        self._blank_data: OrderedDict = OrderedDict()  # (model id, W) -> batched Data, a few recent
 
     def _device_model(self, model: mujoco.MjModel):
         key = id(model)
@@ -103,6 +105,19 @@ class MjxBackend:
         return per_world, njmax
 
     def _make_data(self, model: mujoco.MjModel, w: int):
+        """A batched blank Data for ``w`` worlds, reused across calls: making one allocates
+        MJX-Warp's contact and constraint pools (JAX arrays are immutable, so sharing is safe)."""
+        key = (id(model), w)
+        if key in self._blank_data:
+            self._blank_data.move_to_end(key)
+            return self._blank_data[key]
+        d = self._new_data(model, w)
+        self._blank_data[key] = d
+        while len(self._blank_data) > 8:
+            self._blank_data.popitem(last=False)
+        return d
+
+    def _new_data(self, model: mujoco.MjModel, w: int):
         mjx = _mjx()
         if self.impl == "warp":
             per_world, njmax = self._pool_sizes(model)

@@ -53,6 +53,25 @@ class GrowthConfig(_Strict):
     per_type: int = pydantic.Field(4, ge=0, description="new templates per grasp type and round")
 
 
+# Quick-start stage 1: a coarse first pass over every (template, object), retried on the most
+# promising pairs of templates that found nothing, then most seeds spent around the poses that
+# aligned (resampling, each template's best few pairs), a light penetration term in the loss
+# (every collider point is still checked at the end), and more survivors per pair. Its filters
+# are loose: a rigid template matches a household object only approximately (wraps, pinches on
+# flat faces); stage 2 pulls the contacts on and applies the strict filters (2 mm contacts, 1 mm
+# penetration, QP residual 1e-3).
+QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, resample_seeds=160, resample_pairs=3,
+                        keep_per_pair=128, max_contact_error=3e-3, max_normal_error=0.5, max_penetration=5e-3,
+                        max_qp_residual=0.75)
+
+# Sizing of ``--engine mjx`` (a GPU): MJX wants thousands of worlds per call and each call costs
+# a host round trip, so a chunk is a whole (object, scale) group of mixed types, and stage 1
+# resamples every pair that aligned and keeps far more poses per pair. Applied to the fields a
+# config or flag does not set.
+MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024)
+MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384)
+
+
 class SynthConfig(_Strict):
     """The whole job: what to synthesise, on which engine, and how much."""
 
@@ -66,27 +85,40 @@ class SynthConfig(_Strict):
     replicas: int = pydantic.Field(2, ge=1, description="K randomised replicas per grasp (soft success)")
     seed: int = 0
     max_rounds: int = pydantic.Field(6, ge=1)
-    candidates_per_round: int = pydantic.Field(3000, ge=1, description="aligned candidates sent to stage 2 per round (the job stops at n, so the last ones may never run)")
+    candidates_per_round: int | None = pydantic.Field(None, ge=1, description="aligned candidates sent to stage 2 per round; None = 3 n (the job stops at n, so the last ones may never run)")
     probe_per_type: int = pydantic.Field(64, ge=1, description="candidates per type tried first in a round; the rest go in order of the types' success rate")
     align_seeds: int = pydantic.Field(8, ge=1, description="stage-1 first-pass seeds per (template, object)")
     max_chunk: int = pydantic.Field(64, ge=1, description="most candidates in one shard (small: the per-type probes take whole chunks)")
+    chunk_by_type: bool = pydantic.Field(True, description="a chunk holds one grasp type (False: a whole (object, scale) group)")
+    host_workers: int | None = pydantic.Field(
+        None, ge=0, description="processes for stage 2's per-candidate geometry; None = every core on mjx, 0 on cpu")
     tactile: bool = True
-    # Quick-start stage 1: a coarse first pass over every (template, object), retried on the most
-    # promising pairs of templates that found nothing, then most seeds spent around the poses
-    # that aligned (resampling, each template's best few pairs), a light penetration term in the
-    # loss (every collider point is still checked at the end), and more survivors per pair. Its
-    # filters are loose: a rigid template matches a household object only approximately (wraps,
-    # pinches on flat faces); stage 2 pulls the contacts on and applies the strict filters (2 mm
-    # contacts, 1 mm penetration, QP residual 1e-3).
-    align: AlignConfig = AlignConfig(loss_collider_points=16, steps=30, retry_seeds=24, resample_seeds=160,
-                                     resample_pairs=3, keep_per_pair=128, max_contact_error=3e-3,
-                                     max_normal_error=0.5, max_penetration=5e-3, max_qp_residual=0.75)
+    align: AlignConfig = AlignConfig(**QUICKSTART_ALIGN)
     refine: RefineConfig = RefineConfig()
     growth: GrowthConfig = GrowthConfig()
 
+    @pydantic.model_validator(mode="before")
+    @classmethod
+    def _engine_sizing(cls, data):
+        if not isinstance(data, dict) or data.get("engine") != "mjx":
+            return data
+        data = {**MJX_SIZING, **data}
+        given = data.get("align")
+        if isinstance(given, AlignConfig):
+            given = given.model_dump(exclude_unset=True)
+        data["align"] = {**(QUICKSTART_ALIGN if given is None else {}), **MJX_ALIGN_SIZING, **(given or {})}
+        return data
+
+    @pydantic.model_validator(mode="after")
+    def _round_budget(self):
+        if self.candidates_per_round is None:
+            self.candidates_per_round = 3 * self.n
+        return self
+
     def hashed(self) -> dict:
-        """The fields that define the job's output (all of them: the output dir is not one)."""
-        return self.model_dump(mode="json")
+        """The fields that define the job's output: all but ``host_workers`` (how many processes
+        measure stage 2 changes no result), and not the output dir."""
+        return self.model_dump(mode="json", exclude={"host_workers"})
 
 
 def load_config(path: str | Path | None = None, **overrides) -> SynthConfig:

@@ -73,6 +73,7 @@ class JobContext:
     refine_scenes: dict = field(default_factory=dict)
     validate_scenes: dict = field(default_factory=dict)
     local_contacts: dict = field(default_factory=dict)
+    host_pool: object = None  # HostPool for stage 2's per-candidate geometry
 
 
 def load_context(config: SynthConfig) -> JobContext:
@@ -99,8 +100,12 @@ def load_context(config: SynthConfig) -> JobContext:
         from dexfactory.tactile.config import TactileConfig
 
         tactile_config = TactileConfig()
+    from dexfactory.synth.hostpool import HostPool, default_workers
+
+    workers = config.host_workers if config.host_workers is not None else default_workers(config.engine)
     return JobContext(config=config, hand=hand, objects=objects, types=types, base_templates=templates,
-                      backend=backend, preset=load_preset(config.randomization), tactile_config=tactile_config)
+                      backend=backend, preset=load_preset(config.randomization), tactile_config=tactile_config,
+                      host_pool=HostPool(workers))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -152,7 +157,8 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
     plan = Plan(round=round_index, templates=templates, **cat, align_seconds=time.perf_counter() - t0,
                 aligned=aligned, align_accepted=accepted)
     types = np.array([templates[t].feix_id for t in plan.template_index], dtype=int)
-    plan.chunks = interleave_types(make_chunks(plan.object_index, plan.scale, cfg.max_chunk, types), types)
+    plan.chunks = interleave_types(make_chunks(plan.object_index, plan.scale, cfg.max_chunk,
+                                               types if cfg.chunk_by_type else None), types)
     return plan
 
 
@@ -316,7 +322,7 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int) -> tuple[dict, 
     timings = {}
     t = time.perf_counter()
     inputs = refine_inputs(ctx, scene, plan, idx)
-    ref = refine(scene, ctx.backend, inputs, cfg.refine)
+    ref = refine(scene, ctx.backend, inputs, cfg.refine, pool=ctx.host_pool)
     timings["refine_s"] = time.perf_counter() - t
     acc = np.flatnonzero(ref.accepted)
     types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
@@ -527,46 +533,50 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
     notify = progress or (lambda event, **info: None)
     ctx = load_context(config)
-    done = store.completed_chunks()
-    new_chunks = 0
-    rounds_run = 0
-    stopped = False
-    run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
-    prior_wall = float(store.manifest["state"].get("wall_seconds", 0.0))  # earlier (killed) runs
-    for r in range(config.max_rounds):
-        if store.manifest["total_success"] >= config.n:
-            break
-        templates = templates_for_round(ctx, store, r)
-        notify("round_start", round=r, templates=len(templates))
-        plan = plan_round(ctx, r, templates)
-        rounds_run = r + 1
-        notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
-               align_seconds=plan.align_seconds)
-        round_state = store.manifest["state"].setdefault("rounds", {})
-        round_state[str(r)] = {"templates": len(templates), "aligned": plan.aligned,
-                               "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
-                               "align_seconds": plan.align_seconds,
-                               "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
-        for c in chunk_order(plan, store, r, config.probe_per_type):
-            if (r, c) in done:
-                continue
+    try:
+        done = store.completed_chunks()
+        new_chunks = 0
+        rounds_run = 0
+        stopped = False
+        run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
+        prior_wall = float(store.manifest["state"].get("wall_seconds", 0.0))  # earlier (killed) runs
+        for r in range(config.max_rounds):
             if store.manifest["total_success"] >= config.n:
                 break
-            t = time.perf_counter()
-            cols, params, stats = process_chunk(ctx, plan, c)
-            stats["seconds"] = time.perf_counter() - t
-            run_seconds += stats["seconds"]
-            store.append(cols, params, round=r, chunk=c, stats=stats,
-                         state={"run_seconds": run_seconds, "wall_seconds": prior_wall + time.perf_counter() - t_start})
-            new_chunks += 1
-            notify("chunk", round=r, chunk=c, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
-                   success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
-                   target=config.n, candidates=len(plan.chunks[c]))
-            if stop_after_chunks is not None and new_chunks >= stop_after_chunks:
-                stopped = True
+            templates = templates_for_round(ctx, store, r)
+            notify("round_start", round=r, templates=len(templates))
+            plan = plan_round(ctx, r, templates)
+            rounds_run = r + 1
+            notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
+                   align_seconds=plan.align_seconds)
+            round_state = store.manifest["state"].setdefault("rounds", {})
+            round_state[str(r)] = {"templates": len(templates), "aligned": plan.aligned,
+                                   "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
+                                   "align_seconds": plan.align_seconds,
+                                   "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
+            for c in chunk_order(plan, store, r, config.probe_per_type):
+                if (r, c) in done:
+                    continue
+                if store.manifest["total_success"] >= config.n:
+                    break
+                t = time.perf_counter()
+                cols, params, stats = process_chunk(ctx, plan, c)
+                stats["seconds"] = time.perf_counter() - t
+                run_seconds += stats["seconds"]
+                store.append(cols, params, round=r, chunk=c, stats=stats,
+                             state={"run_seconds": run_seconds, "wall_seconds": prior_wall + time.perf_counter() - t_start})
+                new_chunks += 1
+                notify("chunk", round=r, chunk=c, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
+                       success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
+                       target=config.n, candidates=len(plan.chunks[c]), seconds=round(stats["seconds"], 2),
+                       **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
+                if stop_after_chunks is not None and new_chunks >= stop_after_chunks:
+                    stopped = True
+                    break
+            if stopped:
                 break
-        if stopped:
-            break
+    finally:
+        ctx.host_pool.close()
     complete = store.manifest["total_success"] >= config.n or (not stopped and rounds_run == config.max_rounds)
     store.update_state(complete=complete, wall_seconds=prior_wall + time.perf_counter() - t_start)
     write_report(out)

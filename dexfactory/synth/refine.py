@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from dexfactory.sim import Phase, Schedule, State
+from dexfactory.synth.hostpool import HostPool
 from dexfactory.validate.metrics import balanced_contact_forces, qp_residual, q1_epsilon
 
 # Reasons a candidate is rejected (stored per candidate for the report).
@@ -243,12 +244,15 @@ def contact_points_world(scene, inputs: RefineInputs, xpos, xquat) -> np.ndarray
     return xpos[rows, body] + np.einsum("ncij,ncj->nci", rot, inputs.contact_local)
 
 
-def refine(scene, backend, inputs: RefineInputs, config) -> RefineResult:
+def refine(scene, backend, inputs: RefineInputs, config, pool=None) -> RefineResult:
     """Run stage 2 for N candidates on ``scene`` (object fixed) with ``backend``; see module doc.
 
-    ``config`` is a :class:`dexfactory.synth.config.RefineConfig`. (The mjx engine pads each
-    batch to a bucket size itself, so any N compiles one of a handful of shapes.)
+    ``config`` is a :class:`dexfactory.synth.config.RefineConfig`; ``pool`` a
+    :class:`~dexfactory.synth.hostpool.HostPool` for the per-candidate geometry (None = in
+    this process). The mjx engine pads each batch to a bucket size itself, so any N compiles
+    one of a handful of shapes.
     """
+    pool = pool or HostPool(0)
     m = scene.model
     info = scene_info(scene)
     qpos0 = scene.initial_qpos(inputs.q)
@@ -268,14 +272,13 @@ def refine(scene, backend, inputs: RefineInputs, config) -> RefineResult:
         targets, target_normals = inputs.targets, inputs.target_normals
     diverged = out.diverged.copy()
     state = out.final
-    data = mujoco.MjData(m)
     root_pos = inputs.root_pos.astype(float).copy()
     for _ in range(config.iterations):
         xfrc = spring_wrenches(scene, inputs, targets, target_normals, rec["xpos"], rec["xquat"], rec["xipos"], config)
         q_now = rec["qpos"][:, info.qpos_adr]
         state = _with_ctrl(state, _ctrl_rows(scene, q_now))
         if config.move_root:
-            new_root = _move_roots(scene, info, data, root_pos, inputs.root_quat, q_now, diverged, config)
+            new_root = pool.map_rows(_move_roots, scene, (root_pos, inputs.root_quat, q_now, diverged), config)
             moved = new_root - root_pos
             root_pos = new_root
             qpos = state.qpos.copy()
@@ -295,23 +298,30 @@ def refine(scene, backend, inputs: RefineInputs, config) -> RefineResult:
     diverged |= out.diverged
     grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
     inputs = replace(inputs, root_pos=root_pos)
-    result = measure(scene, inputs, grasp_q, diverged, config, info)
+    result = measure(scene, inputs, grasp_q, diverged, config, info, pool)
     result.physics_steps = steps
     return result
 
 
-def _move_roots(scene, info: _SceneInfo, data, root_pos, root_quat, q, diverged, config) -> np.ndarray:
+def _move_roots(scene, root_pos, root_quat, q, diverged, config) -> np.ndarray:
     """The hand root's loose weld (Dexonomy frees the root; ours is mocap): back the root out
     of the object along the object normal where a collider penetrates (the palm fully, a finger
     at a fraction, as its joints can also yield), at most ``max_root_step`` per update."""
+    info = scene_info(scene)
+    data = mujoco.MjData(scene.model)
     out = root_pos.copy()
     palm = info.group_names.index("palm") if "palm" in info.group_names else -2
     weight = np.where((info.collider_group == palm) | ~info.finger_collider, 1.0, config.finger_root_share)
+    # Colliders with no share never move the root: measuring only the others gives the same
+    # push at a fraction of the distance queries (palm only with the default share of 0).
+    pushing = weight > 0
+    if not pushing.any():
+        return out
     for i in range(len(root_pos)):
         if diverged[i]:
             continue
         place_hand(scene, data, root_pos[i], root_quat[i], q[i])
-        dist, _, obj_pt = _collider_distances(scene, data, info, 0.01)
+        dist, _, obj_pt = _collider_distances(scene, data, info, 0.01, which=pushing)
         deep = np.flatnonzero(dist < -config.root_slack)
         if len(deep) == 0:
             continue
@@ -335,25 +345,46 @@ def _with_ctrl(state: State, ctrl: np.ndarray) -> State:
     return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
 
 
-def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarray, config, info=None) -> RefineResult:
-    """Filters and metrics of refined grasps; squeeze and pregrasp of the survivors."""
-    m = scene.model
-    info = info or scene_info(scene)
-    n, dof = grasp_q.shape
-    data = mujoco.MjData(m)
-    ncol = len(info.colliders)
-    reason = np.full(n, ACCEPTED)
+def _distance_rows(scene, root_pos, root_quat, grasp_q, diverged):
+    """Per candidate and hand collider: distance to the object and the closest points."""
+    info = scene_info(scene)
+    data = mujoco.MjData(scene.model)
+    n, ncol = len(grasp_q), len(info.colliders)
     dist = np.full((n, ncol), _PROBE)
     hand_pts = np.zeros((n, ncol, 3))
     obj_pts = np.zeros((n, ncol, 3))
+    for i in np.flatnonzero(~diverged):
+        place_hand(scene, data, root_pos[i], root_quat[i], grasp_q[i])
+        dist[i], hand_pts[i], obj_pts[i] = _collider_distances(scene, data, info, _PROBE)
+    return dist, hand_pts, obj_pts
+
+
+def _squeeze_pregrasp_rows(scene, root_pos, root_quat, grasp_q, hand_pts, bodies, forces, mask, config):
+    """Per accepted candidate: squeeze targets from its QP forces, then the opened pregrasp."""
+    info = scene_info(scene)
+    data = mujoco.MjData(scene.model)
+    squeeze_q = grasp_q.copy()
+    pregrasp_q = grasp_q.copy()
+    clearance = np.zeros(len(grasp_q))
+    for i in range(len(grasp_q)):
+        place_hand(scene, data, root_pos[i], root_quat[i], grasp_q[i])
+        squeeze_q[i] = _squeeze(scene, data, info, grasp_q[i], hand_pts[i], bodies[i], forces[i], mask[i], config)
+        pregrasp_q[i], clearance[i] = _pregrasp(scene, data, info, root_pos[i], root_quat[i], grasp_q[i], config)
+    return squeeze_q, pregrasp_q, clearance
+
+
+def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarray, config, info=None,
+            pool=None) -> RefineResult:
+    """Filters and metrics of refined grasps; squeeze and pregrasp of the survivors."""
+    m = scene.model
+    info = info or scene_info(scene)
+    pool = pool or HostPool(0)
+    n, dof = grasp_q.shape
+    reason = np.where(diverged, DIVERGED, ACCEPTED)
     tol = np.radians(0.5)  # MuJoCo joint limits are soft: a joint resting on one may sit a hair beyond it
     limits_bad = ((grasp_q < info.lower - tol) | (grasp_q > info.upper + tol)).any(axis=1)
-    for i in range(n):
-        if diverged[i]:
-            reason[i] = DIVERGED
-            continue
-        place_hand(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
-        dist[i], hand_pts[i], obj_pts[i] = _collider_distances(scene, data, info, _PROBE)
+    dist, hand_pts, obj_pts = pool.map_rows(_distance_rows, scene,
+                                            (inputs.root_pos, inputs.root_quat, grasp_q, np.asarray(diverged, bool)))
     reason[(reason == ACCEPTED) & limits_bad] = JOINT_LIMITS
     max_pen = np.maximum(-dist.min(axis=1), 0.0)
     reason[(reason == ACCEPTED) & (max_pen > config.max_penetration)] = PENETRATION
@@ -388,12 +419,10 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     if len(acc):
         q1[acc] = q1_epsilon(pts[acc], -normals_out[acc], mu=config.friction, mask=mask[acc])
         forces = _padded_forces(pts[acc], -normals_out[acc], mask[acc], mu=config.friction)
-        for k, i in enumerate(acc):
-            place_hand(scene, data, inputs.root_pos[i], inputs.root_quat[i], grasp_q[i])
-            squeeze_q[i] = _squeeze(scene, data, info, grasp_q[i], hand_pts[i][order[i]],
-                                    info.collider_body[order[i]], forces[k], mask[i], config)
-            pregrasp_q[i], clearance[i] = _pregrasp(scene, data, info, inputs.root_pos[i], inputs.root_quat[i],
-                                                     grasp_q[i], config)
+        squeeze_q[acc], pregrasp_q[acc], clearance[acc] = pool.map_rows(
+            _squeeze_pregrasp_rows, scene,
+            (inputs.root_pos[acc], inputs.root_quat[acc], grasp_q[acc], hand_pts[rows[acc], order[acc]],
+             info.collider_body[order[acc]], forces, mask[acc]), config)
 
     # Contacts in the hand root frame (for template growth).
     rot = quat_to_mat(inputs.root_quat)  # root -> object

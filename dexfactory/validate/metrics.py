@@ -30,12 +30,14 @@ fixed-iteration first-order solver that jit/vmaps over 10^5 grasps is the right 
 Q1 (Ferrari–Canny epsilon): friction cones linearised to 8 edges (plus +-torsional moment per
 edge when ``torsional > 0``), unit normal force per contact; Q1 = radius of the largest ball at
 the origin inside the convex hull of the primitive wrenches, 0 when the origin is not strictly
-inside. Computed per grasp with scipy's Qhull on the CPU.
+inside. Computed per grasp with scipy's Qhull on the CPU, grasps spread over a thread pool.
 """
 
 from __future__ import annotations
 
-from functools import partial
+import os
+from concurrent.futures import ThreadPoolExecutor
+from functools import lru_cache, partial
 
 import jax
 import jax.numpy as jnp
@@ -262,14 +264,26 @@ def q1_epsilon(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None
     p = points.reshape(-1, k, 3)
     n = normals.reshape(-1, k, 3)
     msk = np.ones(p.shape[:2], bool) if mask is None else np.asarray(mask, bool).reshape(-1, k)
-    out = np.zeros(p.shape[0])
-    for i in range(p.shape[0]):
+
+    def one(i):
         if msk[i].sum() == 0:
-            continue
+            return 0.0
         w = primitive_wrenches(p[i][msk[i]], n[i][msk[i]], mu=mu, torsional=torsional,
                                n_edges=n_edges, length_scale=length_scale)
-        out[i] = _q1_of_wrenches(w)
+        return _q1_of_wrenches(w)
+
+    # A 6-D hull of a grasp's ~100-400 primitive wrenches costs qhull 20-100 ms; scipy releases
+    # the GIL inside qhull, so threads scale with the cores (16 on a GPU host).
+    if p.shape[0] > 1:
+        out = np.array(list(_hull_pool().map(one, range(p.shape[0]))), dtype=float)
+    else:
+        out = np.array([one(i) for i in range(p.shape[0])], dtype=float)
     return out.reshape(batch_shape)
+
+
+@lru_cache(maxsize=1)
+def _hull_pool() -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(max_workers=len(os.sched_getaffinity(0)), thread_name_prefix="q1-hull")
 
 
 def _q1_of_wrenches(w):
