@@ -70,6 +70,9 @@ QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, resam
 # config or flag does not set.
 MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024)
 MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384)
+# A scene per (object, scale) costs MJX a compile of every phase (mesh data are static in an
+# MJX model), so the mjx scale grid is twice as coarse (contacts move < 3 mm when snapped).
+MJX_REFINE_SIZING = dict(scale_step=0.1)
 
 
 class SynthConfig(_Strict):
@@ -107,6 +110,10 @@ class SynthConfig(_Strict):
         if isinstance(given, AlignConfig):
             given = given.model_dump(exclude_unset=True)
         data["align"] = {**(QUICKSTART_ALIGN if given is None else {}), **MJX_ALIGN_SIZING, **(given or {})}
+        given = data.get("refine")
+        if isinstance(given, RefineConfig):
+            given = given.model_dump(exclude_unset=True)
+        data["refine"] = {**MJX_REFINE_SIZING, **(given or {})}
         return data
 
     @pydantic.model_validator(mode="after")

@@ -293,7 +293,8 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None) -> RefineRes
     # Let go of the springs with the targets at the reached pose: the grasp must hold by itself.
     q_now = rec["qpos"][:, info.qpos_adr]
     state = _with_ctrl(state, _ctrl_rows(scene, q_now))
-    out = backend.run(scene, Schedule((Phase("release", config.substeps),)), state, record=("qpos",))
+    # Recorded like the spring phases (unused here): on mjx the same compiled function serves both.
+    out = backend.run(scene, Schedule((Phase("release", config.substeps),)), state, record=record)
     steps += config.substeps
     diverged |= out.diverged
     grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
