@@ -80,3 +80,19 @@ def test_every_bundled_example_matches_its_label(allegro, leap, example_groups):
         r = disturbance_test(hands[hand], get_object(obj), group.grasps, replicas=0)
         expected = np.array([e.expected_success for e in group.entries])
         assert np.array_equal(r.success, expected), (hand, obj, r.disp.max(axis=1))
+
+
+def test_lagged_compaction_gives_the_same_maxima(allegro, tennis_ball, example_groups):
+    """Failed push worlds kept in the batch (as on MJX-Warp) change no label and no maximum."""
+    from dexfactory.sim import make_backend
+
+    g = example_groups[("allegro", "tennis_ball")].grasps
+    g = g.take(np.concatenate([np.arange(len(g)), np.arange(len(g))]))
+    lagged = make_backend("cpu")
+    lagged.compact_below = 0.25
+    out = [disturbance_test(allegro, tennis_ball, g, engine=e, replicas=0) for e in ("cpu", lagged)]
+    assert not out[0].success.all()  # some worlds fail, so the two paths differ in what they run
+    assert np.array_equal(out[0].success, out[1].success)
+    np.testing.assert_allclose(out[0].disp, out[1].disp, atol=1e-9)
+    np.testing.assert_allclose(out[0].rot_deg, out[1].rot_deg, atol=1e-9)
+    assert out[1].steps > out[0].steps

@@ -26,6 +26,7 @@ class CpuBackend:
     name = "cpu"
     impl = "mujoco.batch"
     cheap_resize = True  # any batch size runs without compiling
+    compact_below = 1.0  # drop stopped worlds at once: every running world costs CPU time
 
     def __init__(self, nthread: int = 0):
         self.nthread = nthread or (os.cpu_count() or 1)

@@ -20,7 +20,8 @@ import numpy as np
 
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import WorldParams
-from dexfactory.sim.schedule import Phase, Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
+from dexfactory.sim.schedule import (Phase, Rollout, Schedule, State, bucket, check_schedule, phase_xfrc,
+                                     world_fields)
 
 _STATE_FIELDS = ("qpos", "qvel", "act", "ctrl", "mocap_pos", "mocap_quat")
 
@@ -76,6 +77,10 @@ class MjxBackend:
         self.impl = impl
         # A new batch size costs MJX-Warp seconds of XLA compile, MJX-JAX minutes on a CPU.
         self.cheap_resize = impl == "warp"
+        # Early stop keeps stopped worlds in the batch until the live ones are under a quarter
+        # of it: every new batch size is a compile per scene, and a GPU runs a few more worlds
+        # for little.
+        self.compact_below = 0.25
         self.naconmax_per_world = naconmax_per_world
         self.njmax = njmax
         # Smallest padded batch: on a GPU a few dozen worlds cost what one does; on a CPU
@@ -207,14 +212,6 @@ def _device_world_fields(scene, params: WorldParams | None) -> dict:
         _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
     rows = jnp.asarray(inverse.reshape(-1))
     return {k: jnp.asarray(v)[rows] for k, v in world_fields(scene, params.take(first)).items()}
-
-
-def bucket(w: int, minimum: int = 64) -> int:
-    """The padded batch size for ``w`` worlds: the least of 2^k and 3 * 2^(k-2) that fits and
-    is at least ``minimum`` (padding under half the batch, a handful of compiled sizes)."""
-    w = max(int(w), int(minimum), 1)
-    pow2 = 1 << (w - 1).bit_length()
-    return pow2 * 3 // 4 if pow2 >= 4 and pow2 * 3 // 4 >= w else pow2
 
 
 def _take_phase(phase: Phase, rows: np.ndarray) -> Phase:

@@ -219,3 +219,11 @@ def phase_xfrc(scene, phase: Phase, n_worlds: int) -> np.ndarray:
 
 def with_ctrl(state: State, ctrl: np.ndarray) -> State:
     return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
+
+
+def bucket(w: int, minimum: int = 64) -> int:
+    """The padded batch size for ``w`` worlds: the least of 2^k and 3 * 2^(k-2) that fits and
+    is at least ``minimum`` (padding under half the batch, a handful of compiled sizes)."""
+    w = max(int(w), int(minimum), 1)
+    pow2 = 1 << (w - 1).bit_length()
+    return pow2 * 3 // 4 if pow2 >= 4 and pow2 * 3 // 4 >= w else pow2

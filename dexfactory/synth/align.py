@@ -72,6 +72,7 @@ import optax
 import pydantic
 
 from dexfactory.errors import ConfigError
+from dexfactory.sim.schedule import bucket
 from dexfactory.validate import metrics
 
 
@@ -480,10 +481,9 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
            "wp": jnp.float32(config.penetration_weight)}
     lo = np.broadcast_to(np.asarray(scale_lo, np.float32), (n,))
     hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
-    # Chunk size: the configured one; smaller calls round up (to a power of two up to 64, then to
-    # a multiple of 64) so few distinct shapes are ever compiled and padding stays small.
-    small = max(8, 1 << max(n - 1, 0).bit_length())
-    B = min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
+    # Chunk size: the configured one; smaller calls round up to a bucket (2^k or 3 * 2^(k-2)) so
+    # few distinct shapes are ever compiled and padding stays under half.
+    B = min(config.batch_size, bucket(n, 8))
     outs = []
     for start in range(0, n, B):
         idx = np.arange(start, min(start + B, n))

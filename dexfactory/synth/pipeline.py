@@ -270,6 +270,7 @@ def refine_inputs(ctx: JobContext, scene, plan: Plan, idx: np.ndarray):
 
 def tactile_frames(ctx: JobContext, scene, root_pos, root_quat, q) -> tuple[np.ndarray, np.ndarray]:
     """Tactile depth (N, S, H, W) and contact maps at joint pose ``q`` (the squeeze: pads pressed in)."""
+    from dexfactory.sim.schedule import bucket
     from dexfactory.tactile.geometry import object_arrays
     from dexfactory.tactile.mujoco_io import pad_poses, sensor_specs
     from dexfactory.tactile.render import render_batch
@@ -287,8 +288,7 @@ def tactile_frames(ctx: JobContext, scene, root_pos, root_quat, q) -> tuple[np.n
     for i in range(n):
         place_hand(scene, d, root_pos[i], root_quat[i], q[i])
         pos[i], quat[i] = pad_poses(m, d, sensors)
-    bucket = 64  # pad the batch so one compile serves every chunk
-    rows = -(-n // bucket) * bucket
+    rows = bucket(n, 64)  # a padded batch: a handful of compiled sizes serve every chunk
     pad = np.concatenate([np.arange(n), np.zeros(rows - n, dtype=int)])
     frame = render_batch(pos[pad], quat[pad], np.zeros((rows, 3)), np.tile([1.0, 0, 0, 0], (rows, 1)),
                          object_arrays(scene.obj, scene.scale, min_counts=_tactile_counts(ctx)), cfg,

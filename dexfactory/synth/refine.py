@@ -28,6 +28,7 @@ import mujoco
 import numpy as np
 
 from dexfactory.sim import Phase, Schedule, State
+from dexfactory.sim.schedule import bucket
 from dexfactory.synth.hostpool import HostPool
 from dexfactory.validate.metrics import balanced_contact_forces, qp_residual, q1_epsilon
 
@@ -444,7 +445,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     )
 
 
-_BUCKET = 256  # pad QP batches to a multiple of this: one JAX compile per bucket, not per size
+_MIN_QP_BATCH = 256  # QP batches are padded to a bucket of at least this: one JAX compile per bucket
 
 
 def _pad_rows(a: np.ndarray, rows: int) -> np.ndarray:
@@ -468,7 +469,7 @@ def _pad_contacts(points, normals, mask):
 
 def _padded(fn, points, normals, mask, **kw):
     n = points.shape[0]
-    rows = -(-n // _BUCKET) * _BUCKET
+    rows = bucket(n, _MIN_QP_BATCH)
     points, normals, mask = _pad_contacts(points, normals, mask)
     out = fn(_pad_rows(points, rows), _pad_rows(normals, rows), mask=_pad_rows(mask, rows).astype(np.float32), **kw)
     return np.asarray(out)[:n]
@@ -476,7 +477,7 @@ def _padded(fn, points, normals, mask, **kw):
 
 def _padded_forces(points, normals, mask, mu):
     n = points.shape[0]
-    rows = -(-n // _BUCKET) * _BUCKET
+    rows = bucket(n, _MIN_QP_BATCH)
     k = points.shape[1]
     points, normals, mask = _pad_contacts(points, normals, mask)
     f, _, _ = balanced_contact_forces(_pad_rows(points, rows), _pad_rows(normals, rows),

@@ -166,22 +166,31 @@ def run_disturbance(
     max_disp = np.zeros(6 * w)
     max_rot = np.zeros(6 * w)
     if protocol.early_stop and backend.cheap_resize:
-        alive = np.flatnonzero(~np.repeat(bad_approach, 6))
+        # ``running``: the push worlds in the batch; ``live`` marks those that have not failed.
+        # A failed world's maxima stop at the check that failed it; the batch drops the failed
+        # worlds once the live ones are under ``compact_below`` of it.
+        running = np.flatnonzero(~np.repeat(bad_approach, 6))
         max_disp[np.repeat(bad_approach, 6)] = np.inf
-        current = pushed
+        current = pushed.take(running)
+        live = np.ones(running.size, dtype=bool)
+        compact_below = getattr(backend, "compact_below", 1.0)
         for _ in range(n_checks):
-            if alive.size == 0:
+            if not live.any():
                 break
-            sched = Schedule((Phase("push", protocol.check_every, object_force=forces[alive]),))
-            rr = backend.run(scene, sched, current.take(alive) if current is pushed else current, push_params.take(alive))
-            steps += alive.size * protocol.check_every
+            sched = Schedule((Phase("push", protocol.check_every, object_force=forces[running]),))
+            rr = backend.run(scene, sched, current, push_params.take(running))
+            steps += running.size * protocol.check_every
             d, a = _object_motion(scene, rr.final.qpos)
             d[rr.diverged] = np.inf
-            max_disp[alive] = np.maximum(max_disp[alive], d)
-            max_rot[alive] = np.maximum(max_rot[alive], a)
-            ok = (d < protocol.max_translation) & (a < protocol.max_rotation_deg)
-            current = rr.final.take(np.flatnonzero(ok))
-            alive = alive[ok]
+            rows = running[live]
+            max_disp[rows] = np.maximum(max_disp[rows], d[live])
+            max_rot[rows] = np.maximum(max_rot[rows], a[live])
+            live &= (d < protocol.max_translation) & (a < protocol.max_rotation_deg)
+            current = rr.final
+            if live.sum() < compact_below * running.size or compact_below >= 1.0:
+                current = current.take(np.flatnonzero(live))
+                running = running[live]
+                live = live[live]
     else:
         sched = Schedule((Phase("push", protocol.push_steps, object_force=forces, record_every=protocol.check_every),))
         rr = backend.run(scene, sched, pushed, push_params)
