@@ -114,3 +114,17 @@ def test_mjx_batch_buckets_fit_with_bounded_padding():
     assert all(b < max(65, 3 * w // 2 + 1) for w, b in zip(range(1, 5000), sizes))  # padding under half
     assert len(set(sizes)) <= 16  # a handful of compiled sizes
     assert bucket(5, minimum=1) == 6 and bucket(64, minimum=1) == 64 and bucket(3) == 64
+
+
+def test_padded_batches_cover_every_row_in_few_sizes():
+    from dexfactory.sim.schedule import padded_batches
+
+    sizes = set()
+    for n in range(1, 10_000, 37):
+        seen = []
+        for idx, keep in padded_batches(n, 64, 1024):
+            sizes.add(len(idx))
+            seen.extend(idx[:keep].tolist())
+            assert idx.max() < n
+        assert seen == list(range(n))
+    assert sizes == {64, 256, 1024}

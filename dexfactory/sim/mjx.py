@@ -178,8 +178,9 @@ class MjxBackend:
             target = ctrl if phase.ctrl is None else jnp.asarray(phase.ctrl)
             mtarget = mocap if phase.mocap_pos is None else jnp.asarray(phase.mocap_pos)
             xfrc = jnp.asarray(phase_xfrc(scene, phase, w))
-            run_phase = _phase_fn(self.impl, phase.steps, phase.chunk, tuple(record), tuple(sorted(fields)))
-            d, recs = run_phase(mx, d, (ctrl, mocap), (target, mtarget), xfrc)
+            run_phase = _phase_fn(self.impl, phase.n_records, tuple(record), tuple(sorted(fields)))
+            d, recs = run_phase(mx, d, (ctrl, mocap), (target, mtarget), xfrc, jnp.int32(phase.steps),
+                                jnp.int32(phase.chunk))
             for f in record:
                 records[f].append(np.asarray(recs[f]).swapaxes(0, 1))  # (W, R_phase, ...)
             ctrl, mocap = target, mtarget
@@ -220,15 +221,19 @@ def _take_phase(phase: Phase, rows: np.ndarray) -> Phase:
 
 
 @functools.lru_cache(maxsize=64)
-def _phase_fn(impl: str, steps: int, chunk: int, record: tuple[str, ...], batched_fields: tuple[str, ...]):
-    """A jitted phase: scan over records, each a scan over ``chunk`` steps with a ramped ctrl.
+def _phase_fn(impl: str, n_records: int, record: tuple[str, ...], batched_fields: tuple[str, ...]):
+    """A jitted phase: scan over ``n_records`` records, each a loop over ``chunk`` steps with
+    a ramped ctrl.
 
+    ``steps`` and ``chunk`` are traced arguments, so phases of any length with the same number
+    of records share one compile per (model, batch size): each (object, scale) scene is a new
+    compile on MJX (its mesh data are static model fields), and a job has hundreds of scenes.
     ``batched_fields`` are the model fields that carry one row per world (vmap axis 0).
     """
     mjx = _mjx()
     del impl  # part of the cache key only
 
-    def run(mx, d, start, target, xfrc):
+    def run(mx, d, start, target, xfrc, steps, chunk):
         (ctrl0, mocap0), (ctrl1, mocap1) = start, target
         # vmap over flat leaf lists, not over the Model/Data pytrees: an in_axes prefix with
         # None leaves does not flatten against MJX-Warp's Data/Model under every jax release.
@@ -242,21 +247,21 @@ def _phase_fn(impl: str, steps: int, chunk: int, record: tuple[str, ...], batche
 
         step_leaves = jax.vmap(step_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
 
-        def one_step(leaves, k):
+        def one_step(k, leaves):
             alpha = (k + 1.0) / steps
             d = jax.tree.unflatten(d_tree, leaves).replace(
                 ctrl=ctrl0 + (ctrl1 - ctrl0) * alpha,
                 mocap_pos=mocap0 + (mocap1 - mocap0) * alpha,
                 xfrc_applied=xfrc,
             )
-            return step_leaves(mx, fields, jax.tree.leaves(d)), None
+            return step_leaves(mx, fields, jax.tree.leaves(d))
 
-        def one_chunk(leaves, start):
-            leaves, _ = jax.lax.scan(one_step, leaves, start + jnp.arange(chunk))
+        def one_chunk(leaves, first):
+            leaves = jax.lax.fori_loop(first, first + chunk, one_step, leaves)
             d = jax.tree.unflatten(d_tree, leaves)
             return leaves, {f: getattr(d, f) for f in record}
 
-        leaves, recs = jax.lax.scan(one_chunk, d_leaves, jnp.arange(0, steps, chunk))
+        leaves, recs = jax.lax.scan(one_chunk, d_leaves, jnp.arange(n_records, dtype=jnp.int32) * chunk)
         return jax.tree.unflatten(d_tree, leaves), recs
 
     return jax.jit(run)

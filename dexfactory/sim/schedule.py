@@ -227,3 +227,16 @@ def bucket(w: int, minimum: int = 64) -> int:
     w = max(int(w), int(minimum), 1)
     pow2 = 1 << (w - 1).bit_length()
     return pow2 * 3 // 4 if pow2 >= 4 and pow2 * 3 // 4 >= w else pow2
+
+
+def padded_batches(n: int, minimum: int, maximum: int):
+    """Yield ``(index, keep)`` covering ``n`` rows in batches of one size: the least of
+    ``minimum`` * 4^k that fits, or slices of ``maximum``. ``index`` repeats the last row as
+    padding; the first ``keep`` results of a batch are real. Each distinct size costs a JAX
+    compile, so batches take at most three sizes per call site (4x padding at worst)."""
+    rows = int(minimum)
+    while rows < n and rows < maximum:
+        rows *= 4
+    rows = min(rows, int(maximum))
+    for start in range(0, n, rows):
+        yield np.arange(start, start + rows).clip(max=n - 1), min(rows, n - start)

@@ -270,7 +270,7 @@ def refine_inputs(ctx: JobContext, scene, plan: Plan, idx: np.ndarray):
 
 def tactile_frames(ctx: JobContext, scene, root_pos, root_quat, q) -> tuple[np.ndarray, np.ndarray]:
     """Tactile depth (N, S, H, W) and contact maps at joint pose ``q`` (the squeeze: pads pressed in)."""
-    from dexfactory.sim.schedule import bucket
+    from dexfactory.sim.schedule import padded_batches
     from dexfactory.tactile.geometry import object_arrays
     from dexfactory.tactile.mujoco_io import pad_poses, sensor_specs
     from dexfactory.tactile.render import render_batch
@@ -288,13 +288,19 @@ def tactile_frames(ctx: JobContext, scene, root_pos, root_quat, q) -> tuple[np.n
     for i in range(n):
         place_hand(scene, d, root_pos[i], root_quat[i], q[i])
         pos[i], quat[i] = pad_poses(m, d, sensors)
-    rows = bucket(n, 64)  # a padded batch: a handful of compiled sizes serve every chunk
-    pad = np.concatenate([np.arange(n), np.zeros(rows - n, dtype=int)])
-    frame = render_batch(pos[pad], quat[pad], np.zeros((rows, 3)), np.tile([1.0, 0, 0, 0], (rows, 1)),
-                         object_arrays(scene.obj, scene.scale, min_counts=_tactile_counts(ctx)), cfg,
-                         pad_size=np.stack([s.size for s in sensors]),
-                         thickness=np.array([s.thickness for s in sensors]))
-    return np.asarray(frame.depth)[:n], np.asarray(frame.contact)[:n]
+    # Padded batches of 64, 256 or slices of 1,024 rows: each new size costs a compile (seconds
+    # on a GPU), and chunk sizes vary.
+    obj = object_arrays(scene.obj, scene.scale, min_counts=_tactile_counts(ctx))
+    depth, contact = [], []
+    for idx, keep in padded_batches(n, 64, 1024):
+        rows = len(idx)
+        frame = render_batch(pos[idx], quat[idx], np.zeros((rows, 3)), np.tile([1.0, 0, 0, 0], (rows, 1)), obj, cfg,
+                             pad_size=np.stack([s.size for s in sensors]),
+                             thickness=np.array([s.thickness for s in sensors]))
+        depth.append(np.asarray(frame.depth)[:keep])
+        contact.append(np.asarray(frame.contact)[:keep])
+    return np.concatenate(depth), np.concatenate(contact)
+
 
 
 def _tactile_counts(ctx: JobContext) -> dict:

@@ -28,7 +28,7 @@ import mujoco
 import numpy as np
 
 from dexfactory.sim import Phase, Schedule, State
-from dexfactory.sim.schedule import bucket
+from dexfactory.sim.schedule import padded_batches
 from dexfactory.synth.hostpool import HostPool
 from dexfactory.validate.metrics import balanced_contact_forces, qp_residual, q1_epsilon
 
@@ -445,14 +445,8 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     )
 
 
-_MIN_QP_BATCH = 256  # QP batches are padded to a bucket of at least this: one JAX compile per bucket
-
-
-def _pad_rows(a: np.ndarray, rows: int) -> np.ndarray:
-    if a.shape[0] == rows:
-        return a
-    reps = np.concatenate([a, np.repeat(a[:1], rows - a.shape[0], axis=0)])
-    return reps
+# QP batches: 256, 1,024 or slices of 4,096 rows (each size is a JAX compile).
+_MIN_QP_BATCH, _MAX_QP_BATCH = 256, 4096
 
 
 def _pad_contacts(points, normals, mask):
@@ -468,21 +462,19 @@ def _pad_contacts(points, normals, mask):
 
 
 def _padded(fn, points, normals, mask, **kw):
-    n = points.shape[0]
-    rows = bucket(n, _MIN_QP_BATCH)
     points, normals, mask = _pad_contacts(points, normals, mask)
-    out = fn(_pad_rows(points, rows), _pad_rows(normals, rows), mask=_pad_rows(mask, rows).astype(np.float32), **kw)
-    return np.asarray(out)[:n]
+    return np.concatenate([np.asarray(fn(points[i], normals[i], mask=mask[i].astype(np.float32), **kw))[:keep]
+                           for i, keep in padded_batches(len(points), _MIN_QP_BATCH, _MAX_QP_BATCH)])
 
 
 def _padded_forces(points, normals, mask, mu):
-    n = points.shape[0]
-    rows = bucket(n, _MIN_QP_BATCH)
     k = points.shape[1]
     points, normals, mask = _pad_contacts(points, normals, mask)
-    f, _, _ = balanced_contact_forces(_pad_rows(points, rows), _pad_rows(normals, rows),
-                                      mask=_pad_rows(mask, rows).astype(np.float32), mu=mu, torsional=0.02)
-    return np.asarray(f)[:n, :k]
+    out = []
+    for i, keep in padded_batches(len(points), _MIN_QP_BATCH, _MAX_QP_BATCH):
+        f, _, _ = balanced_contact_forces(points[i], normals[i], mask=mask[i].astype(np.float32), mu=mu, torsional=0.02)
+        out.append(np.asarray(f)[:keep, :k])
+    return np.concatenate(out)
 
 
 def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, config) -> np.ndarray:
