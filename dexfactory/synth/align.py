@@ -72,7 +72,7 @@ import optax
 import pydantic
 
 from dexfactory.errors import ConfigError
-from dexfactory.sim.schedule import bucket
+from dexfactory.sim.schedule import padded_batches
 from dexfactory.validate import metrics
 
 
@@ -481,19 +481,16 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
            "wp": jnp.float32(config.penetration_weight)}
     lo = np.broadcast_to(np.asarray(scale_lo, np.float32), (n,))
     hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
-    # Chunk size: the configured one; smaller calls round up to a bucket (2^k or 3 * 2^(k-2)) so
-    # few distinct shapes are ever compiled and padding stays under half.
-    B = min(config.batch_size, bucket(n, 8))
+    # Chunks of the configured size; smaller calls pad to 8 * 4^k rows, so each shape bucket and
+    # pass compiles one of a few sizes (a compile is seconds on a GPU; the passes' sizes vary).
     outs = []
-    for start in range(0, n, B):
-        idx = np.arange(start, min(start + B, n))
-        pad = np.concatenate([idx, np.full(B - len(idx), idx[-1])])
+    for pad, keep in padded_batches(n, min(8, config.batch_size), config.batch_size):
         res = _optimise_chunk(
             jnp.asarray(R0[pad], jnp.float32), jnp.asarray(t0[pad], jnp.float32),
             jnp.asarray(lo[pad]), jnp.asarray(hi[pad]),
             jnp.asarray(np.asarray(template_index)[pad]), jnp.asarray(np.asarray(object_index)[pad]),
             tpls, objs, cfg, config.steps, config.optimizer)
-        outs.append([np.asarray(r)[: len(idx)] for r in res])
+        outs.append([np.asarray(r)[:keep] for r in res])
     names = ("R", "t", "s", "contact_error", "normal_error", "penetration", "surface_points", "surface_normals")
     return {k: np.concatenate([o[i] for o in outs]) for i, k in enumerate(names)}
 
