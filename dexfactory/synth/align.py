@@ -72,7 +72,6 @@ import optax
 import pydantic
 
 from dexfactory.errors import ConfigError
-from dexfactory.sim.schedule import padded_batches
 from dexfactory.validate import metrics
 
 
@@ -481,10 +480,17 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
            "wp": jnp.float32(config.penetration_weight)}
     lo = np.broadcast_to(np.asarray(scale_lo, np.float32), (n,))
     hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
-    # Chunks of the configured size; smaller calls pad to 8 * 4^k rows, so each shape bucket and
-    # pass compiles one of a few sizes (a compile is seconds on a GPU; the passes' sizes vary).
+    # Chunk size: the configured one; smaller calls round up (to a power of two up to 64, then to
+    # a multiple of 64) so padding stays small. (Coarser padding would compile fewer sizes, but
+    # it changes the optimiser's float rounding and with it which fragile poses align: the
+    # quick start lost two of its twelve types to it.)
+    small = max(8, 1 << max(n - 1, 0).bit_length())
+    B = min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
     outs = []
-    for pad, keep in padded_batches(n, min(8, config.batch_size), config.batch_size):
+    for start in range(0, n, B):
+        idx = np.arange(start, min(start + B, n))
+        pad = np.concatenate([idx, np.full(B - len(idx), idx[-1])])
+        keep = len(idx)
         res = _optimise_chunk(
             jnp.asarray(R0[pad], jnp.float32), jnp.asarray(t0[pad], jnp.float32),
             jnp.asarray(lo[pad]), jnp.asarray(hi[pad]),
