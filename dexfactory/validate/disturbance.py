@@ -191,6 +191,13 @@ def run_disturbance(
                 current = current.take(np.flatnonzero(live))
                 running = running[live]
                 live = live[live]
+            elif live.any() and not live.all():
+                # Failed worlds stay only to keep the batch size: they take over a live world's
+                # state and push, so a flung or diverged object cannot hold the solver at its
+                # iteration limit for the whole batch. (Only live rows are ever read.)
+                filler = np.where(live, np.arange(running.size), np.flatnonzero(live)[0])
+                current = current.take(filler)
+                running = running[filler]
     else:
         sched = Schedule((Phase("push", protocol.push_steps, object_force=forces, record_every=protocol.check_every),))
         rr = backend.run(scene, sched, pushed, push_params)
