@@ -105,15 +105,13 @@ class SynthConfig(_Strict):
     def _engine_sizing(cls, data):
         if not isinstance(data, dict) or data.get("engine") != "mjx":
             return data
+        def set_fields(value) -> dict | None:  # what a config or flag set in a nested section
+            return value.model_dump(exclude_unset=True) if isinstance(value, pydantic.BaseModel) else value
+
         data = {**MJX_SIZING, **data}
-        given = data.get("align")
-        if isinstance(given, AlignConfig):
-            given = given.model_dump(exclude_unset=True)
-        data["align"] = {**(QUICKSTART_ALIGN if given is None else {}), **MJX_ALIGN_SIZING, **(given or {})}
-        given = data.get("refine")
-        if isinstance(given, RefineConfig):
-            given = given.model_dump(exclude_unset=True)
-        data["refine"] = {**MJX_REFINE_SIZING, **(given or {})}
+        align = set_fields(data.get("align"))
+        data["align"] = {**(QUICKSTART_ALIGN if align is None else {}), **MJX_ALIGN_SIZING, **(align or {})}
+        data["refine"] = {**MJX_REFINE_SIZING, **(set_fields(data.get("refine")) or {})}
         return data
 
     @pydantic.model_validator(mode="after")

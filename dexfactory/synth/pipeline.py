@@ -3,9 +3,10 @@
 Round r uses the base templates plus the templates grown from the validated grasps of rounds
 < r. Stage 1 aligns every (template, object) over the object-scale range (scales snapped to
 ``refine.scale_step``); a type-balanced subset of at most ``candidates_per_round`` survivors
-goes on. Candidates are grouped by (object, scale) — one fixed-object refinement scene and one validation scene each —
-and processed in chunks of one grasp type and at most ``max_chunk`` candidates, in the order of
-:func:`chunk_order`; every chunk becomes one shard.
+goes on. Candidates are grouped by (object, scale) — one fixed-object refinement scene and one
+validation scene each — and processed in chunks of one grasp type (a whole group when
+``chunk_by_type`` is off, the mjx default) and at most ``max_chunk`` candidates, in the order
+of :func:`chunk_order`; every chunk becomes one shard.
 
 Resumability: everything a round does is a deterministic function of the config, the round
 index and the shards already stored (templates grown from stored grasps are rebuilt from the
@@ -291,16 +292,16 @@ def tactile_frames(ctx: JobContext, scene, root_pos, root_quat, q) -> tuple[np.n
     # Padded batches of 64, 256 or slices of 1,024 rows: each new size costs a compile (seconds
     # on a GPU), and chunk sizes vary.
     obj = object_arrays(scene.obj, scene.scale, min_counts=_tactile_counts(ctx))
+    pad_size = np.stack([s.size for s in sensors])
+    thickness = np.array([s.thickness for s in sensors])
     depth, contact = [], []
     for idx, keep in padded_batches(n, 64, 1024):
         rows = len(idx)
         frame = render_batch(pos[idx], quat[idx], np.zeros((rows, 3)), np.tile([1.0, 0, 0, 0], (rows, 1)), obj, cfg,
-                             pad_size=np.stack([s.size for s in sensors]),
-                             thickness=np.array([s.thickness for s in sensors]))
+                             pad_size=pad_size, thickness=thickness)
         depth.append(np.asarray(frame.depth)[:keep])
         contact.append(np.asarray(frame.contact)[:keep])
     return np.concatenate(depth), np.concatenate(contact)
-
 
 
 def _tactile_counts(ctx: JobContext) -> dict:

@@ -279,7 +279,7 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None) -> RefineRes
         q_now = rec["qpos"][:, info.qpos_adr]
         state = _with_ctrl(state, _ctrl_rows(scene, q_now))
         if config.move_root:
-            new_root = pool.map_rows(_move_roots, scene, (root_pos, inputs.root_quat, q_now, diverged), config)
+            new_root = pool.map_rows(_move_roots, scene, (root_pos, inputs.root_quat, q_now, diverged), info, config)
             moved = new_root - root_pos
             root_pos = new_root
             qpos = state.qpos.copy()
@@ -305,11 +305,10 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None) -> RefineRes
     return result
 
 
-def _move_roots(scene, root_pos, root_quat, q, diverged, config) -> np.ndarray:
+def _move_roots(scene, root_pos, root_quat, q, diverged, info: _SceneInfo, config) -> np.ndarray:
     """The hand root's loose weld (Dexonomy frees the root; ours is mocap): back the root out
     of the object along the object normal where a collider penetrates (the palm fully, a finger
     at a fraction, as its joints can also yield), at most ``max_root_step`` per update."""
-    info = scene_info(scene)
     data = mujoco.MjData(scene.model)
     out = root_pos.copy()
     palm = info.group_names.index("palm") if "palm" in info.group_names else -2
@@ -347,9 +346,8 @@ def _with_ctrl(state: State, ctrl: np.ndarray) -> State:
     return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
 
 
-def _distance_rows(scene, root_pos, root_quat, grasp_q, diverged):
+def _distance_rows(scene, root_pos, root_quat, grasp_q, diverged, info: _SceneInfo):
     """Per candidate and hand collider: distance to the object and the closest points."""
-    info = scene_info(scene)
     data = mujoco.MjData(scene.model)
     n, ncol = len(grasp_q), len(info.colliders)
     dist = np.full((n, ncol), _PROBE)
@@ -361,9 +359,9 @@ def _distance_rows(scene, root_pos, root_quat, grasp_q, diverged):
     return dist, hand_pts, obj_pts
 
 
-def _squeeze_pregrasp_rows(scene, root_pos, root_quat, grasp_q, hand_pts, bodies, forces, mask, config):
+def _squeeze_pregrasp_rows(scene, root_pos, root_quat, grasp_q, hand_pts, bodies, forces, mask,
+                           info: _SceneInfo, config):
     """Per accepted candidate: squeeze targets from its QP forces, then the opened pregrasp."""
-    info = scene_info(scene)
     data = mujoco.MjData(scene.model)
     squeeze_q = grasp_q.copy()
     pregrasp_q = grasp_q.copy()
@@ -386,7 +384,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     tol = np.radians(0.5)  # MuJoCo joint limits are soft: a joint resting on one may sit a hair beyond it
     limits_bad = ((grasp_q < info.lower - tol) | (grasp_q > info.upper + tol)).any(axis=1)
     dist, hand_pts, obj_pts = pool.map_rows(_distance_rows, scene,
-                                            (inputs.root_pos, inputs.root_quat, grasp_q, np.asarray(diverged, bool)))
+                                            (inputs.root_pos, inputs.root_quat, grasp_q, np.asarray(diverged, bool)), info)
     reason[(reason == ACCEPTED) & limits_bad] = JOINT_LIMITS
     max_pen = np.maximum(-dist.min(axis=1), 0.0)
     reason[(reason == ACCEPTED) & (max_pen > config.max_penetration)] = PENETRATION
@@ -424,7 +422,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
         squeeze_q[acc], pregrasp_q[acc], clearance[acc] = pool.map_rows(
             _squeeze_pregrasp_rows, scene,
             (inputs.root_pos[acc], inputs.root_quat[acc], grasp_q[acc], hand_pts[rows[acc], order[acc]],
-             info.collider_body[order[acc]], forces, mask[acc]), config)
+             info.collider_body[order[acc]], forces, mask[acc]), info, config)
 
     # Contacts in the hand root frame (for template growth).
     rot = quat_to_mat(inputs.root_quat)  # root -> object

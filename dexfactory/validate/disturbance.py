@@ -187,7 +187,7 @@ def run_disturbance(
             max_rot[rows] = np.maximum(max_rot[rows], a[live])
             live &= (d < protocol.max_translation) & (a < protocol.max_rotation_deg)
             current = rr.final
-            if live.sum() < compact_below * running.size or compact_below >= 1.0:
+            if live.sum() < compact_below * running.size:
                 current = current.take(np.flatnonzero(live))
                 running = running[live]
                 live = live[live]

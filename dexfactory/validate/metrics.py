@@ -274,10 +274,7 @@ def q1_epsilon(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None
 
     # A 6-D hull of a grasp's ~100-400 primitive wrenches costs qhull 20-100 ms; scipy releases
     # the GIL inside qhull, so threads scale with the cores (16 on a GPU host).
-    if p.shape[0] > 1:
-        out = np.array(list(_hull_pool().map(one, range(p.shape[0]))), dtype=float)
-    else:
-        out = np.array([one(i) for i in range(p.shape[0])], dtype=float)
+    out = np.array(list(_hull_pool().map(one, range(p.shape[0]))), dtype=float)
     return out.reshape(batch_shape)
 
 
