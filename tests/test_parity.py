@@ -72,3 +72,34 @@ def test_randomised_worlds_agree(allegro, tennis_ball, two_grasps, mjx_backend):
     mjx = disturbance_test(allegro, tennis_ball, two_grasps, engine=mjx_backend, **kw)
     assert np.array_equal(cpu.replica_success, mjx.replica_success)
     assert np.array_equal(cpu.success, mjx.success)
+
+
+def test_scales_of_a_mesh_object_share_one_compile(allegro):
+    """MJX-Warp: a mesh object's scales differ only in arrays passed as leaves, so the second
+    scale reuses the first one's compiled phase, and the rollouts are those of MJX's own
+    (static-mesh) model to the bit."""
+    if importlib.util.find_spec("warp") is None:
+        pytest.skip("warp-lang is not installed")
+    from mujoco import mjx
+
+    from dexfactory.scene.objects import get_object
+    from dexfactory.sim.mjx import _phase_fn
+
+    backend = make_backend("mjx", impl="warp")
+    compiled = _phase_fn("warp", 1, ("qpos",), ())
+    sched = Schedule((Phase("settle", 20),))
+    scenes = [assemble(allegro, get_object("mug"), scale=scale) for scale in (0.9, 1.1)]
+    states = [State.initial(s.model, np.tile(s.model.qpos0, (2, 1)), ctrl=np.zeros((2, s.model.nu))) for s in scenes]
+    sizes, leaf_runs = [], []
+    for scene, state in zip(scenes, states):
+        leaf_runs.append(backend.run(scene, sched, state).records["qpos"])
+        sizes.append(compiled._cache_size())
+    static_runs = []
+    for scene, state in zip(scenes, states):
+        static = make_backend("mjx", impl="warp")
+        static._models[id(scene.model)] = (scene.model, mjx.put_model(scene.model, impl="warp"))
+        static_runs.append(static.run(scene, sched, state).records["qpos"])
+    assert sizes[1] == sizes[0]
+    assert not np.array_equal(leaf_runs[0], leaf_runs[1])  # the scales really differ
+    for leaf, static in zip(leaf_runs, static_runs):
+        assert np.array_equal(leaf, static)

@@ -8,6 +8,7 @@ copied per world. Compiled phase functions are cached per (model shapes, phase l
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import importlib.util
 from collections import OrderedDict
@@ -32,6 +33,49 @@ def _mjx():
     from mujoco import mjx
 
     return mjx
+
+
+# Model arrays that change with an object's scale, but not their shapes. MJX keeps every
+# numpy field of its Model in the pytree's treedef, so each (object, scale) scene would be a
+# new compile of every phase (15-38 s a scene on an H200, whatever the batch). As pytree
+# leaves they are arguments instead: all scales of an object share one compile. MJX-Warp only
+# hands these arrays to its kernels (checked: same rollouts as the static model, to the bit);
+# MJX-JAX reads mesh data at trace time, so it keeps them static.
+SCALE_ARRAYS = ("mesh_vert", "mesh_normal", "mesh_face", "mesh_graph", "mesh_pos")
+SCALE_ARRAYS_WARP = ("dof_length", "mesh_polymap", "mesh_polynormal", "mesh_polyvert", "mesh_polyvertadr",
+                     "mesh_polyvertnum")
+
+
+@functools.lru_cache(maxsize=1)
+def _leaf_model_types():
+    """Subclasses of MJX's Model and ModelWarp whose scale arrays are ``jax.Array`` fields.
+
+    MJX's dataclasses make a field a pytree leaf exactly when its annotation is ``jax.Array``;
+    re-annotating in a subclass is the documented rule put to use, not a patch of MJX.
+    """
+    from mujoco.mjx._src import types as mjx_types
+    from mujoco.mjx.warp import types as mjxw_types
+
+    impl_cls = type("ModelWarpScaleLeaves", (mjxw_types.ModelWarp,),
+                    {"__annotations__": {k: jax.Array for k in SCALE_ARRAYS_WARP}})
+    model_cls = type("ModelScaleLeaves", (mjx_types.Model,), {
+        "__annotations__": {**{k: jax.Array for k in SCALE_ARRAYS}, "_impl": impl_cls},
+        # Model.impl looks its type up exactly; the subclass is still MJX-Warp.
+        "impl": property(lambda self: mjx_types.Impl.WARP),
+    })
+    return model_cls, impl_cls
+
+
+def scale_arrays_as_leaves(mx):
+    """``mx`` (an MJX-Warp Model) with ``SCALE_ARRAYS`` as pytree leaves (see there)."""
+    model_cls, impl_cls = _leaf_model_types()
+
+    def fields(obj, lifted):
+        return {f.name: (jnp.asarray(getattr(obj, f.name)) if f.name in lifted else getattr(obj, f.name))
+                for f in dataclasses.fields(obj)}
+
+    impl = impl_cls(**fields(mx._impl, SCALE_ARRAYS_WARP))
+    return model_cls(**{**fields(mx, SCALE_ARRAYS), "_impl": impl})
 
 
 def warp_available() -> bool:
@@ -93,7 +137,10 @@ class MjxBackend:
         key = id(model)
         if key not in self._models:
             mjx = _mjx()
-            self._models[key] = (model, mjx.put_model(model, impl=self.impl))
+            mx = mjx.put_model(model, impl=self.impl)
+            if self.impl == "warp":
+                mx = scale_arrays_as_leaves(mx)
+            self._models[key] = (model, mx)
         return self._models[key][1]
 
     def _pool_sizes(self, model: mujoco.MjModel) -> tuple[int, int]:
