@@ -169,3 +169,23 @@ def test_adam_optimizer_runs(allegro, pinch_and_power):
     cfg = A.AlignConfig(optimizer="adam", steps=30, batch_size=8, qp_iters=50)
     res = A.align(allegro, pinch_and_power[:1], objs, n_seeds=8, seed=0, config=cfg)
     assert np.isfinite(res.contact_error).all() and res.contact_error.min() < 5e-3
+
+
+def test_padded_batches_compile_one_size(allegro, pinch_and_power):
+    """``pad_batches`` (the GPU sizing) runs calls of any length in one compiled batch size and
+    gives what the unpadded calls give."""
+    arrays = template_arrays(allegro, pinch_and_power)
+    objs = [sphere(t.reference_object.size[0], f"ball_{t.feix_id}") for t in pinch_and_power]
+    oa = A.ObjectArrays.from_objects(objs)
+    pairs = np.array([[0, 0], [1, 1]], np.int64)
+    R0, t0 = A.make_seeds(arrays, objs, pairs, 3, np.random.default_rng(3), 1.0, 3)
+    tidx = oidx = np.repeat([0, 1], 3)
+    padded = CFG.model_copy(update={"batch_size": 24, "pad_batches": True})
+    before = A._optimise_chunk._cache_size()
+    outs = [A.optimise_candidates(arrays, oa, tidx[:n], oidx[:n], R0[:n], t0[:n], 0.8, 1.2, padded) for n in (6, 2)]
+    assert A._optimise_chunk._cache_size() == before + 1
+    plain = A.optimise_candidates(arrays, oa, tidx, oidx, R0, t0, 0.8, 1.2, CFG)
+    for out, n in zip(outs, (6, 2)):
+        assert len(out["t"]) == n
+        for key in ("t", "s", "contact_error"):
+            np.testing.assert_allclose(out[key], plain[key][:n], atol=2e-5)

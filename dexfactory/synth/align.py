@@ -105,6 +105,9 @@ class AlignConfig(pydantic.BaseModel):
     resample_translation: float = pydantic.Field(0.005, ge=0, description="m, second pass: std of the seed translation noise")
     rotation_weight: float = pydantic.Field(0.5, ge=0, description="FPS pose metric: weight of rotation-matrix distance")
     batch_size: int = pydantic.Field(512, ge=1, description="candidates per compiled chunk")
+    pad_batches: bool = pydantic.Field(
+        False, description="pad every call to batch_size: one compile per shape bucket, for a GPU, "
+        "where a compile costs more than the padded poses (on a CPU padding is paid in full)")
 
 
 @dataclass(frozen=True)
@@ -485,7 +488,7 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
     # it changes the optimiser's float rounding and with it which fragile poses align: the
     # quick start lost two of its twelve types to it.)
     small = max(8, 1 << max(n - 1, 0).bit_length())
-    B = min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
+    B = config.batch_size if config.pad_batches else min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
     outs = []
     for start in range(0, n, B):
         idx = np.arange(start, min(start + B, n))

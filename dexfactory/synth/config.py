@@ -69,9 +69,10 @@ QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, resam
 # resamples every pair that aligned and keeps far more poses per pair. Applied to the fields a
 # config or flag does not set.
 MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024)
-MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384)
-# A scene per (object, scale) costs MJX a compile of every phase (mesh data are static in an
-# MJX model), so the mjx scale grid is twice as coarse (contacts move < 3 mm when snapped).
+MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384,
+                        pad_batches=True)
+# A chunk is one (object, scale) scene: on a GPU fewer, fuller batches pay, so the mjx scale
+# grid is twice as coarse (contacts move < 3 mm when snapped).
 MJX_REFINE_SIZING = dict(scale_step=0.1)
 
 
