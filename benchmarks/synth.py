@@ -45,10 +45,37 @@ def gpu_peak_bytes() -> int | None:
         return None
 
 
-def print_progress(t0: float):
-    """A ``run_job`` progress callback printing one line per event (seconds since ``t0``)."""
+class CompileMeter:
+    """Seconds JAX spent tracing, lowering and compiling (its own monitoring events), in all
+    and since the last ``lap``: on a GPU compile time, not physics, can bound a job."""
+
+    EVENTS = ("/jax/core/compile/jaxpr_trace_duration", "/jax/core/compile/jaxpr_to_mlir_module_duration",
+              "/jax/core/compile/backend_compile_duration")
+
+    def __init__(self):
+        import jax
+
+        self.total = self._lap_start = 0.0
+        self.compiles = 0
+        jax.monitoring.register_event_duration_secs_listener(self._record)
+
+    def _record(self, event, duration, **_):
+        if event in self.EVENTS:
+            self.total += duration
+            self.compiles += event == self.EVENTS[-1]
+
+    def lap(self) -> float:
+        seconds, self._lap_start = self.total - self._lap_start, self.total
+        return seconds
+
+
+def print_progress(t0: float, meter: CompileMeter | None = None):
+    """A ``run_job`` progress callback printing one line per event (seconds since ``t0``, and
+    the compile seconds since the previous line)."""
     def progress(event, **info):
-        print(f"[{time.perf_counter() - t0:7.1f} s] {event} " + " ".join(f"{k}={v}" for k, v in info.items()), flush=True)
+        extra = f" compile_s={meter.lap():.1f}" if meter else ""
+        print(f"[{time.perf_counter() - t0:7.1f} s] {event} " + " ".join(f"{k}={v}" for k, v in info.items()) + extra,
+              flush=True)
     return progress
 
 
@@ -90,8 +117,9 @@ def main(argv=None) -> int:
         complete = manifest["complete"]
     else:
         job_dir = args.job_dir or Path(tempfile.mkdtemp(prefix="synth-bench-"))
+        meter = CompileMeter()
         t0 = time.perf_counter()
-        complete = run_job(cfg, job_dir, progress=print_progress(t0) if args.progress else None).complete
+        complete = run_job(cfg, job_dir, progress=print_progress(t0, meter) if args.progress else None).complete
         wall = time.perf_counter() - t0
         manifest = load_manifest(job_dir)
         s = summarize(manifest)
@@ -118,6 +146,8 @@ def main(argv=None) -> int:
         "candidates_per_s": s["candidates"] / wall,
         "accepted_grasps_per_s": s["success"] / wall,
         "physics_steps_per_s": s["steps"] / max(s["seconds"], 1e-9),
+        "compile_seconds": None if args.from_job else meter.total,
+        "compiles": None if args.from_job else meter.compiles,
         "types_with_success": len(s["types_with_success"]),
         "acceptance_per_type": per_type,
         "replicas": manifest["config"]["replicas"],
