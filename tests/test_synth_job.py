@@ -37,8 +37,11 @@ def tiny_config(tmp: Path, **extra) -> Path:
         "objects": str(objects), "types": TYPES, "n": 1_000_000, "replicas": 1, "max_rounds": 2,
         "candidates_per_round": 24, "align_seeds": 4, "max_chunk": 6,
         "refine": {"scale_range": [1.0, 1.0]}, "growth": {"per_type": 2},
-        # Stage 1 loose (stage 2 applies the strict filters): enough candidates from few seeds.
-        "align": {"max_contact_error": 0.005, "max_normal_error": 0.6, "max_penetration": 0.01, "max_qp_residual": 0.5},
+        # Stage 1 loose (stage 2 applies the strict filters): enough candidates from few seeds;
+        # one pass, no retry or resampling (the rest of the section is the quick start's).
+        "align": {"max_contact_error": 0.005, "max_normal_error": 0.6, "max_penetration": 0.01, "max_qp_residual": 0.5,
+                  "steps": 40, "loss_collider_points": 96, "retry_seeds": 0, "resample_seeds": 0, "resample_pairs": 0,
+                  "keep_per_pair": 16},
     } | extra
     path = tmp / "job.yaml"
     path.write_text(yaml.safe_dump(cfg))
@@ -256,3 +259,8 @@ def test_mjx_engine_gets_gpu_sizing_unless_set():
     assert gpu.align.steps == cpu.align.steps  # sizing only: the quick start's optimiser and filters
     assert load_config(None, engine="mjx", max_chunk=8).max_chunk == 8
     assert "host_workers" not in gpu.hashed()  # process count changes no result: resume across machines
+    # A section changes only the fields it names; the rest stay the quick start's (and GPU sizing).
+    strict = load_config(None, align={"max_contact_error": 1e-3})
+    assert strict.align.max_contact_error == 1e-3
+    assert strict.align.model_dump(exclude={"max_contact_error"}) == cpu.align.model_dump(exclude={"max_contact_error"})
+    assert load_config(None, engine="mjx", align={"steps": 7}).align.batch_size == gpu.align.batch_size

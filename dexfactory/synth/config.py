@@ -56,12 +56,13 @@ class GrowthConfig(_Strict):
 # Quick-start stage 1: a coarse first pass over every (template, object), retried on the most
 # promising pairs of templates that found nothing, then most seeds spent around the poses that
 # aligned (resampling, each template's best few pairs), a light penetration term in the loss
-# (every collider point is still checked at the end), and more survivors per pair. Its filters
-# are loose: a rigid template matches a household object only approximately (wraps, pinches on
-# flat faces); stage 2 pulls the contacts on and applies the strict filters (2 mm contacts, 1 mm
-# penetration, QP residual 1e-3).
+# (every collider point is still checked at the end), and more survivors per pair. Contacts
+# must meet the surface within the protocol's 1 mm; the normal, penetration and QP filters are
+# loose, since a rigid template matches a household object only approximately (wraps, pinches
+# on flat faces) and stage 2 applies the strict ones (1 mm penetration, QP residual 1e-3).
+# (With 3 mm contacts the quick start validated 1,043 over 12 types; with 1 mm, 1,029 over 11.)
 QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, resample_seeds=160, resample_pairs=3,
-                        keep_per_pair=128, max_contact_error=3e-3, max_normal_error=0.5, max_penetration=5e-3,
+                        keep_per_pair=128, max_contact_error=1e-3, max_normal_error=0.5, max_penetration=5e-3,
                         max_qp_residual=0.75)
 
 # Sizing of ``--engine mjx`` (a GPU): MJX wants thousands of worlds per call and each call costs
@@ -103,16 +104,20 @@ class SynthConfig(_Strict):
 
     @pydantic.model_validator(mode="before")
     @classmethod
-    def _engine_sizing(cls, data):
-        if not isinstance(data, dict) or data.get("engine") != "mjx":
+    def _sizing(cls, data):
+        """A nested section changes only the fields it names: ``align`` over the quick start's
+        stage-1 settings, and on ``engine: mjx`` everything over the GPU sizing."""
+        if not isinstance(data, dict):
             return data
-        def set_fields(value) -> dict | None:  # what a config or flag set in a nested section
-            return value.model_dump(exclude_unset=True) if isinstance(value, pydantic.BaseModel) else value
+        def set_fields(value) -> dict:  # what a config or flag set in a nested section
+            value = value.model_dump(exclude_unset=True) if isinstance(value, pydantic.BaseModel) else value
+            return value or {}
 
-        data = {**MJX_SIZING, **data}
-        align = set_fields(data.get("align"))
-        data["align"] = {**(QUICKSTART_ALIGN if align is None else {}), **MJX_ALIGN_SIZING, **(align or {})}
-        data["refine"] = {**MJX_REFINE_SIZING, **(set_fields(data.get("refine")) or {})}
+        mjx = data.get("engine") == "mjx"
+        if mjx:
+            data = {**MJX_SIZING, **data}
+            data["refine"] = {**MJX_REFINE_SIZING, **set_fields(data.get("refine"))}
+        data["align"] = {**QUICKSTART_ALIGN, **(MJX_ALIGN_SIZING if mjx else {}), **set_fields(data.get("align"))}
         return data
 
     @pydantic.model_validator(mode="after")
