@@ -91,7 +91,6 @@ def main(argv=None) -> int:
     ap.add_argument("--candidates-per-round", type=int, default=None)
     ap.add_argument("--max-chunk", type=int, default=None)
     ap.add_argument("--rounds", type=int, default=None)
-    ap.add_argument("--chunks-in-flight", type=int, default=None, help="chunks run at once (default: the engine's)")
     ap.add_argument("--no-tactile", action="store_true")
     ap.add_argument("--job-dir", type=Path, default=None, help="where the shards go (default: a temp dir)")
     ap.add_argument("--out", type=Path, default=None, help="result JSON (default benchmarks/results/synth-<device>.json)")
@@ -107,8 +106,7 @@ def main(argv=None) -> int:
 
     cfg = load_config(None, hand=args.hand, objects=args.objects, types=args.types, n=args.n, engine=args.engine,
                       impl=args.impl, replicas=args.replicas, candidates_per_round=args.candidates_per_round,
-                      max_chunk=args.max_chunk, max_rounds=args.rounds,
-                      chunks_in_flight=args.chunks_in_flight, tactile=False if args.no_tactile else None)
+                      max_chunk=args.max_chunk, max_rounds=args.rounds, tactile=False if args.no_tactile else None)
     device = device_name(args.engine)
     if args.from_job:
         job_dir = args.from_job

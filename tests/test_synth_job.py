@@ -118,18 +118,6 @@ def test_stored_labels_agree_with_independent_revalidation(job):
     assert checked == len(sample)
 
 
-def test_two_chunks_in_flight_store_the_same_chunks(job):
-    """Chunks run two at a time on threads (the mjx setting) give each chunk the rows and
-    labels it gets when run alone: a chunk's work depends on its index, not on its neighbours."""
-    out = job["tmp"] / "in_flight"
-    run_job(load_config(job["cfg_path"], chunks_in_flight=2, max_rounds=1), out)
-    reference = {s["chunk"]: s for s in load_manifest(job["out"])["shards"] if s["round"] == 0}
-    got = {s["chunk"]: s for s in load_manifest(out)["shards"]}
-    assert got.keys() == reference.keys()
-    assert [(got[c]["rows"], got[c]["success"]) for c in sorted(got)] == \
-        [(reference[c]["rows"], reference[c]["success"]) for c in sorted(reference)]
-
-
 def test_restart_with_other_config_is_a_data_error(job):
     cfg = load_config(job["cfg_path"], seed=99)
     with pytest.raises(DataError, match="different config.*seed"):

@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import importlib.util
-import threading
 from collections import OrderedDict
 from dataclasses import replace
 
@@ -133,17 +132,16 @@ class MjxBackend:
         self.min_bucket = min_bucket if min_bucket is not None else (64 if jax.default_backend() == "gpu" else 1)
         self._models: dict[int, tuple] = {}
         self._blank_data: OrderedDict = OrderedDict()  # (model id, W) -> batched Data, a few recent
-        self._lock = threading.Lock()  # a job may run two chunks at once on threads
 
     def _device_model(self, model: mujoco.MjModel):
         key = id(model)
-        with self._lock:
-            if key not in self._models:
-                mx = _mjx().put_model(model, impl=self.impl)
-                if self.impl == "warp":
-                    mx = scale_arrays_as_leaves(mx)
-                self._models[key] = (model, mx)
-            return self._models[key][1]
+        if key not in self._models:
+            mjx = _mjx()
+            mx = mjx.put_model(model, impl=self.impl)
+            if self.impl == "warp":
+                mx = scale_arrays_as_leaves(mx)
+            self._models[key] = (model, mx)
+        return self._models[key][1]
 
     def _pool_sizes(self, model: mujoco.MjModel) -> tuple[int, int]:
         """MJX-Warp's contact pool per world and constraint rows per world.
@@ -162,15 +160,14 @@ class MjxBackend:
         """A batched blank Data for ``w`` worlds, reused across calls: making one allocates
         MJX-Warp's contact and constraint pools (JAX arrays are immutable, so sharing is safe)."""
         key = (id(model), w)
-        with self._lock:
-            if key in self._blank_data:
-                self._blank_data.move_to_end(key)
-                return self._blank_data[key]
-            d = self._new_data(model, w)
-            self._blank_data[key] = d
-            while len(self._blank_data) > 8:
-                self._blank_data.popitem(last=False)
-            return d
+        if key in self._blank_data:
+            self._blank_data.move_to_end(key)
+            return self._blank_data[key]
+        d = self._new_data(model, w)
+        self._blank_data[key] = d
+        while len(self._blank_data) > 8:
+            self._blank_data.popitem(last=False)
+        return d
 
     def _new_data(self, model: mujoco.MjModel, w: int):
         mjx = _mjx()

@@ -69,7 +69,7 @@ QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, resam
 # a host round trip, so a chunk is a whole (object, scale) group of mixed types, and stage 1
 # resamples every pair that aligned and keeps far more poses per pair. Applied to the fields a
 # config or flag does not set.
-MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024, chunks_in_flight=2)
+MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024)
 MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384,
                         pad_batches=True)
 # A chunk is one (object, scale) scene: on a GPU fewer, fuller batches pay, so the mjx scale
@@ -95,9 +95,6 @@ class SynthConfig(_Strict):
     align_seeds: int = pydantic.Field(8, ge=1, description="stage-1 first-pass seeds per (template, object)")
     max_chunk: int = pydantic.Field(64, ge=1, description="most candidates in one shard (small: the per-type probes take whole chunks)")
     chunk_by_type: bool = pydantic.Field(True, description="a chunk holds one grasp type (False: a whole (object, scale) group)")
-    chunks_in_flight: int = pydantic.Field(
-        1, ge=1, le=4, description="chunks processed at once on threads (2 on mjx: one chunk's host geometry "
-        "overlaps another's device physics); each chunk order choice sees the chunks this many places before it")
     host_workers: int | None = pydantic.Field(
         None, ge=0, description="processes for stage 2's per-candidate geometry; None = every core on mjx, 0 on cpu")
     tactile: bool = True

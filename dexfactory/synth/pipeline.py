@@ -18,8 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import time
-from collections import defaultdict, deque
-from concurrent.futures import ThreadPoolExecutor
+from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -421,8 +420,7 @@ def chunk_stats(types, reason, acc, val, timings) -> dict:
     return {"per_type": per_type, "reasons": reasons, **{k: float(v) for k, v in timings.items()}}
 
 
-def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type: int, prior: float = 16.0,
-                lag: int = 1):
+def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type: int, prior: float = 16.0):
     """Chunk indices of a round in processing order (a generator: each choice waits for the
     chunks before it to be stored).
 
@@ -435,9 +433,8 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
        holds one object well may fail on the next).
 
     The job stops at ``n`` validated grasps, so cheap types fill the dataset and a failing one
-    costs little. Every choice uses only the stored shards of chunks chosen at least ``lag``
-    places before it (``lag`` = chunks in flight: 1 runs one chunk at a time), so a resumed job
-    makes the same choices.
+    costs little. Every choice uses only the stored shards of chunks chosen before it, so a
+    resumed job makes the same choices.
     """
     types = [{plan.templates[plan.template_index[i]].feix_id for i in c} for c in plan.chunks]
     objects = [int(plan.object_index[c[0]]) for c in plan.chunks]
@@ -454,7 +451,7 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
     def counts():
         by_type: dict[int, list[int]] = defaultdict(lambda: [0, 0])
         by_pair: dict[tuple[int, int], list[int]] = defaultdict(lambda: [0, 0])
-        picked = {c: objects[c] for c in chosen[:len(chosen) + 1 - lag]}
+        picked = {c: objects[c] for c in chosen}
         for s in store.manifest["shards"]:
             if s["round"] == round_index and s["chunk"] in picked:
                 for t, e in s["stats"]["per_type"].items():
@@ -543,7 +540,6 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
     notify = progress or (lambda event, **info: None)
     ctx = load_context(config)
-    executor = ThreadPoolExecutor(max_workers=config.chunks_in_flight, thread_name_prefix="chunk")
     try:
         done = store.completed_chunks()
         new_chunks = 0
@@ -565,14 +561,13 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                                    "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
                                    "align_seconds": plan.align_seconds,
                                    "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
-            # Up to ``chunks_in_flight`` chunks run at once on threads (the host geometry of one
-            # overlaps the device physics of another); they are stored in the order chosen.
-            pending: deque = deque()
-
-            def finish(entry):
-                nonlocal run_seconds, new_chunks
-                c, future, t = entry
-                cols, params, stats = future.result()
+            for c in chunk_order(plan, store, r, config.probe_per_type):
+                if (r, c) in done:
+                    continue
+                if store.manifest["total_success"] >= config.n:
+                    break
+                t = time.perf_counter()
+                cols, params, stats = process_chunk(ctx, plan, c)
                 stats["seconds"] = time.perf_counter() - t
                 run_seconds += stats["seconds"]
                 store.append(cols, params, round=r, chunk=c, stats=stats,
@@ -582,25 +577,12 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                        success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
                        target=config.n, candidates=len(plan.chunks[c]), seconds=round(stats["seconds"], 2),
                        **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
-
-            for c in chunk_order(plan, store, r, config.probe_per_type, lag=config.chunks_in_flight):
-                if (r, c) in done:
-                    continue
-                if store.manifest["total_success"] >= config.n:
-                    break
-                pending.append((c, executor.submit(process_chunk, ctx, plan, c), time.perf_counter()))
-                # The next choice may only see chunks chosen chunks_in_flight places before it.
-                while len(pending) >= config.chunks_in_flight:
-                    finish(pending.popleft())
                 if stop_after_chunks is not None and new_chunks >= stop_after_chunks:
                     stopped = True
                     break
-            while pending:  # the next round plans from every stored shard
-                finish(pending.popleft())
             if stopped:
                 break
     finally:
-        executor.shutdown(wait=True, cancel_futures=True)
         ctx.host_pool.close()
     complete = store.manifest["total_success"] >= config.n or (not stopped and rounds_run == config.max_rounds)
     store.update_state(complete=complete, wall_seconds=prior_wall + time.perf_counter() - t_start)
