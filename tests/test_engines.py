@@ -128,3 +128,23 @@ def test_padded_batches_cover_every_row_in_few_sizes():
             assert idx.max() < n
         assert seen == list(range(n))
     assert sizes == {64, 256, 1024}
+
+
+def test_mjx_compile_cache_defaults_and_opt_out(monkeypatch, tmp_path):
+    """The mjx engine turns on JAX's persistent compile cache (a resumed job loads its compiled
+    phases) unless the user chose a cache dir or set DEXFACTORY_JAX_CACHE to ''."""
+    import jax
+
+    from dexfactory.sim.mjx import enable_compile_cache
+
+    before = jax.config.jax_compilation_cache_dir
+    try:
+        jax.config.update("jax_compilation_cache_dir", None)
+        monkeypatch.setenv("DEXFACTORY_JAX_CACHE", "")
+        assert enable_compile_cache() is None and not jax.config.jax_compilation_cache_dir
+        monkeypatch.setenv("DEXFACTORY_JAX_CACHE", str(tmp_path))
+        assert enable_compile_cache() == str(tmp_path) == jax.config.jax_compilation_cache_dir
+        monkeypatch.setenv("DEXFACTORY_JAX_CACHE", str(tmp_path / "other"))
+        assert enable_compile_cache() == str(tmp_path)  # a directory already in use stays
+    finally:
+        jax.config.update("jax_compilation_cache_dir", before)

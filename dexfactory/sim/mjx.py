@@ -11,8 +11,10 @@ from __future__ import annotations
 import dataclasses
 import functools
 import importlib.util
+import os
 from collections import OrderedDict
 from dataclasses import replace
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -78,6 +80,25 @@ def scale_arrays_as_leaves(mx):
     return model_cls(**{**fields(mx, SCALE_ARRAYS), "_impl": impl})
 
 
+def enable_compile_cache() -> str | None:
+    """Point JAX's persistent compilation cache at ``~/.cache/dexfactory/jax`` unless the user
+    chose one (``JAX_COMPILATION_CACHE_DIR``) or turned it off (``DEXFACTORY_JAX_CACHE=""``).
+
+    On an H100 over half of a synthesis job's time after its first chunk was compiling (once per
+    object and batch size); a second or resumed job on the machine loads those executables
+    instead (on this CPU the tiny mjx job ran 212 s, then 181 s, with the same grasps).
+    Returns the directory in use (None = off).
+    """
+    current = jax.config.jax_compilation_cache_dir
+    if current:
+        return current
+    path = os.environ.get("DEXFACTORY_JAX_CACHE", str(Path.home() / ".cache" / "dexfactory" / "jax"))
+    if not path:
+        return None
+    jax.config.update("jax_compilation_cache_dir", path)
+    return path
+
+
 def warp_available() -> bool:
     return importlib.util.find_spec("warp") is not None
 
@@ -119,6 +140,7 @@ class MjxBackend:
         if impl == "warp" and not warp_available():
             raise DexfactoryError("mjx impl='warp' needs warp-lang: pip install 'dexfactory[warp]' (GPU machines)")
         self.impl = impl
+        self.compile_cache = enable_compile_cache()
         # A new batch size costs MJX-Warp seconds of XLA compile, MJX-JAX minutes on a CPU.
         self.cheap_resize = impl == "warp"
         # Early stop keeps stopped worlds in the batch until the live ones are under a quarter
