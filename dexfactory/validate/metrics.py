@@ -170,6 +170,21 @@ def _qp_residual_batch(points, normals, mask, mu, torsional, length_scale, pushe
     return jax.vmap(one)(points, normals, mask, length_scale)
 
 
+def _flat_batch(points, normals, mask, centre, length_scale):
+    """Grasps over any leading axes as one flat batch: (batch shape, k, points, normals, mask,
+    per-grasp length scale, by default the farthest contact from the centre)."""
+    points, normals, mask = _prep(points, normals, mask, centre)
+    batch_shape = points.shape[:-2]
+    k = points.shape[-2]
+    p = points.reshape(-1, k, 3)
+    msk = mask.reshape(-1, k)
+    if length_scale is None:
+        ls = jnp.maximum(jnp.max(jnp.linalg.norm(p, axis=-1) * msk, axis=-1), 1e-6)
+    else:
+        ls = jnp.broadcast_to(jnp.asarray(length_scale, dtype=p.dtype), batch_shape).reshape(-1)
+    return batch_shape, k, p, normals.reshape(-1, k, 3), msk, ls
+
+
 def qp_residual(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None,
                 length_scale=None, pushes=SIX_PUSHES, iters=400, per_push=False):
     """Worst-case friction-cone QP residual against unit pushes; batched over leading axes.
@@ -178,16 +193,7 @@ def qp_residual(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=Non
     0 = every push in ``pushes`` (default the six validation directions) can be cancelled by
     contact forces inside the friction cones; 1 = some push is untouched by any contact force.
     """
-    points, normals, mask = _prep(points, normals, mask, centre)
-    batch_shape = points.shape[:-2]
-    k = points.shape[-2]
-    p = points.reshape(-1, k, 3)
-    n = normals.reshape(-1, k, 3)
-    msk = mask.reshape(-1, k)
-    if length_scale is None:
-        ls = jnp.maximum(jnp.max(jnp.linalg.norm(p, axis=-1) * msk, axis=-1), 1e-6)
-    else:
-        ls = jnp.broadcast_to(jnp.asarray(length_scale, dtype=p.dtype), batch_shape).reshape(-1)
+    batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
     res = _qp_residual_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional), ls,
                              jnp.asarray(pushes, dtype=p.dtype), torsional > 0, iters)
     res = np.asarray(res).reshape(*batch_shape, -1)
@@ -215,16 +221,7 @@ def balanced_contact_forces(points, normals, *, mu=0.6, torsional=0.0, normal_fl
     residual is ``||G f|| / sum f_n`` (0 = the contacts squeeze the object in equilibrium). Use
     the forces for ``squeeze_q = q + K^-1 J^T f``.
     """
-    points, normals, mask = _prep(points, normals, mask, centre)
-    batch_shape = points.shape[:-2]
-    k = points.shape[-2]
-    p = points.reshape(-1, k, 3)
-    n = normals.reshape(-1, k, 3)
-    msk = mask.reshape(-1, k)
-    if length_scale is None:
-        ls = jnp.maximum(jnp.max(jnp.linalg.norm(p, axis=-1) * msk, axis=-1), 1e-6)
-    else:
-        ls = jnp.broadcast_to(jnp.asarray(length_scale, dtype=p.dtype), batch_shape).reshape(-1)
+    batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
     f, m, r = _balanced_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional),
                               jnp.float32(normal_floor), ls, torsional > 0, iters)
     return (np.asarray(f).reshape(*batch_shape, k, 3), np.asarray(m).reshape(*batch_shape, k),
