@@ -295,8 +295,8 @@ def _phase_fn(impl: str, n_records: int, record: tuple[str, ...], batched_fields
     a ramped ctrl.
 
     ``steps`` and ``chunk`` are traced arguments, so phases of any length with the same number
-    of records share one compile per (model, batch size): each (object, scale) scene is a new
-    compile on MJX (its mesh data are static model fields), and a job has hundreds of scenes.
+    of records share one compile per (model structure, batch size); on MJX-Warp all scales of an
+    object share one (see ``SCALE_ARRAYS``).
     ``batched_fields`` are the model fields that carry one row per world (vmap axis 0).
     """
     mjx = _mjx()

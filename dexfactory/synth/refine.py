@@ -466,13 +466,11 @@ def _padded(fn, points, normals, mask, **kw):
 
 
 def _padded_forces(points, normals, mask, mu):
-    k = points.shape[1]
-    points, normals, mask = _pad_contacts(points, normals, mask)
-    out = []
-    for i, keep in padded_batches(len(points), _MIN_QP_BATCH, _MAX_QP_BATCH):
-        f, _, _ = balanced_contact_forces(points[i], normals[i], mask=mask[i].astype(np.float32), mu=mu, torsional=0.02)
-        out.append(np.asarray(f)[:keep, :k])
-    return np.concatenate(out)
+    """Balanced squeeze forces (N, k, 3) for the unpadded contacts, in the QP's padded batches."""
+    def forces(p, n, mask, **kw):
+        return balanced_contact_forces(p, n, mask=mask, **kw)[0]
+
+    return _padded(forces, points, normals, mask, mu=mu, torsional=0.02)[:, :points.shape[1]]
 
 
 def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, config) -> np.ndarray:
