@@ -103,3 +103,27 @@ def test_scales_of_a_mesh_object_share_one_compile(allegro):
     assert not np.array_equal(leaf_runs[0], leaf_runs[1])  # the scales really differ
     for leaf, static in zip(leaf_runs, static_runs):
         assert np.array_equal(leaf, static)
+
+
+def test_worlds_that_overflow_tight_buffers_run_again_roomy(allegro, tennis_ball, two_grasps):
+    """MJX-Warp sizes constraint rows for a few contacts a world; a world that needs more
+    overflows (MJX-Warp drops its constraints) and is run again with roomy buffers, so its
+    rollout is the default-sized one. The open hand touches nothing and is not run again."""
+    if importlib.util.find_spec("warp") is None:
+        pytest.skip("warp-lang is not installed")
+    from dexfactory.sim.mjx import MjxBackend
+
+    scene = assemble(allegro, tennis_ball)
+    g = two_grasps
+    state = State.initial(scene.model, scene.initial_qpos(g.pregrasp_q, root_pos=g.root_pos, root_quat=g.root_quat),
+                          ctrl=g.pregrasp_q, mocap_pos=g.root_pos[:, None], mocap_quat=g.root_quat[:, None])
+    sched = Schedule((Phase("grasp", 100, ctrl=g.grasp_q, record_every=50),
+                      Phase("squeeze", 100, ctrl=g.squeeze_q, record_every=50)))
+    fixed_rows = 6 * scene.model.neq + int(scene.model.jnt_limited.sum())
+    tight = MjxBackend(impl="warp", njmax=fixed_rows + 4)  # room for one contact (condim 4)
+    sized = MjxBackend(impl="warp")
+    a, b = tight.run(scene, sched, state), sized.run(scene, sched, state)
+    assert a.info["rerun_roomy"] == 1  # the closing grasp, not the open hand
+    assert "rerun_roomy" not in b.info
+    assert np.allclose(a.records["qpos"], b.records["qpos"], atol=1e-5)
+    assert not a.diverged.any()

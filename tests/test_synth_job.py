@@ -18,7 +18,7 @@ from dexfactory.data import load_manifest, open_grasps
 from dexfactory.errors import DataError
 from dexfactory.resources import tree
 from dexfactory.synth.config import load_config
-from dexfactory.synth.pipeline import run_job
+from dexfactory.synth.pipeline import plan_path, run_job
 
 pytest.importorskip("dexfactory.synth.templates", reason="templates (synth A) not in the tree yet")
 
@@ -145,6 +145,7 @@ def test_killed_job_resumes_without_loss_or_duplicates(job):
     proc.wait()
     partial = load_manifest(out)
     assert not partial["complete"] and 0 < len(partial["shards"]) < len(load_manifest(job["out"])["shards"])
+    assert plan_path(out, 0).exists()  # the restart reads round 0's plan instead of aligning again
 
     done = subprocess.run(_cli(job["cfg_path"], out), env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
@@ -256,6 +257,10 @@ def test_mjx_engine_gets_gpu_sizing_unless_set():
     assert (cpu.max_chunk, cpu.chunk_by_type, cpu.candidates_per_round) == (64, True, 3000)
     assert (gpu.max_chunk, gpu.chunk_by_type, gpu.candidates_per_round) == (4096, False, 300_000)
     assert gpu.align.keep_per_pair > cpu.align.keep_per_pair
+    # Stage 1 keeps more poses per pair for a bigger job (fuller chunks, not more rounds).
+    small = load_config(None, engine="mjx", n=30_000)
+    assert (small.align.resample_seeds, small.align.keep_per_pair) == (2048, 1024)
+    assert (gpu.align.resample_seeds, gpu.align.keep_per_pair) == (8192, 4096)
     assert gpu.align.steps == cpu.align.steps  # sizing only: the quick start's optimiser and filters
     assert load_config(None, engine="mjx", max_chunk=8).max_chunk == 8
     assert "host_workers" not in gpu.hashed()  # process count changes no result: resume across machines
@@ -264,3 +269,25 @@ def test_mjx_engine_gets_gpu_sizing_unless_set():
     assert strict.align.max_contact_error == 1e-3
     assert strict.align.model_dump(exclude={"max_contact_error"}) == cpu.align.model_dump(exclude={"max_contact_error"})
     assert load_config(None, engine="mjx", align={"steps": 7}).align.batch_size == gpu.align.batch_size
+
+
+def test_stored_plan_round_trips_and_belongs_to_its_job(tmp_path):
+    from dexfactory.synth.pipeline import Plan, load_plan, save_plan
+
+    rng = np.random.default_rng(0)
+    n = 7
+    plan = Plan(round=1, templates=["a", "b"], object_index=rng.integers(0, 3, n), template_index=rng.integers(0, 2, n),
+                scale=rng.uniform(0.8, 1.2, n), root_pos=rng.normal(size=(n, 3)), root_quat=rng.normal(size=(n, 4)),
+                targets=rng.normal(size=(n, 4, 3)), target_normals=rng.normal(size=(n, 4, 3)),
+                chunks=[np.array([0, 3]), np.array([1, 2, 4, 5, 6])], align_seconds=2.5, aligned=40, align_accepted=9)
+    path = plan_path(tmp_path, 1)
+    save_plan(plan, path, "hash-a")
+    back = load_plan(path, 1, ["a", "b"], "hash-a")
+    for k in ("object_index", "template_index", "scale", "root_pos", "root_quat", "targets", "target_normals"):
+        np.testing.assert_array_equal(getattr(back, k), getattr(plan, k))
+    assert [c.tolist() for c in back.chunks] == [[0, 3], [1, 2, 4, 5, 6]]
+    assert (back.aligned, back.align_accepted, back.align_seconds) == (40, 9, 2.5)
+    assert load_plan(path, 1, ["a", "b"], "hash-b") is None  # another job's plan
+    assert load_plan(path, 1, ["a", "b", "c"], "hash-a") is None  # other templates (growth differs)
+    path.write_bytes(b"not a plan")
+    assert load_plan(path, 1, ["a", "b"], "hash-a") is None

@@ -48,6 +48,13 @@ SCALE_ARRAYS_WARP = ("dof_length", "mesh_polymap", "mesh_polynormal", "mesh_poly
                      "mesh_polyvertnum")
 
 
+# Contacts a world's constraint rows are sized for (MJX-Warp; see MjxBackend._pool_sizes).
+CONTACT_ROWS = 24
+# MJX-Warp overflow bits (mujoco_warp OverflowType) that mean a buffer was too small:
+# NEFC, NJMAX_NNZ, BROADPHASE, NARROWPHASE.
+SIZE_OVERFLOWS = (1 << 0) | (1 << 1) | (1 << 2) | (1 << 3)
+
+
 @functools.lru_cache(maxsize=1)
 def _leaf_model_types():
     """Subclasses of MJX's Model and ModelWarp whose scale arrays are ``jax.Array`` fields.
@@ -162,39 +169,49 @@ class MjxBackend:
             mx = mjx.put_model(model, impl=self.impl)
             if self.impl == "warp":
                 mx = scale_arrays_as_leaves(mx)
+                # Buffer overflows are handled (run again roomy, see ``run``): no print per world and step.
+                opt_impl = mx.opt._impl.replace(warn_overflow=int(mx.opt._impl.warn_overflow) & ~SIZE_OVERFLOWS)
+                mx = mx.replace(opt=mx.opt.replace(_impl=opt_impl))
             self._models[key] = (model, mx)
         return self._models[key][1]
 
-    def _pool_sizes(self, model: mujoco.MjModel) -> tuple[int, int]:
+    def _pool_sizes(self, model: mujoco.MjModel, roomy: bool = False) -> tuple[int, int]:
         """MJX-Warp's contact pool per world and constraint rows per world.
 
-        Defaults from the model: one contact per explicit pair, 24 to 64 (a grasp touches a
-        few pairs at once; the pool is shared by all worlds); constraint rows for twice that
-        many contacts (``condim`` rows each), plus the weld's 6 and one per limited joint.
+        Contact pool (shared by all worlds): one contact per explicit pair, 24 to 64 a world.
+        Constraint rows: the weld's 6 and one per limited joint (MJX-Warp carries them every
+        step), plus ``condim`` rows for each of ``CONTACT_ROWS`` contacts, twice the most any
+        world of the household validation set held (12, a coin pressed flat). Many solver
+        kernels launch over every row of every world, so rows no world uses cost time. A
+        world that overflows either is run again ``roomy`` (twice the pool, rows for twice the
+        pool's contacts), which is what it used to be sized as, so no result depends on the
+        tight sizing.
         """
         per_world = self.naconmax_per_world or int(np.clip(model.npair, 24, 64))
         condim = int(model.pair_dim.max()) if model.npair else 3
-        # Twice the pool share: a world squeezing a mesh can hold more contacts than the average.
-        njmax = self.njmax or 2 * per_world * condim + 6 * model.neq + int(model.jnt_limited.sum())
-        return per_world, njmax
+        fixed_rows = 6 * model.neq + int(model.jnt_limited.sum())
+        rows = self.njmax or CONTACT_ROWS * condim + fixed_rows
+        if roomy:
+            return 2 * per_world, max(2 * rows, 2 * per_world * condim + fixed_rows)
+        return per_world, rows
 
-    def _make_data(self, model: mujoco.MjModel, w: int):
+    def _make_data(self, model: mujoco.MjModel, w: int, roomy: bool = False):
         """A batched blank Data for ``w`` worlds, reused across calls: making one allocates
         MJX-Warp's contact and constraint pools (JAX arrays are immutable, so sharing is safe)."""
-        key = (id(model), w)
+        key = (id(model), w, roomy)
         if key in self._blank_data:
             self._blank_data.move_to_end(key)
             return self._blank_data[key]
-        d = self._new_data(model, w)
+        d = self._new_data(model, w, roomy)
         self._blank_data[key] = d
         while len(self._blank_data) > 8:
             self._blank_data.popitem(last=False)
         return d
 
-    def _new_data(self, model: mujoco.MjModel, w: int):
+    def _new_data(self, model: mujoco.MjModel, w: int, roomy: bool = False):
         mjx = _mjx()
         if self.impl == "warp":
-            per_world, njmax = self._pool_sizes(model)
+            per_world, njmax = self._pool_sizes(model, roomy)
             d = mjx.make_data(model, impl="warp", naconmax=per_world * w, njmax=njmax)
         else:
             d = mjx.make_data(model, impl="jax")
@@ -209,12 +226,37 @@ class MjxBackend:
         params: WorldParams | None = None,
         record: tuple[str, ...] = ("qpos",),
     ) -> Rollout:
-        """Run ``schedule`` from ``state``; the batch is padded to a bucket size (see ``bucket``)."""
+        """Run ``schedule`` from ``state``; the batch is padded to a bucket size (see ``bucket``).
+
+        Worlds that overflowed MJX-Warp's tight contact or constraint buffers are run again
+        with roomy ones (see ``_pool_sizes``); a world that overflows those too is reported
+        diverged: its physics dropped contacts.
+        """
         check_schedule(scene, schedule, state)
+        out = self._run_padded(scene, schedule, state, params, record, roomy=False)
+        over = out.info.pop("overflowed")
+        if over.any():
+            rows = np.flatnonzero(over)
+            again = self._run_padded(scene, Schedule(tuple(_take_phase(p, rows) for p in schedule.phases)),
+                                     state.take(rows), None if params is None else params.take(rows), record,
+                                     roomy=True)
+            out.records = {k: v.copy() for k, v in out.records.items()}  # device arrays are read-only
+            out.final = out.final.take(np.arange(state.n_worlds))
+            out.diverged = out.diverged.copy()
+            for k, v in again.records.items():
+                out.records[k][rows] = v
+            for f in _STATE_FIELDS:
+                getattr(out.final, f)[rows] = getattr(again.final, f)
+            out.diverged[rows] = again.diverged | again.info.pop("overflowed")
+            out.info["rerun_roomy"] = int(rows.size)
+        return out
+
+    def _run_padded(self, scene, schedule: Schedule, state: State, params: WorldParams | None,
+                    record: tuple[str, ...], roomy: bool) -> Rollout:
         w = state.n_worlds
         b = bucket(w, self.min_bucket)
         if b == w:
-            return self._run(scene, schedule, state, params, record)
+            return self._run(scene, schedule, state, params, record, roomy)
         # MJX compiles once per world count: pad with copies of world 0, then drop them.
         rows = np.concatenate([np.arange(w), np.zeros(b - w, dtype=int)])
         out = self._run(
@@ -223,21 +265,24 @@ class MjxBackend:
             state.take(rows),
             None if params is None else params.take(rows),
             record,
+            roomy,
         )
         keep = np.arange(w)
         out.records = {k: v[:w] for k, v in out.records.items()}
         out.final = out.final.take(keep)
         out.diverged = out.diverged[:w]
+        out.info["overflowed"] = out.info["overflowed"][:w]
         return out
 
-    def _run(self, scene, schedule: Schedule, state: State, params: WorldParams | None, record: tuple[str, ...]) -> Rollout:
+    def _run(self, scene, schedule: Schedule, state: State, params: WorldParams | None, record: tuple[str, ...],
+             roomy: bool = False) -> Rollout:
         m = scene.model
         w = state.n_worlds
         mx = self._device_model(m)
         fields = _device_world_fields(scene, params)
         if fields:
             mx = mx.tree_replace(fields)
-        d = self._make_data(m, w)
+        d = self._make_data(m, w, roomy)
         d = d.replace(**{f: jnp.asarray(getattr(state, f).reshape((w,) + getattr(d, f).shape[1:])) for f in _STATE_FIELDS})
 
         records: dict[str, list] = {f: [] for f in record}
@@ -256,13 +301,15 @@ class MjxBackend:
         d = d.replace(ctrl=ctrl)
         final = State(**{f: np.asarray(getattr(d, f)).reshape(getattr(state, f).shape) for f in _STATE_FIELDS})
         diverged = ~np.isfinite(final.qpos).all(axis=1) | ~np.isfinite(final.qvel).all(axis=1)
+        # MJX-Warp's overflow flags are sticky over a run (reset only by reset_data).
+        overflowed = ((np.asarray(d._impl.overflow) & SIZE_OVERFLOWS) != 0) if self.impl == "warp" else np.zeros(w, bool)
         return Rollout(
             records={f: np.concatenate(v, axis=1) for f, v in records.items()},
             record_phase=schedule.record_phase,
             final=final,
             diverged=diverged,
             steps=schedule.total_steps,
-            info={"impl": self.impl},
+            info={"impl": self.impl, "overflowed": overflowed.reshape(w)},
         )
 
 

@@ -7,6 +7,7 @@ directory is not part of the config (a job is identified by its config hash, whe
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Literal
 
@@ -72,6 +73,15 @@ QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, resam
 MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024)
 MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384,
                         pad_batches=True)
+
+
+def mjx_align_sizing(n: int) -> dict:
+    """``MJX_ALIGN_SIZING`` for a job of ``n`` grasps: the resampling seeds and poses kept per
+    (template, object) grow with ``n`` (the power of two nearest n / 12, 2,048 to 8,192), so a
+    100K job gets ~4x the candidates a round (and fuller chunks) instead of needing more rounds
+    than ``max_rounds``; jobs up to ~35K keep 2,048 seeds / 1,024 poses."""
+    seeds = int(min(8192, max(2048, 2 ** round(math.log2(max(n, 1) / 12)))))
+    return {**MJX_ALIGN_SIZING, "resample_seeds": seeds, "keep_per_pair": seeds // 2}
 # A chunk is one (object, scale) scene: on a GPU fewer, fuller batches pay, so the mjx scale
 # grid is twice as coarse (contacts move < 3 mm when snapped).
 MJX_REFINE_SIZING = dict(scale_step=0.1)
@@ -117,7 +127,8 @@ class SynthConfig(_Strict):
         if mjx:
             data = {**MJX_SIZING, **data}
             data["refine"] = {**MJX_REFINE_SIZING, **set_fields(data.get("refine"))}
-        data["align"] = {**QUICKSTART_ALIGN, **(MJX_ALIGN_SIZING if mjx else {}), **set_fields(data.get("align"))}
+        gpu = mjx_align_sizing(int(data.get("n", cls.model_fields["n"].default))) if mjx else {}
+        data["align"] = {**QUICKSTART_ALIGN, **gpu, **set_fields(data.get("align"))}
         return data
 
     @pydantic.model_validator(mode="after")

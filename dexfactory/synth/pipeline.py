@@ -163,6 +163,58 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
     return plan
 
 
+_PLAN_ARRAYS = ("object_index", "template_index", "scale", "root_pos", "root_quat", "targets", "target_normals")
+
+
+def plan_path(out_dir: Path, round_index: int) -> Path:
+    return Path(out_dir) / "plans" / f"round-{round_index:02d}.npz"
+
+
+def save_plan(plan: Plan, path: Path, config_hash: str) -> None:
+    """Write ``plan`` to ``path`` atomically (a temp file, then a rename)."""
+    import os
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    sizes = np.array([len(c) for c in plan.chunks], dtype=np.int64)
+    flat = np.concatenate(plan.chunks) if plan.chunks else np.zeros(0, dtype=np.int64)
+    tmp = path.with_name(path.name + ".tmp.npz")
+    np.savez(tmp, **{k: getattr(plan, k) for k in _PLAN_ARRAYS}, chunk_sizes=sizes, chunk_rows=flat,
+             config_hash=np.array(config_hash), n_templates=np.array(len(plan.templates)),
+             align=np.array([plan.align_seconds, plan.aligned, plan.align_accepted], dtype=float))
+    os.replace(tmp, path)
+
+
+def load_plan(path: Path, round_index: int, templates: list, config_hash: str) -> Plan | None:
+    """The plan stored at ``path`` if it belongs to this job and these templates, else None."""
+    if not path.exists():
+        return None
+    try:
+        with np.load(path) as z:
+            if str(z["config_hash"]) != config_hash or int(z["n_templates"]) != len(templates):
+                return None
+            arrays = {k: z[k] for k in _PLAN_ARRAYS}
+            chunks = np.split(z["chunk_rows"], np.cumsum(z["chunk_sizes"])[:-1]) if len(z["chunk_sizes"]) else []
+            align_seconds, aligned, accepted = z["align"]
+    except (OSError, KeyError, ValueError):  # unreadable (a disk error, an older layout): plan again
+        return None
+    return Plan(round=round_index, templates=templates, **arrays, chunks=[c.astype(int) for c in chunks],
+                align_seconds=float(align_seconds), aligned=int(aligned), align_accepted=int(accepted))
+
+
+def plan_or_resume(ctx: JobContext, store: ShardStore, round_index: int, templates: list) -> Plan:
+    """Round ``round_index``'s plan: the one stored in the job directory, else stage 1 (stored).
+
+    Stage 1 is deterministic, so this changes no result; it saves a resumed job the alignment
+    (a minute a round on a GPU with the 100K sizing) and keeps the chunk list bit-identical
+    even where GPU float reductions are not."""
+    path = plan_path(store.out_dir, round_index)
+    plan = load_plan(path, round_index, templates, store.config_hash)
+    if plan is None:
+        plan = plan_round(ctx, round_index, templates)
+        save_plan(plan, path, store.config_hash)
+    return plan
+
+
 def scale_range(ctx: JobContext) -> tuple[float, float]:
     """The stage-1 object-scale range: the config's, else the preset's ``object_scale``, else 1."""
     if ctx.config.refine.scale_range is not None:
@@ -552,7 +604,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                 break
             templates = templates_for_round(ctx, store, r)
             notify("round_start", round=r, templates=len(templates))
-            plan = plan_round(ctx, r, templates)
+            plan = plan_or_resume(ctx, store, r, templates)
             rounds_run = r + 1
             notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
                    align_seconds=plan.align_seconds)
