@@ -291,3 +291,25 @@ def test_stored_plan_round_trips_and_belongs_to_its_job(tmp_path):
     assert load_plan(path, 1, ["a", "b", "c"], "hash-a") is None  # other templates (growth differs)
     path.write_bytes(b"not a plan")
     assert load_plan(path, 1, ["a", "b"], "hash-a") is None
+
+
+def test_dead_type_object_pairs_are_pruned_after_enough_candidates():
+    from types import SimpleNamespace
+
+    from dexfactory.synth.pipeline import dead_types
+
+    def shard(rnd, obj, per_type):
+        return {"round": rnd, "stats": {"object_id": obj, "per_type": {
+            str(t): {"candidates": n, "success": ok} for t, (n, ok) in per_type.items()}}}
+
+    store = SimpleNamespace(manifest={"shards": [
+        shard(0, "mug", {3: (300, 0), 9: (300, 0), 17: (100, 0)}),
+        shard(0, "mug", {3: (300, 0), 9: (300, 2)}),
+        shard(0, "egg", {17: (900, 0)}),
+        shard(1, "mug", {17: (900, 0)}),
+    ]})
+    # type 3: 600 tried, none validated; 9 validated some; 17 only 100 on the mug this round.
+    assert dead_types(store, 0, "mug", 512) == {3}
+    assert dead_types(store, 0, "egg", 512) == {17}
+    assert dead_types(store, 1, "mug", 512) == {17}
+    assert dead_types(store, 0, "mug", 0) == set()  # pruning off (the cpu default)

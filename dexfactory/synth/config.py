@@ -70,7 +70,7 @@ QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, resam
 # a host round trip, so a chunk is a whole (object, scale) group of mixed types, and stage 1
 # resamples every pair that aligned and keeps far more poses per pair. Applied to the fields a
 # config or flag does not set.
-MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024)
+MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024, prune_after=512)
 MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384,
                         pad_batches=True)
 
@@ -103,6 +103,9 @@ class SynthConfig(_Strict):
     candidates_per_round: int | None = pydantic.Field(None, ge=1, description="aligned candidates sent to stage 2 per round; None = 3 n (the job stops at n, so the last ones may never run)")
     probe_per_type: int = pydantic.Field(64, ge=1, description="candidates per type tried first in a round; the rest go in order of the types' success rate")
     align_seeds: int = pydantic.Field(8, ge=1, description="stage-1 first-pass seeds per (template, object)")
+    prune_after: int = pydantic.Field(
+        0, ge=0, description="drop a (type, object) pair's later candidates in a round once this many of them validated "
+                             "none (0 = never; mjx default 512: its chunks mix types, so chunk order cannot skip a dead pair)")
     max_chunk: int = pydantic.Field(64, ge=1, description="most candidates in one shard (small: the per-type probes take whole chunks)")
     chunk_by_type: bool = pydantic.Field(True, description="a chunk holds one grasp type (False: a whole (object, scale) group)")
     host_workers: int | None = pydantic.Field(

@@ -369,14 +369,41 @@ def _tactile_counts(ctx: JobContext) -> dict:
     return ctx.local_contacts["_tactile_counts"]
 
 
-def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int) -> tuple[dict, dict, dict]:
-    """Refine, validate and render one chunk; returns (columns, params, stats) for its shard."""
+def dead_types(store: ShardStore, round_index: int, object_id: str, prune_after: int) -> set[int]:
+    """Grasp types whose candidates on object ``object_id`` this round number ``prune_after``
+    or more, none validated (from the stored shards; ``prune_after`` 0 = none).
+
+    Chunks run in a fixed order and each is stored before the next starts, so the stored shards
+    of a round are exactly those before the current chunk, on a fresh or a resumed run."""
+    if not prune_after:
+        return set()
+    tried: dict[int, list[int]] = defaultdict(lambda: [0, 0])
+    for s in store.manifest["shards"]:
+        if s["round"] == round_index and s["stats"].get("object_id") == object_id:
+            for t, e in s["stats"]["per_type"].items():
+                tried[int(t)][0] += e["candidates"]
+                tried[int(t)][1] += e["success"]
+    return {t for t, (n, ok) in tried.items() if n >= prune_after and ok == 0}
+
+
+def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set[int] = frozenset()
+                  ) -> tuple[dict, dict, dict]:
+    """Refine, validate and render one chunk (less the candidates of ``skip_types``); returns
+    (columns, params, stats) for its shard."""
     from dexfactory.validate.disturbance import Grasps, disturbance_test
 
     cfg = ctx.config
     idx = plan.chunks[chunk_index]
     obj = ctx.objects[int(plan.object_index[idx[0]])]
+    all_types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
+    skipped = {str(t): int(n) for t, n in zip(*np.unique(all_types[np.isin(all_types, sorted(skip_types))],
+                                                          return_counts=True))}
     scale = float(plan.scale[idx[0]])
+    idx = idx[~np.isin(all_types, sorted(skip_types))]
+    if not len(idx):  # every candidate belongs to a dead pair: an empty shard records the chunk
+        empty = {"grasp_type": np.zeros(0, int), "object_category": np.zeros(0, str), "success": np.zeros(0, bool)}
+        return empty, {}, {"per_type": {}, "reasons": {}, "skipped": skipped, "refine_s": 0.0, "validate_s": 0.0,
+                           "tactile_s": 0.0, "steps": 0, "object_id": obj.id, "scale": scale}
     scene = _refine_scene(ctx, obj, scale)
     timings = {}
     t = time.perf_counter()
@@ -449,6 +476,8 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int) -> tuple[dict, 
     }
     params = dict(val.params) if val else {}
     stats = chunk_stats(types, ref.reason, acc, val, timings)
+    if skipped:
+        stats["skipped"] = skipped  # per type: candidates of dead (type, object) pairs not run
     stats["steps"] = int(ref.physics_steps * len(idx) + val_steps)
     stats["object_id"] = obj.id
     stats["scale"] = scale
@@ -619,7 +648,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                 if store.manifest["total_success"] >= config.n:
                     break
                 t = time.perf_counter()
-                cols, params, stats = process_chunk(ctx, plan, c)
+                obj_id = ctx.objects[int(plan.object_index[plan.chunks[c][0]])].id
+                cols, params, stats = process_chunk(ctx, plan, c, dead_types(store, r, obj_id, config.prune_after))
                 stats["seconds"] = time.perf_counter() - t
                 run_seconds += stats["seconds"]
                 store.append(cols, params, round=r, chunk=c, stats=stats,

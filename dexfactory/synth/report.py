@@ -46,6 +46,8 @@ def summarize(manifest: dict) -> dict:
                 per_round[s["round"]][int(t)][k] += v
         for r, v in st.get("reasons", {}).items():
             reasons[r] += v
+        for t, v in st.get("skipped", {}).items():  # candidates of dead (type, object) pairs, not run
+            per_type[int(t)]["skipped"] += v
         seconds += st.get("seconds", 0.0)
         steps += st.get("steps", 0)
         for k in ("refine_s", "validate_s", "tactile_s"):
@@ -209,6 +211,10 @@ def write_report(job_dir: str | Path) -> Path:
         lines += ["", "## Stage-2 verdicts", "", "| verdict | candidates |", "|---|---:|"]
         for k, v in sorted(summary["reasons"].items(), key=lambda kv: -kv[1]):
             lines.append(f"| {k} | {v} |")
+    skipped = {t: int(e["skipped"]) for t, e in summary["per_type"].items() if e.get("skipped")}
+    if skipped:
+        lines += ["", "Not run (their (type, object) pair had validated none of its first `prune_after` "
+                  "candidates that round): " + ", ".join(f"type {t}: {n}" for t, n in sorted(skipped.items())) + "."]
     if plots:
         lines += ["", "## Plots", ""] + [f"![{p[:-4]}]({p})" for p in plots]
     path = job_dir / "report.md"
