@@ -17,6 +17,7 @@ continues. A chunk that was running when the job died is simply redone.
 from __future__ import annotations
 
 import hashlib
+import os
 import time
 from collections import defaultdict
 from dataclasses import dataclass, field
@@ -172,8 +173,6 @@ def plan_path(out_dir: Path, round_index: int) -> Path:
 
 def save_plan(plan: Plan, path: Path, config_hash: str) -> None:
     """Write ``plan`` to ``path`` atomically (a temp file, then a rename)."""
-    import os
-
     path.parent.mkdir(parents=True, exist_ok=True)
     sizes = np.array([len(c) for c in plan.chunks], dtype=np.int64)
     flat = np.concatenate(plan.chunks) if plan.chunks else np.zeros(0, dtype=np.int64)
@@ -377,13 +376,20 @@ def dead_types(store: ShardStore, round_index: int, object_id: str, prune_after:
     of a round are exactly those before the current chunk, on a fresh or a resumed run."""
     if not prune_after:
         return set()
-    tried: dict[int, list[int]] = defaultdict(lambda: [0, 0])
-    for s in store.manifest["shards"]:
-        if s["round"] == round_index and s["stats"].get("object_id") == object_id:
-            for t, e in s["stats"]["per_type"].items():
-                tried[int(t)][0] += e["candidates"]
-                tried[int(t)][1] += e["success"]
-    return {t for t, (n, ok) in tried.items() if n >= prune_after and ok == 0}
+    shards = [s for s in store.manifest["shards"]
+              if s["round"] == round_index and s["stats"].get("object_id") == object_id]
+    return {t for t, (n, ok) in tally(shards, lambda s, t: t).items() if n >= prune_after and ok == 0}
+
+
+def tally(shards: list[dict], key: Callable) -> dict:
+    """[candidates, successes] per ``key(shard, grasp type)`` over the shards' per-type stats."""
+    out: dict = defaultdict(lambda: [0, 0])
+    for s in shards:
+        for t, e in s["stats"]["per_type"].items():
+            acc = out[key(s, int(t))]
+            acc[0] += e["candidates"]
+            acc[1] += e["success"]
+    return out
 
 
 def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set[int] = frozenset()
@@ -396,14 +402,15 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set
     idx = plan.chunks[chunk_index]
     obj = ctx.objects[int(plan.object_index[idx[0]])]
     all_types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
-    skipped = {str(t): int(n) for t, n in zip(*np.unique(all_types[np.isin(all_types, sorted(skip_types))],
-                                                          return_counts=True))}
+    dead = np.isin(all_types, sorted(skip_types))
+    skipped = {str(t): int(n) for t, n in zip(*np.unique(all_types[dead], return_counts=True))}
     scale = float(plan.scale[idx[0]])
-    idx = idx[~np.isin(all_types, sorted(skip_types))]
+    idx, types = idx[~dead], all_types[~dead]
     if not len(idx):  # every candidate belongs to a dead pair: an empty shard records the chunk
         empty = {"grasp_type": np.zeros(0, int), "object_category": np.zeros(0, str), "success": np.zeros(0, bool)}
-        return empty, {}, {"per_type": {}, "reasons": {}, "skipped": skipped, "refine_s": 0.0, "validate_s": 0.0,
-                           "tactile_s": 0.0, "steps": 0, "object_id": obj.id, "scale": scale}
+        stats = chunk_stats(types, np.zeros(0, int), np.zeros(0, int), None,
+                            {"refine_s": 0.0, "validate_s": 0.0, "tactile_s": 0.0})
+        return empty, {}, {**stats, "skipped": skipped, "steps": 0, "object_id": obj.id, "scale": scale}
     scene = _refine_scene(ctx, obj, scale)
     timings = {}
     t = time.perf_counter()
@@ -411,7 +418,6 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set
     ref = refine(scene, ctx.backend, inputs, cfg.refine, pool=ctx.host_pool)
     timings["refine_s"] = time.perf_counter() - t
     acc = np.flatnonzero(ref.accepted)
-    types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
 
     t = time.perf_counter()
     if len(acc):
@@ -530,16 +536,10 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
                 yield c
 
     def counts():
-        by_type: dict[int, list[int]] = defaultdict(lambda: [0, 0])
-        by_pair: dict[tuple[int, int], list[int]] = defaultdict(lambda: [0, 0])
         picked = {c: objects[c] for c in chosen}
-        for s in store.manifest["shards"]:
-            if s["round"] == round_index and s["chunk"] in picked:
-                for t, e in s["stats"]["per_type"].items():
-                    for acc in (by_type[int(t)], by_pair[(int(t), picked[s["chunk"]])]):
-                        acc[0] += e["candidates"]
-                        acc[1] += e["success"]
-        return by_type, by_pair
+        shards = [s for s in store.manifest["shards"] if s["round"] == round_index and s["chunk"] in picked]
+        return (tally(shards, lambda s, t: t),
+                tally(shards, lambda s, t: (t, picked[s["chunk"]])))
 
     all_types = set().union(*types) if types else set()
     yield from probe(range(len(plan.chunks)), all_types, probe_per_type, defaultdict(int))
