@@ -317,7 +317,7 @@ class MjxBackend:
         for phase in schedule.phases:
             target = ctrl if phase.ctrl is None else jnp.asarray(phase.ctrl)
             mtarget = mocap if phase.mocap_pos is None else jnp.asarray(phase.mocap_pos)
-            xfrc = jnp.asarray(phase_xfrc(scene, phase, w))
+            xfrc = _device_xfrc(scene, phase, w)
             run_phase = _phase_fn(self.impl, phase.n_records, tuple(record), tuple(sorted(fields)))
             d, recs, niter = run_phase(mx, d, (ctrl, mocap), (target, mtarget), xfrc, jnp.int32(phase.steps),
                                        jnp.int32(phase.chunk))
@@ -358,9 +358,21 @@ def _device_world_fields(scene, params: WorldParams | None) -> dict:
     if (table == table[0]).all():  # one physics for all worlds (no randomisation): skip the sort
         first, inverse = np.zeros(1, dtype=int), np.zeros(len(table), dtype=int)
     else:
-        _, first, inverse = np.unique(table, axis=0, return_index=True, return_inverse=True)
+        # Rows as one opaque value each: a 1-D sort, 4x faster than np.unique(axis=0) on
+        # 74K worlds (24 vs 95 ms), and this runs for every push interval of a chunk.
+        rows = np.ascontiguousarray(table).view(np.dtype((np.void, table.dtype.itemsize * table.shape[1])))
+        _, first, inverse = np.unique(rows.ravel(), return_index=True, return_inverse=True)
     rows = jnp.asarray(inverse.reshape(-1))
     return {k: jnp.asarray(v)[rows] for k, v in world_fields(scene, params.take(first)).items()}
+
+
+def _device_xfrc(scene, phase: Phase, w: int):
+    """``phase_xfrc`` built on the device when the phase only pushes the object: the (W, nbody,
+    6) host array of a push interval is 70 MB at 74K worlds, for a (W, 3) force."""
+    if phase.xfrc is not None or phase.object_force is None:
+        return jnp.asarray(phase_xfrc(scene, phase, w))
+    force = jnp.broadcast_to(jnp.asarray(phase.object_force, dtype=float), (w, 3))
+    return jnp.zeros((w, scene.model.nbody, 6)).at[:, scene.object_body, :3].set(force)
 
 
 def _take_phase(phase: Phase, rows: np.ndarray) -> Phase:
