@@ -233,8 +233,9 @@ class MjxBackend:
             d = mjx.make_data(model, impl="warp", naconmax=per_world * w, njmax=njmax)
         else:
             d = mjx.make_data(model, impl="jax")
-        axes = data_axes(d)
-        return jax.tree.map(lambda x, a: x if a is None else jnp.broadcast_to(x, (w,) + x.shape), d, axes)
+        leaves, tree = jax.tree.flatten(d)
+        axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
+        return jax.tree.unflatten(tree, _broadcast_worlds(leaves, w, tuple(a is not None for a in axes)))
 
     def run(
         self,
@@ -362,8 +363,22 @@ def _device_world_fields(scene, params: WorldParams | None) -> dict:
         # 74K worlds (24 vs 95 ms), and this runs for every push interval of a chunk.
         rows = np.ascontiguousarray(table).view(np.dtype((np.void, table.dtype.itemsize * table.shape[1])))
         _, first, inverse = np.unique(rows.ravel(), return_index=True, return_inverse=True)
-    rows = jnp.asarray(inverse.reshape(-1))
-    return {k: jnp.asarray(v)[rows] for k, v in world_fields(scene, params.take(first)).items()}
+    # The distinct rows padded to a bucket size, so the gather compiles a handful of shapes.
+    first = np.concatenate([first, np.full(bucket(len(first), 8) - len(first), first[0])])
+    return _gather_worlds(world_fields(scene, params.take(first)), jnp.asarray(inverse.reshape(-1)))
+
+
+@functools.partial(jax.jit, static_argnums=(1, 2))
+def _broadcast_worlds(leaves: list, w: int, batched: tuple) -> list:
+    """A blank Data's leaves for ``w`` worlds: one compile per (model, W), where eager
+    broadcasts compiled once per leaf shape (a third of a GPU job's compile time)."""
+    return [jnp.broadcast_to(x, (w,) + x.shape) if b else x for x, b in zip(leaves, batched)]
+
+
+@jax.jit
+def _gather_worlds(tables: dict, rows: jax.Array) -> dict:
+    """Per-world model fields gathered from the distinct rows, in one compiled function."""
+    return {k: v[rows] for k, v in tables.items()}
 
 
 def _device_xfrc(scene, phase: Phase, w: int):

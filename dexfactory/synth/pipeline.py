@@ -415,7 +415,7 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set
     timings = {}
     t = time.perf_counter()
     inputs = refine_inputs(ctx, scene, plan, idx)
-    ref = refine(scene, ctx.backend, inputs, cfg.refine, pool=ctx.host_pool)
+    ref = refine(scene, ctx.backend, inputs, cfg.refine, pool=ctx.host_pool, defer_q1=True)
     timings["refine_s"] = time.perf_counter() - t
     acc = np.flatnonzero(ref.accepted)
 
@@ -430,6 +430,7 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set
         val_steps = val.steps
     else:
         val, val_steps = None, 0
+    ref.finish()  # Q1 hulls, computed on threads during validation
     timings["validate_s"] = time.perf_counter() - t
 
     t = time.perf_counter()

@@ -30,7 +30,7 @@ import numpy as np
 from dexfactory.sim import Phase, Schedule, State
 from dexfactory.sim.schedule import padded_batches
 from dexfactory.synth.hostpool import HostPool
-from dexfactory.validate.metrics import balanced_contact_forces, qp_residual, q1_epsilon
+from dexfactory.validate.metrics import balanced_contact_forces, q1_epsilon_later, qp_residual
 
 # Reasons a candidate is rejected (stored per candidate for the report).
 ACCEPTED, DIVERGED, JOINT_LIMITS, PENETRATION, MISSING_CONTACT, QP_RESIDUAL = range(6)
@@ -76,13 +76,23 @@ class RefineResult:
     contact_pos: np.ndarray  # (N, MAX_CONTACTS, 3) hand-side contact point, hand root frame
     contact_normal: np.ndarray  # (N, MAX_CONTACTS, 3) from the hand into the object, hand root frame
     physics_steps: int = 0  # steps per world executed by the engine
+    q1_pending: tuple | None = None  # (rows, collect): Q1 still computing (``refine(defer_q1=True)``)
 
     @property
     def accepted(self) -> np.ndarray:
         return self.reason == ACCEPTED
 
+    def finish(self) -> "RefineResult":
+        """Wait for a deferred Q1 and fill it in; returns self."""
+        if self.q1_pending is not None:
+            rows, collect = self.q1_pending
+            self.q1[rows] = collect()
+            self.q1_pending = None
+        return self
+
     def take(self, index) -> "RefineResult":
         """Rows ``index`` of every per-candidate field."""
+        self.finish()
         out = {k: (v[index] if isinstance(v, np.ndarray) else v) for k, v in vars(self).items()}
         return RefineResult(**out)
 
@@ -245,13 +255,14 @@ def contact_points_world(scene, inputs: RefineInputs, xpos, xquat) -> np.ndarray
     return xpos[rows, body] + np.einsum("ncij,ncj->nci", rot, inputs.contact_local)
 
 
-def refine(scene, backend, inputs: RefineInputs, config, pool=None) -> RefineResult:
+def refine(scene, backend, inputs: RefineInputs, config, pool=None, defer_q1: bool = False) -> RefineResult:
     """Run stage 2 for N candidates on ``scene`` (object fixed) with ``backend``; see module doc.
 
     ``config`` is a :class:`dexfactory.synth.config.RefineConfig`; ``pool`` a
     :class:`~dexfactory.synth.hostpool.HostPool` for the per-candidate geometry (None = in
     this process). The mjx engine pads each batch to a bucket size itself, so any N compiles
-    one of a handful of shapes.
+    one of a handful of shapes. ``defer_q1`` returns before the Q1 hulls (a metric, not a
+    filter) are done, so they compute while the caller validates; ``finish()`` fills them in.
     """
     pool = pool or HostPool(0)
     m = scene.model
@@ -300,9 +311,9 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None) -> RefineRes
     diverged |= out.diverged
     grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
     inputs = replace(inputs, root_pos=root_pos)
-    result = measure(scene, inputs, grasp_q, diverged, config, info, pool)
+    result = measure(scene, inputs, grasp_q, diverged, config, info, pool, defer_q1=True)
     result.physics_steps = steps
-    return result
+    return result if defer_q1 else result.finish()
 
 
 def _move_roots(scene, root_pos, root_quat, q, diverged, info: _SceneInfo, config) -> np.ndarray:
@@ -374,8 +385,9 @@ def _squeeze_pregrasp_rows(scene, root_pos, root_quat, grasp_q, hand_pts, bodies
 
 
 def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarray, config, info=None,
-            pool=None) -> RefineResult:
-    """Filters and metrics of refined grasps; squeeze and pregrasp of the survivors."""
+            pool=None, defer_q1: bool = False) -> RefineResult:
+    """Filters and metrics of refined grasps; squeeze and pregrasp of the survivors (Q1
+    deferred with ``defer_q1``, see ``refine``)."""
     m = scene.model
     info = info or scene_info(scene)
     pool = pool or HostPool(0)
@@ -416,8 +428,10 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     squeeze_q = grasp_q.copy()
     pregrasp_q = grasp_q.copy()
     clearance = np.zeros(n)
+    q1_pending = None
     if len(acc):
-        q1[acc] = q1_epsilon(pts[acc], -normals_out[acc], mu=config.friction, mask=mask[acc])
+        # Started first: the hulls run on threads while the squeeze and pregrasp run in the pool.
+        q1_pending = (acc, q1_epsilon_later(pts[acc], -normals_out[acc], mu=config.friction, mask=mask[acc]))
         forces = _padded_forces(pts[acc], -normals_out[acc], mask[acc], mu=config.friction)
         squeeze_q[acc], pregrasp_q[acc], clearance[acc] = pool.map_rows(
             _squeeze_pregrasp_rows, scene,
@@ -435,12 +449,14 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
         c_body = np.pad(c_body, ((0, 0), (0, pad)), constant_values=-1)
         c_pos = np.pad(c_pos, ((0, 0), (0, pad), (0, 0)))
         c_nrm = np.pad(c_nrm, ((0, 0), (0, pad), (0, 0)))
-    return RefineResult(
+    result = RefineResult(
         reason=reason, root_pos=inputs.root_pos.copy(), root_quat=inputs.root_quat.copy(), grasp_q=grasp_q, squeeze_q=squeeze_q, pregrasp_q=pregrasp_q,
         pregrasp_clearance=clearance, qp_residual=qp, q1=q1, n_contacts=n_contacts,
         finger_contacts=bits, max_penetration=max_pen,
         contact_body=c_body, contact_pos=c_pos * (c_body[..., None] >= 0), contact_normal=c_nrm * (c_body[..., None] >= 0),
+        q1_pending=q1_pending,
     )
+    return result if defer_q1 else result.finish()
 
 
 # QP batches: 256, 1,024 or slices of 4,096 rows (each size is a JAX compile).

@@ -35,6 +35,8 @@ inside. Computed per grasp with scipy's Qhull on the CPU, grasps spread over a t
 
 from __future__ import annotations
 
+from typing import Callable
+
 import os
 from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache, partial
@@ -252,6 +254,17 @@ def primitive_wrenches(points, normals, *, mu, torsional=0.0, n_edges=8, length_
 def q1_epsilon(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None, n_edges=8,
                length_scale=None):
     """Ferrari–Canny Q1 for a batch of grasps ``(..., k, 3)``; returns ``(...)`` float >= 0."""
+    return q1_epsilon_later(points, normals, mu=mu, torsional=torsional, mask=mask, centre=centre,
+                            n_edges=n_edges, length_scale=length_scale)()
+
+
+def q1_epsilon_later(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None, n_edges=8,
+                     length_scale=None) -> Callable[[], np.ndarray]:
+    """``q1_epsilon`` started on the hull threads; call the result for the values.
+
+    A GPU job's main thread spent a tenth of its time waiting on these hulls between stage 2
+    and validation; started early, they run while it waits on the GPU instead.
+    """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
     if centre is not None:
@@ -271,8 +284,8 @@ def q1_epsilon(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None
 
     # A 6-D hull of a grasp's ~100-400 primitive wrenches costs qhull 20-100 ms; scipy releases
     # the GIL inside qhull, so threads scale with the cores (16 on a GPU host).
-    out = np.array(list(_hull_pool().map(one, range(p.shape[0]))), dtype=float)
-    return out.reshape(batch_shape)
+    futures = [_hull_pool().submit(one, i) for i in range(p.shape[0])]
+    return lambda: np.array([f.result() for f in futures], dtype=float).reshape(batch_shape)
 
 
 @lru_cache(maxsize=1)
