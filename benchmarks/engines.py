@@ -60,10 +60,8 @@ def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda 
     from dexfactory.sim import Phase, Schedule, State, make_backend
     from dexfactory.validate import disturbance_test
 
-    spec, _, cap = name.partition(":")  # mjx-warp:24 = first runs capped at 24 solver iterations
-    engine, _, impl = spec.partition("-")
-    kw = {"tight_iterations": int(cap)} if cap else {}
-    backend = make_backend(engine, impl=impl or None, **kw) if engine == "mjx" else make_backend("cpu")
+    engine, _, impl = name.partition("-")
+    backend = make_backend(engine, impl=impl or None) if engine == "mjx" else make_backend("cpu")
     hand, obj = load_hand("allegro"), get_object("tennis_ball")
     scene = assemble(hand, obj)
     rows = []
@@ -108,7 +106,6 @@ def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda 
             "validate_warmup_s": vwarm,
             "schedule_s": step_t,
             "validate_s": val_t,
-            "tight_iterations": getattr(backend, "tight_iterations", None),
         }
         print(json.dumps({k: (round(v, 1) if isinstance(v, float) else v) for k, v in row.items()}), flush=True)
         rows.append(row)
@@ -118,8 +115,7 @@ def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--engines", default="cpu,mjx-jax",
-                    help="comma list of cpu, mjx-jax, mjx-warp; mjx-warp:N caps first runs at N solver iterations (0 = none)")
+    ap.add_argument("--engines", default="cpu,mjx-jax", help="comma list of cpu, mjx-jax, mjx-warp")
     ap.add_argument("--batch-sizes", default="64,256,1024", help="comma list, or per engine: 'cpu=1024,4096;mjx-warp=4096,65536'")
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--out", type=Path, default=None)

@@ -128,24 +128,3 @@ def test_worlds_that_overflow_tight_buffers_run_again_roomy(allegro, tennis_ball
     assert np.allclose(a.records["qpos"], b.records["qpos"], atol=1e-5)
     assert not a.diverged.any()
 
-
-def test_worlds_that_hit_the_iteration_cap_run_again_with_full_iterations(allegro, tennis_ball, two_grasps):
-    """MJX-Warp's first run allows few solver iterations; a world whose solver used them all
-    at some step is run again with the model's own, so every rollout is the full-iteration
-    one to the bit: the worlds that converged within the cap lost nothing."""
-    if importlib.util.find_spec("warp") is None:
-        pytest.skip("warp-lang is not installed")
-    from dexfactory.sim.mjx import MjxBackend
-
-    scene = assemble(allegro, tennis_ball)
-    g = two_grasps
-    state = State.initial(scene.model, scene.initial_qpos(g.pregrasp_q, root_pos=g.root_pos, root_quat=g.root_quat),
-                          ctrl=g.pregrasp_q, mocap_pos=g.root_pos[:, None], mocap_quat=g.root_quat[:, None])
-    sched = Schedule((Phase("grasp", 100, ctrl=g.grasp_q, record_every=50),))
-    full = MjxBackend(impl="warp", tight_iterations=0).run(scene, sched, state)
-    assert "rerun_roomy" not in full.info
-    for cap, reruns in ((3, 2), (50, None)):  # both worlds need more than 3; neither needs 50
-        capped = MjxBackend(impl="warp", tight_iterations=cap).run(scene, sched, state)
-        assert capped.info.get("rerun_roomy") == reruns
-        assert np.array_equal(capped.records["qpos"], full.records["qpos"])
-        assert np.array_equal(capped.final.qpos, full.final.qpos)

@@ -53,12 +53,6 @@ CONTACT_ROWS = 24
 # MJX-Warp overflow bits (mujoco_warp OverflowType) that mean a buffer was too small:
 # NEFC, NJMAX_NNZ, BROADPHASE, NARROWPHASE.
 SIZE_OVERFLOWS = (1 << 0) | (1 << 1) | (1 << 2) | (1 << 3)
-ITERATIONS_OVERFLOW = 1 << 9  # OverflowType.ITERATIONS: a step used every allowed solver iteration
-# Solver iterations a first MJX-Warp run allows (see MjxBackend.run). Under JAX, MJX-Warp runs
-# every one of ``opt.iterations`` solver iterations each step, for every world (CUDA graph
-# conditionals, which stop at convergence, are not available through XLA); converged worlds
-# skip their work but every iteration's kernels still launch over the whole batch.
-TIGHT_ITERATIONS = 24
 
 
 @functools.lru_cache(maxsize=1)
@@ -146,7 +140,7 @@ class MjxBackend:
     name = "mjx"
 
     def __init__(self, impl: str | None = None, naconmax_per_world: int | None = None, njmax: int | None = None,
-                 min_bucket: int | None = None, tight_iterations: int | None = None):
+                 min_bucket: int | None = None):
         if impl is None:
             impl = "warp" if warp_available() and jax.default_backend() == "gpu" else "jax"
         if impl not in ("jax", "warp"):
@@ -163,33 +157,22 @@ class MjxBackend:
         self.compact_below = 0.25
         self.naconmax_per_world = naconmax_per_world
         self.njmax = njmax
-        # MJX-Warp: solver iterations of a first run (0 = the model's own); see ``run``.
-        self.tight_iterations = (TIGHT_ITERATIONS if impl == "warp" else 0) if tight_iterations is None else tight_iterations
         # Smallest padded batch: on a GPU a few dozen worlds cost what one does; on a CPU
         # padding is paid in full.
         self.min_bucket = min_bucket if min_bucket is not None else (64 if jax.default_backend() == "gpu" else 1)
         self._models: dict[int, tuple] = {}
         self._blank_data: OrderedDict = OrderedDict()  # (model id, W) -> batched Data, a few recent
 
-    def _iteration_cap(self, model: mujoco.MjModel, roomy: bool) -> int:
-        """Solver iterations of a run: the model's own when ``roomy``, else the tight cap."""
-        full = int(model.opt.iterations)
-        return full if roomy or not self.tight_iterations else min(full, int(self.tight_iterations))
-
-    def _device_model(self, model: mujoco.MjModel, roomy: bool = False):
-        key = (id(model), roomy)
+    def _device_model(self, model: mujoco.MjModel):
+        key = id(model)
         if key not in self._models:
             mjx = _mjx()
             mx = mjx.put_model(model, impl=self.impl)
             if self.impl == "warp":
                 mx = scale_arrays_as_leaves(mx)
-                # Buffer overflows and the iteration cap are handled (run again roomy, see
-                # ``run``): no print per world and step.
-                warn = int(mx.opt._impl.warn_overflow) & ~SIZE_OVERFLOWS
-                if self._iteration_cap(model, roomy) < int(model.opt.iterations):
-                    warn &= ~ITERATIONS_OVERFLOW
-                opt_impl = mx.opt._impl.replace(warn_overflow=warn)
-                mx = mx.replace(opt=mx.opt.replace(_impl=opt_impl, iterations=self._iteration_cap(model, roomy)))
+                # Buffer overflows are handled (run again roomy, see ``run``): no print per world and step.
+                opt_impl = mx.opt._impl.replace(warn_overflow=int(mx.opt._impl.warn_overflow) & ~SIZE_OVERFLOWS)
+                mx = mx.replace(opt=mx.opt.replace(_impl=opt_impl))
             self._models[key] = (model, mx)
         return self._models[key][1]
 
@@ -247,18 +230,13 @@ class MjxBackend:
     ) -> Rollout:
         """Run ``schedule`` from ``state``; the batch is padded to a bucket size (see ``bucket``).
 
-        MJX-Warp runs first with tight buffers and ``tight_iterations`` solver iterations.
-        Worlds that overflowed the contact or constraint buffers (see ``_pool_sizes``), or
-        whose solver used every allowed iteration at some step, are run again roomy: roomy
-        buffers and the model's own iterations. A world that did not hit the cap converged
-        within it at every step, and the iterations it did not use change nothing, so its
-        rollout is the full-iteration one (checked to the bit), as the rerun worlds' are. A
-        world that overflows the roomy buffers too is reported diverged: its physics dropped
-        contacts.
+        Worlds that overflowed MJX-Warp's tight contact or constraint buffers are run again
+        with roomy ones (see ``_pool_sizes``); a world that overflows those too is reported
+        diverged: its physics dropped contacts.
         """
         check_schedule(scene, schedule, state)
         out = self._run_padded(scene, schedule, state, params, record, roomy=False)
-        over = out.info.pop("overflowed") | out.info.pop("hit_iterations")
+        over = out.info.pop("overflowed")
         if over.any():
             rows = np.flatnonzero(over)
             again = self._run_padded(scene, Schedule(tuple(_take_phase(p, rows) for p in schedule.phases)),
@@ -297,14 +275,13 @@ class MjxBackend:
         out.final = out.final.take(keep)
         out.diverged = out.diverged[:w]
         out.info["overflowed"] = out.info["overflowed"][:w]
-        out.info["hit_iterations"] = out.info["hit_iterations"][:w]
         return out
 
     def _run(self, scene, schedule: Schedule, state: State, params: WorldParams | None, record: tuple[str, ...],
              roomy: bool = False) -> Rollout:
         m = scene.model
         w = state.n_worlds
-        mx = self._device_model(m, roomy)
+        mx = self._device_model(m)
         fields = _device_world_fields(scene, params)
         if fields:
             mx = mx.tree_replace(fields)
@@ -312,7 +289,6 @@ class MjxBackend:
         d = d.replace(**{f: jnp.asarray(getattr(state, f).reshape((w,) + getattr(d, f).shape[1:])) for f in _STATE_FIELDS})
 
         records: dict[str, list] = {f: [] for f in record}
-        niter_max = None  # (W,) most solver iterations any step of the run took
         ctrl = jnp.asarray(state.ctrl)
         mocap = jnp.asarray(state.mocap_pos.reshape(w, m.nmocap, 3))
         for phase in schedule.phases:
@@ -320,9 +296,8 @@ class MjxBackend:
             mtarget = mocap if phase.mocap_pos is None else jnp.asarray(phase.mocap_pos)
             xfrc = _device_xfrc(scene, phase, w)
             run_phase = _phase_fn(self.impl, phase.n_records, tuple(record), tuple(sorted(fields)))
-            d, recs, niter = run_phase(mx, d, (ctrl, mocap), (target, mtarget), xfrc, jnp.int32(phase.steps),
-                                       jnp.int32(phase.chunk))
-            niter_max = niter if niter_max is None else jnp.maximum(niter_max, niter)
+            d, recs = run_phase(mx, d, (ctrl, mocap), (target, mtarget), xfrc, jnp.int32(phase.steps),
+                                jnp.int32(phase.chunk))
             for f in record:
                 records[f].append(np.asarray(recs[f]).swapaxes(0, 1))  # (W, R_phase, ...)
             ctrl, mocap = target, mtarget
@@ -331,18 +306,13 @@ class MjxBackend:
         diverged = ~np.isfinite(final.qpos).all(axis=1) | ~np.isfinite(final.qvel).all(axis=1)
         # MJX-Warp's overflow flags are sticky over a run (reset only by reset_data).
         overflowed = ((np.asarray(d._impl.overflow) & SIZE_OVERFLOWS) != 0) if self.impl == "warp" else np.zeros(w, bool)
-        cap = self._iteration_cap(m, roomy)
-        hit = np.zeros(w, bool)
-        if niter_max is not None and cap < int(m.opt.iterations):
-            hit = np.asarray(niter_max).reshape(w) >= cap
         return Rollout(
             records={f: np.concatenate(v, axis=1) for f, v in records.items()},
             record_phase=schedule.record_phase,
             final=final,
             diverged=diverged,
             steps=schedule.total_steps,
-            info={"impl": self.impl, "overflowed": overflowed.reshape(w), "hit_iterations": hit,
-                  "solver_iterations": None if niter_max is None else np.asarray(niter_max).reshape(w)},
+            info={"impl": self.impl, "overflowed": overflowed.reshape(w)},
         )
 
 
@@ -404,9 +374,9 @@ def _phase_fn(impl: str, n_records: int, record: tuple[str, ...], batched_fields
     of records share one compile per (model structure, batch size); on MJX-Warp all scales of an
     object share one (see ``SCALE_ARRAYS``).
     ``batched_fields`` are the model fields that carry one row per world (vmap axis 0).
-    Also returns, per world, the most solver iterations a step took (MJX-Warp; zeros on JAX).
     """
     mjx = _mjx()
+    del impl  # part of the cache key only
 
     def run(mx, d, start, target, xfrc, steps, chunk):
         (ctrl0, mocap0), (ctrl1, mocap1) = start, target
@@ -422,29 +392,21 @@ def _phase_fn(impl: str, n_records: int, record: tuple[str, ...], batched_fields
 
         step_leaves = jax.vmap(step_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
 
-        def niter_of(d):
-            if impl != "warp":
-                return jnp.zeros(d.qpos.shape[:1], jnp.int32)
-            return d._impl.solver_niter.reshape(d.qpos.shape[:1]).astype(jnp.int32)
-
-        def one_step(k, carry):
-            leaves, niter = carry
+        def one_step(k, leaves):
             alpha = (k + 1.0) / steps
             d = jax.tree.unflatten(d_tree, leaves).replace(
                 ctrl=ctrl0 + (ctrl1 - ctrl0) * alpha,
                 mocap_pos=mocap0 + (mocap1 - mocap0) * alpha,
                 xfrc_applied=xfrc,
             )
-            leaves = step_leaves(mx, fields, jax.tree.leaves(d))
-            return leaves, jnp.maximum(niter, niter_of(jax.tree.unflatten(d_tree, leaves)))
+            return step_leaves(mx, fields, jax.tree.leaves(d))
 
-        def one_chunk(carry, first):
-            leaves, niter = jax.lax.fori_loop(first, first + chunk, one_step, carry)
+        def one_chunk(leaves, first):
+            leaves = jax.lax.fori_loop(first, first + chunk, one_step, leaves)
             d = jax.tree.unflatten(d_tree, leaves)
-            return (leaves, niter), {f: getattr(d, f) for f in record}
+            return leaves, {f: getattr(d, f) for f in record}
 
-        niter0 = jnp.zeros(d.qpos.shape[:1], jnp.int32)
-        (leaves, niter), recs = jax.lax.scan(one_chunk, (d_leaves, niter0), jnp.arange(n_records, dtype=jnp.int32) * chunk)
-        return jax.tree.unflatten(d_tree, leaves), recs, niter
+        leaves, recs = jax.lax.scan(one_chunk, d_leaves, jnp.arange(n_records, dtype=jnp.int32) * chunk)
+        return jax.tree.unflatten(d_tree, leaves), recs
 
     return jax.jit(run)
