@@ -145,3 +145,24 @@ def test_host_pool_gives_the_same_refinement(pinch, refined, monkeypatch):
     for name, want in vars(expected).items():
         if isinstance(want, np.ndarray):
             np.testing.assert_array_equal(getattr(got, name), want, err_msg=name)
+
+
+def _sigint_handler(scene, rows):
+    import signal
+
+    return np.full(len(rows), signal.getsignal(signal.SIGINT) == signal.SIG_IGN)
+
+
+def test_host_pool_workers_leave_ctrl_c_to_the_job(pinch, monkeypatch):
+    """Ctrl-C reaches the whole process group; the workers ignore it, so the job stops in the
+    parent (which closes the pool) rather than in sixteen worker tracebacks."""
+    from dexfactory.synth import hostpool
+
+    monkeypatch.setattr(hostpool, "MIN_ROWS", 1)
+    pool = hostpool.HostPool(2)
+    try:
+        ignored = pool.map_rows(_sigint_handler, pinch["scene"], (np.arange(4),))
+        assert pool._executor is not None
+    finally:
+        pool.close()
+    assert ignored.all()

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable
 
@@ -24,6 +25,9 @@ def _worker_init() -> None:
     # Workers only run numpy/MuJoCo; keep JAX (imported with dexfactory) off the GPU, where
     # initialising it would preallocate most of the card's memory.
     os.environ["JAX_PLATFORMS"] = "cpu"
+    # Ctrl-C reaches the whole process group: the job stops in the parent, which closes the
+    # pool, instead of every worker dying with its own traceback.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class HostPool:
@@ -57,7 +61,7 @@ class HostPool:
 
     def close(self) -> None:
         if self._executor is not None:
-            self._executor.shutdown()
+            self._executor.shutdown(cancel_futures=True)
             self._executor = None
 
 
