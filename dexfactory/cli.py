@@ -168,6 +168,32 @@ def validate_cmd(
         console.print(f"wrote {out}")
 
 
+@app.command("build-warp-kernels")
+def build_warp_kernels_cmd(
+    hand: str = typer.Option("allegro", help="hand name or path"),
+    objects: str = typer.Option("household", help="object set name or path"),
+    arch: int = typer.Option(90, help="CUDA architecture (90 = H100/H200, 80 = A100)"),
+    cache_dir: Path = typer.Option(None, "--cache-dir", help="write the kernel cache here (default: Warp's, ~/.cache/warp)"),
+) -> None:
+    """Compile MJX-Warp's CUDA kernels for a GPU ahead of time, on any machine (no GPU needed).
+
+    Copy the cache to a fresh GPU machine's Warp kernel cache (or build a container image with
+    it) and its first synthesis chunk skips minutes of kernel builds.
+    """
+    from rich.progress import Progress
+
+    from dexfactory.scene.hands import load_hand
+    from dexfactory.scene.objects import load_object_set
+    from dexfactory.sim.warp_kernels import build_warp_kernels
+
+    with Progress(console=console, transient=True) as progress:
+        task = progress.add_task("running each object's scenes on the CPU, then compiling modules", total=None)
+        built = build_warp_kernels(load_hand(hand), load_object_set(objects), arch=arch, cache_dir=cache_dir,
+                                   on_module=lambda name: progress.update(task, description=f"compiled {name}"))
+    where = cache_dir or "Warp's kernel cache"
+    console.print(f"{len(built)} CUDA modules for sm_{arch} in {where}")
+
+
 def _add_stage_apps() -> None:
     """Wire the stage sub-commands; each lives in its stage's package and imports lazily."""
     from dexfactory.real.cli import app as real_app

@@ -1,5 +1,7 @@
 """Scene assembly and the cpu engine: schedules, per-world parameters, forking."""
 
+import importlib.util
+
 import mujoco
 import numpy as np
 import pytest
@@ -148,3 +150,20 @@ def test_mjx_compile_cache_defaults_and_opt_out(monkeypatch, tmp_path):
         assert enable_compile_cache() == str(tmp_path)  # a directory already in use stays
     finally:
         jax.config.update("jax_compilation_cache_dir", before)
+
+
+def test_warp_kernels_build_for_a_gpu_on_this_cpu(tmp_path):
+    """MJX-Warp's CUDA kernels compile for sm_90 here, with no GPU, into a kernel cache laid
+    out as a GPU run looks it up (module directory, ``.sm90.cubin``, metadata)."""
+    if importlib.util.find_spec("warp") is None:
+        pytest.skip("warp-lang is not installed")
+    from dexfactory.scene.hands import load_hand
+    from dexfactory.scene.objects import get_object
+    from dexfactory.sim.warp_kernels import build_warp_kernels
+
+    done = []
+    built = build_warp_kernels(load_hand("allegro"), [get_object("tennis_ball")], arch=90, cache_dir=tmp_path,
+                               select=lambda name: name.endswith("_src.support"), on_module=done.append)
+    assert done and all(name.endswith("_src.support") for name in done)
+    assert built and all(p.suffix == ".cubin" and ".sm90" in p.name and p.exists() for p in built)
+    assert all(p.parent.parent == tmp_path and list(p.parent.glob("*.meta")) for p in built)
