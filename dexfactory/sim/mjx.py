@@ -161,7 +161,7 @@ class MjxBackend:
         # padding is paid in full.
         self.min_bucket = min_bucket if min_bucket is not None else (64 if jax.default_backend() == "gpu" else 1)
         self._models: dict[int, tuple] = {}
-        self._blank_data: OrderedDict = OrderedDict()  # (model id, W) -> batched Data, a few recent
+        self._blank_data: OrderedDict = OrderedDict()  # (model id, W, roomy) -> batched Data, a few recent
 
     def _device_model(self, model: mujoco.MjModel):
         key = id(model)

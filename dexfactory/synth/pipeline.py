@@ -392,6 +392,11 @@ def tally(shards: list[dict], key: Callable) -> dict:
     return out
 
 
+def chunk_object(ctx: JobContext, plan: Plan, chunk_index: int):
+    """The object every candidate of chunk ``chunk_index`` is on."""
+    return ctx.objects[int(plan.object_index[plan.chunks[chunk_index][0]])]
+
+
 def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set[int] = frozenset()
                   ) -> tuple[dict, dict, dict]:
     """Refine, validate and render one chunk (less the candidates of ``skip_types``); returns
@@ -400,7 +405,7 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set
 
     cfg = ctx.config
     idx = plan.chunks[chunk_index]
-    obj = ctx.objects[int(plan.object_index[idx[0]])]
+    obj = chunk_object(ctx, plan, chunk_index)
     all_types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
     dead = np.isin(all_types, sorted(skip_types))
     skipped = {str(t): int(n) for t, n in zip(*np.unique(all_types[dead], return_counts=True))}
@@ -649,8 +654,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                 if store.manifest["total_success"] >= config.n:
                     break
                 t = time.perf_counter()
-                obj_id = ctx.objects[int(plan.object_index[plan.chunks[c][0]])].id
-                cols, params, stats = process_chunk(ctx, plan, c, dead_types(store, r, obj_id, config.prune_after))
+                dead = dead_types(store, r, chunk_object(ctx, plan, c).id, config.prune_after)
+                cols, params, stats = process_chunk(ctx, plan, c, dead)
                 stats["seconds"] = time.perf_counter() - t
                 run_seconds += stats["seconds"]
                 store.append(cols, params, round=r, chunk=c, stats=stats,

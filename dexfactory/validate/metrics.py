@@ -35,11 +35,10 @@ inside. Computed per grasp with scipy's Qhull on the CPU, grasps spread over a t
 
 from __future__ import annotations
 
-from typing import Callable
-
 import os
 from concurrent.futures import ThreadPoolExecutor
 from functools import lru_cache, partial
+from typing import Callable
 
 import jax
 import jax.numpy as jnp
