@@ -76,6 +76,8 @@ def _broken(tmp_path, hand, edit):
     (lambda d: d.update(q=d["q"][:-1]), "'q'"),
     (lambda d: d.update(hand="shadow"), "hand"),
     (lambda d: d["contacts"][0].update(normal=[0, 0, 0]), "contacts.0.normal"),
+    # a reference sphere three times the size swallows the fingertips it was pinched between
+    (lambda d: d["reference_object"].update(size=[3 * d["reference_object"]["size"][0]]), "reference_object"),
 ])
 def test_rejects_bad_templates(tmp_path, edit, field):
     hand = load_hand("allegro")

@@ -76,6 +76,23 @@ class ReferenceObject(pydantic.BaseModel):
     pos: tuple[float, float, float]
     quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
 
+    def signed_distance(self, points: np.ndarray) -> np.ndarray:
+        """Signed distance (> 0 outside) of hand-root-frame points (N, 3) to the primitive."""
+        from dexfactory.scene.frames import quat_to_mat
+
+        local = (np.asarray(points, dtype=np.float64) - self.pos) @ quat_to_mat(np.asarray(self.quat))
+        size = np.asarray(self.size, dtype=np.float64)
+        if self.kind == "sphere":
+            return np.linalg.norm(local, axis=-1) - size[0]
+        if self.kind == "capsule":
+            axis = np.zeros_like(local)
+            axis[:, 2] = np.clip(local[:, 2], -size[1], size[1])
+            return np.linalg.norm(local - axis, axis=-1) - size[0]
+        if self.kind == "box":
+            q = np.abs(local) - size
+            return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
+        raise ConfigError(f"reference_object.kind {self.kind!r}: use sphere, capsule or box")
+
 
 class Template(pydantic.BaseModel):
     """A grasp template (see the module docstring)."""
@@ -175,10 +192,11 @@ class HandGeometry:
         geoms = self.body_geoms(body)
         return np.min([self.geom_distance(g, points) for g in geoms], axis=0)
 
-    def surface_points(self, per_geom: int = 26) -> np.ndarray:
-        """Sample points (H, 3) on every collider surface at the current q (fixed pattern)."""
+    def surface_points(self, per_geom: int = 26, with_geoms: bool = False):
+        """Sample points (H, 3) on every collider surface at the current q (fixed pattern); with
+        ``with_geoms`` also the collider geom of each point (H,)."""
         m, d = self.model, self.data
-        out = []
+        out, geoms = [], []
         for g in self.colliders:
             size = m.geom_size[g]
             kind = m.geom_type[g]
@@ -199,7 +217,8 @@ class HandGeometry:
             else:
                 continue
             out.append(local @ d.geom_xmat[g].reshape(3, 3).T + d.geom_xpos[g])
-        return np.concatenate(out)
+            geoms.append(np.full(len(local), g))
+        return (np.concatenate(out), np.concatenate(geoms)) if with_geoms else np.concatenate(out)
 
 
 # ------------------------------------------------------------------------------------------
@@ -244,6 +263,19 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
             raise ConfigError(f"{source}: field 'contacts.{i}.point' is {dist * 1e3:.1f} mm from the collider "
                               f"surface of body {c.body!r} at q (tolerance {CONTACT_TOLERANCE * 1e3:.0f} mm); "
                               "regenerate the template (scenes/templates/make_templates.py) or fix the point")
+    if template.reference_object is not None:
+        # A hand that reaches into the object it was shaped around can only penetrate the
+        # objects stage 1 fits it to (Allegro's first large-diameter wrap sank its thumb base
+        # 9 mm into its cylinder, and no candidate of its type ever passed stage 1).
+        points, point_geoms = geo.surface_points(with_geoms=True)
+        depth = -template.reference_object.signed_distance(points)
+        worst = int(np.argmax(depth))
+        if depth[worst] > CONTACT_TOLERANCE:
+            body = geo.body_names[geo.model.geom_bodyid[point_geoms[worst]]]
+            raise ConfigError(f"{source}: field 'reference_object': body {body!r} reaches "
+                              f"{depth[worst] * 1e3:.1f} mm inside the reference {template.reference_object.kind} "
+                              f"at q (tolerance {CONTACT_TOLERANCE * 1e3:.0f} mm); move the primitive or the "
+                              "hand in scenes/templates/make_templates.py and regenerate")
 
 
 def read_template(path: str | Path) -> Template:

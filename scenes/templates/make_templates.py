@@ -104,15 +104,16 @@ SPECS = [
 ]
 
 
-# Per-hand changes to SPECS. Allegro: its thumb swings in the palm's y-z plane, so across a
-# cylinder lying along the palm y axis it can only press on the cylinder's end (which no
-# household cylinder shares with the capsule's round cap); tilting the axis lets the thumb reach
-# the side. Sizes follow household objects within the 0.8-1.2 scale range: the large-diameter
-# wrap a wine bottle / soda can (r 38 / 33 mm), index extension a marker (r 9.5 mm), lateral a
-# coin (2 mm thick, 24 mm across).
+# Per-hand changes to SPECS. Allegro: its thumb base stands 7 mm proud of the palm face, so a
+# large cylinder lying on the palm sinks it (and the curled thumb) 9 mm into the cylinder, which
+# the template loader rejects; the large-diameter wrap rests on the thumb base instead, 8 mm
+# above the palm and 1 cm towards the fingers, where the fingers wrap it on every phalanx and
+# the thumb touches it with its medial and distal links. Sizes follow household
+# objects within the 0.8-1.2 scale range: the large-diameter wrap a wine bottle / soda can
+# (r 38 / 33 mm), index extension a marker (r 9.5 mm), lateral a coin (2 mm thick, 24 mm across).
 HAND_SPECS = {
     "allegro": {
-        1: {"size": (0.039, 0.09), "pos": (0.0, 0.0, 0.039), "axis": (0.3, 0.954, 0.0), "thumb_touch": True},
+        1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
         16: {"size": (0.01, 0.0012, 0.01)},
         17: {"size": (0.011, 0.09), "pos": (0.0, 0.0, 0.011), "thumb_touch": True},
     },
