@@ -51,8 +51,12 @@ SCALE_ARRAYS_WARP = ("dof_length", "mesh_polymap", "mesh_polynormal", "mesh_poly
 # Contacts a world's constraint rows are sized for (MJX-Warp; see MjxBackend._pool_sizes).
 CONTACT_ROWS = 24
 # MJX-Warp overflow bits (mujoco_warp OverflowType) that mean a buffer was too small:
-# NEFC, NJMAX_NNZ, BROADPHASE, NARROWPHASE.
-SIZE_OVERFLOWS = (1 << 0) | (1 << 1) | (1 << 2) | (1 << 3)
+# NEFC, NJMAX_NNZ, BROADPHASE, NARROWPHASE, CCD.
+SIZE_OVERFLOWS = (1 << 0) | (1 << 1) | (1 << 2) | (1 << 3) | (1 << 4)
+# Geom types whose pairs may go through MJX-Warp's convex collision (GJK/EPA), which takes one
+# slot of its CCD buffers per pair and world each step (box-box too: its multi-contact path).
+_CCD_TYPES = {int(mujoco.mjtGeom.mjGEOM_MESH), int(mujoco.mjtGeom.mjGEOM_CYLINDER),
+              int(mujoco.mjtGeom.mjGEOM_ELLIPSOID)}
 
 
 @functools.lru_cache(maxsize=1)
@@ -162,6 +166,7 @@ class MjxBackend:
         self.min_bucket = min_bucket if min_bucket is not None else (64 if jax.default_backend() == "gpu" else 1)
         self._models: dict[int, tuple] = {}
         self._blank_data: OrderedDict = OrderedDict()  # (model id, W, roomy) -> batched Data, a few recent
+        self._graph_key = None  # the (model id, W, roomy) whose CUDA graphs Warp holds
 
     def _device_model(self, model: mujoco.MjModel):
         key = id(model)
@@ -196,6 +201,34 @@ class MjxBackend:
             return 2 * per_world, max(2 * rows, 2 * per_world * condim + fixed_rows)
         return per_world, rows
 
+    @staticmethod
+    def _ccd_slots(model: mujoco.MjModel) -> int:
+        """CCD slots a world can take in one step: MJX-Warp counts them per pair of geom types,
+        one per colliding pair, so the most pairs of one type that may need GJK/EPA bounds it."""
+        counts: dict[tuple[int, int], int] = {}
+        for i in range(model.npair):
+            t = tuple(sorted((int(model.geom_type[model.pair_geom1[i]]), int(model.geom_type[model.pair_geom2[i]]))))
+            if _CCD_TYPES & set(t) or t == (int(mujoco.mjtGeom.mjGEOM_BOX),) * 2:
+                counts[t] = counts.get(t, 0) + 1
+        return max(counts.values(), default=1)
+
+    def _release_graphs(self, key) -> None:
+        """Drop the CUDA graphs Warp captured for an earlier scene or batch size.
+
+        MJX-Warp's FFI calls run as graphs that Warp captures and keeps (up to 32 per call
+        site, keyed by buffer addresses), each holding its own scratch memory; the CCD's EPA
+        buffers alone are ~5 KB per slot, 9 GB for a bottle scene at 29K worlds. Graphs left
+        from earlier chunks filled an H100 mid-job (an allocation in the convex narrowphase
+        failed); re-capturing costs far less than a compile.
+        """
+        if self.impl != "warp" or key == self._graph_key:
+            return
+        if self._graph_key is not None:
+            import warp as wp
+
+            wp.clear_jax_callable_graph_cache()
+        self._graph_key = key
+
     def _make_data(self, model: mujoco.MjModel, w: int, roomy: bool = False):
         """A batched blank Data for ``w`` worlds, reused across calls: making one allocates
         MJX-Warp's contact and constraint pools (JAX arrays are immutable, so sharing is safe)."""
@@ -213,7 +246,11 @@ class MjxBackend:
         mjx = _mjx()
         if self.impl == "warp":
             per_world, njmax = self._pool_sizes(model, roomy)
-            d = mjx.make_data(model, impl="warp", naconmax=per_world * w, njmax=njmax)
+            # MJX-Warp sizes the CCD buffers by the whole contact pool unless told; the bound
+            # per world is smaller (a bottle: 51 box-mesh pairs of 63), and a world that
+            # overflows it is run again roomy (twice the slots) like any other overflow.
+            ccd = min(per_world, self._ccd_slots(model) * (2 if roomy else 1))
+            d = mjx.make_data(model, impl="warp", naconmax=per_world * w, naccdmax=ccd * w, njmax=njmax)
         else:
             d = mjx.make_data(model, impl="jax")
         leaves, tree = jax.tree.flatten(d)
@@ -282,6 +319,7 @@ class MjxBackend:
         m = scene.model
         w = state.n_worlds
         mx = self._device_model(m)
+        self._release_graphs((id(m), w, roomy))
         fields = _device_world_fields(scene, params)
         if fields:
             mx = mx.tree_replace(fields)

@@ -30,6 +30,7 @@ point nearest to all contact normal lines: a wrap's axis, a sphere grasp's centr
 Passes: (template, object) pairs whose contacts span more than the object's bounding-box
 diagonal are skipped (:func:`compatible_pairs`); the first pass runs ``n_seeds`` per pair; a
 retry pass (``retry_seeds``) re-seeds the closest pairs of templates that found nothing; a
+near-miss pass (``near_miss_seeds``) seeds around the closest poses of those still without one; a
 resampling pass (``resample_seeds``) seeds around accepted poses (of each template's
 ``resample_pairs`` best pairs).
 
@@ -100,6 +101,8 @@ class AlignConfig(pydantic.BaseModel):
     resample_seeds: int = pydantic.Field(0, ge=0, description="second pass: seeds per (template, object) that had an accepted pose, drawn around its accepted poses")
     retry_seeds: int = pydantic.Field(0, ge=0, description="first pass again with this many new seeds per pair, for templates none of whose pairs aligned")
     retry_pairs: int = pydantic.Field(4, ge=1, description="retry: each such template's pairs with the smallest first-pass contact error")
+    near_miss_seeds: int = pydantic.Field(0, ge=0, description="after the retry, for templates still without an accepted pose: this many seeds drawn around their closest poses")
+    near_miss_score: float = pydantic.Field(1.5, gt=1, description="a closest pose counts when its worst error over threshold ratio is below this")
     resample_pairs: int = pydantic.Field(0, ge=0, description="second pass: at most this many pairs per template, those with the most accepted first-pass poses (0 = every pair with one)")
     resample_rotation_deg: float = pydantic.Field(20.0, ge=0, description="second pass: std of the seed rotation noise")
     resample_translation: float = pydantic.Field(0.005, ge=0, description="m, second pass: std of the seed translation noise")
@@ -603,6 +606,38 @@ def _retry_pairs(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.nda
     return np.array(out_pairs, dtype=np.int64).reshape(-1, 2)
 
 
+def _near_miss_seeds(out: dict, qp: np.ndarray, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray,
+                     config: AlignConfig, rng: np.random.Generator):
+    """Seeds around the closest poses of templates with no accepted pose: ``near_miss_seeds`` per
+    template, each a pose scoring below ``near_miss_score`` (its worst error / threshold ratio;
+    1 = on a threshold) turned and shifted as in the resampling pass. Empty when none is close."""
+    score = np.maximum.reduce([out["contact_error"] / config.max_contact_error,
+                               out["normal_error"] / config.max_normal_error,
+                               out["penetration"] / max(config.max_penetration, 1e-9),
+                               qp / config.max_qp_residual])
+    R0s, t0s, ts, os_ = [], [], [], []
+    k = config.near_miss_seeds
+    for ti in np.unique(tidx):
+        rows = np.flatnonzero(tidx == ti)
+        if accepted[rows].any():
+            continue
+        close = rows[score[rows] < config.near_miss_score]
+        if len(close) == 0:
+            continue
+        close = close[np.argsort(score[close])[:8]]
+        pick = rng.choice(close, size=k)
+        axis = rng.normal(size=(k, 3))
+        axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+        angle = np.radians(config.resample_rotation_deg) * rng.normal(size=k)
+        R0s.append(np.einsum("nij,njk->nik", _axis_angle(axis, angle), out["R"][pick]))
+        t0s.append(out["t"][pick] + rng.normal(scale=config.resample_translation, size=(k, 3)))
+        ts.append(np.full(k, ti))
+        os_.append(oidx[pick])
+    if not ts:
+        return None
+    return np.concatenate(R0s), np.concatenate(t0s), np.concatenate(ts), np.concatenate(os_)
+
+
 def _extra_pass(previous, template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config):
     """Optimise and filter more candidates; ``previous`` and the result are
     ``(out, tidx, oidx, accepted, qp)`` with the new rows appended."""
@@ -670,6 +705,13 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
         R0b, t0b = make_seeds(template_arrays, objects, retry, config.retry_seeds, rng, 0.5 * (lo + hi),
                               config.in_plane_rotations)
         tb, ob = np.repeat(retry[:, 0], config.retry_seeds), np.repeat(retry[:, 1], config.retry_seeds)
+        out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
+                                                    tb, ob, R0b, t0b, lo, hi, config)
+    near = _near_miss_seeds(out, qp, accepted, tidx, oidx, config, rng) if config.near_miss_seeds else None
+    if near is not None:
+        # A template whose closest poses sit just past a threshold (a wrap 1.3 mm off a bottle
+        # whose seeds all faced its cap) is in the right basin: seed around those poses.
+        R0b, t0b, tb, ob = near
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
                                                     tb, ob, R0b, t0b, lo, hi, config)
     if config.resample_seeds and accepted.any():
