@@ -164,6 +164,23 @@ def test_retry_picks_the_closest_pairs_of_templates_that_found_nothing():
     assert len(A._retry_pairs({"contact_error": err}, accepted, tidx, oidx, A.AlignConfig())) == 0
 
 
+def test_near_miss_pass_seeds_around_the_closest_poses_of_templates_that_found_nothing():
+    # Template 0 aligned; template 1 came within 1.5x of every threshold twice (rows 3, 5) and
+    # template 2 never came close: only template 1 is seeded, at the objects of its near misses.
+    tidx = np.array([0, 0, 1, 1, 1, 1, 2, 2])
+    oidx = np.array([0, 1, 0, 2, 1, 2, 0, 1])
+    cfg = A.AlignConfig(near_miss_seeds=6)
+    err = np.array([0, 0, 9, 1.2, 9, 1.4, 3, 4]) * cfg.max_contact_error
+    rng = np.random.default_rng(0)
+    out = {"contact_error": err, "normal_error": np.zeros(8), "penetration": np.zeros(8),
+           "R": np.tile(np.eye(3), (8, 1, 1)), "t": np.zeros((8, 3))}
+    accepted = np.array([True, False, False, False, False, False, False, False])
+    R0, t0, tb, ob = A._near_miss_seeds(out, np.zeros(8), accepted, tidx, oidx, cfg, rng)
+    assert tb.tolist() == [1] * 6 and set(ob.tolist()) == {2}
+    assert R0.shape == (6, 3, 3) and np.allclose(np.linalg.det(R0), 1.0) and t0.shape == (6, 3)
+    assert A._near_miss_seeds(out, np.zeros(8), accepted | (tidx == 1), tidx, oidx, cfg, rng) is None
+
+
 def test_adam_optimizer_runs(allegro, pinch_and_power):
     objs = [sphere(pinch_and_power[0].reference_object.size[0])]
     cfg = A.AlignConfig(optimizer="adam", steps=30, batch_size=8, qp_iters=50)

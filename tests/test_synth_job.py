@@ -40,7 +40,8 @@ def tiny_config(tmp: Path, **extra) -> Path:
         # Stage 1 loose (stage 2 applies the strict filters): enough candidates from few seeds;
         # one pass, no retry or resampling (the rest of the section is the quick start's).
         "align": {"max_contact_error": 0.005, "max_normal_error": 0.6, "max_penetration": 0.01, "max_qp_residual": 0.5,
-                  "steps": 40, "loss_collider_points": 96, "retry_seeds": 0, "resample_seeds": 0, "resample_pairs": 0,
+                  "steps": 40, "loss_collider_points": 96, "retry_seeds": 0, "near_miss_seeds": 0, "resample_seeds": 0,
+                  "resample_pairs": 0,
                   "keep_per_pair": 16},
     } | extra
     path = tmp / "job.yaml"

@@ -64,7 +64,7 @@ class GrowthConfig(_Strict):
 # (With 3 mm contacts the quick start validated 1,043 over 12 types; with 1 mm, 1,029 over 11.)
 QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, near_miss_seeds=48, resample_seeds=160,
                         resample_pairs=3,
-                        keep_per_pair=128, max_contact_error=1e-3, max_normal_error=0.5, max_penetration=5e-3,
+                        keep_per_pair=168, max_contact_error=1e-3, max_normal_error=0.5, max_penetration=5e-3,
                         max_qp_residual=0.75)
 
 # Sizing of ``--engine mjx`` (a GPU): MJX wants thousands of worlds per call and each call costs

@@ -22,7 +22,8 @@ File layout (``scenes/templates/allegro/03_medium_wrap.yaml``)::
 
 :func:`load_templates` checks every file against the hand: contact bodies must be hand bodies,
 each contact point within 3 mm of that body's collider surface at ``q``, the joints inside the
-hand's limits, the Feix id known and the name matching it. :func:`template_arrays` turns a list
+hand's limits, the Feix id known and the name matching it, and no collider more than 3 mm inside
+the template's reference object. :func:`template_arrays` turns a list
 of templates into the padded arrays stage 1 (:mod:`dexfactory.synth.align`) consumes.
 """
 
