@@ -61,7 +61,9 @@ class GrowthConfig(_Strict):
 # must meet the surface within the protocol's 1 mm; the normal, penetration and QP filters are
 # loose, since a rigid template matches a household object only approximately (wraps, pinches
 # on flat faces) and stage 2 applies the strict ones (1 mm penetration, QP residual 1e-3).
-# (With 3 mm contacts the quick start validated 1,043 over 12 types; with 1 mm, 1,029 over 11.)
+# (With 3 mm contacts the quick start validated 1,043 over 12 types; with 1 mm, 1,029 over 11.
+# Keeping all 168 poses a pair can yield, not 128, left round 0 ~740 candidates to spare: 1,007
+# validated over 11 types in 481 s; at 128 it fell short at 986 and a second round took 590 s.)
 QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, near_miss_seeds=48, resample_seeds=160,
                         resample_pairs=3,
                         keep_per_pair=168, max_contact_error=1e-3, max_normal_error=0.5, max_penetration=5e-3,
