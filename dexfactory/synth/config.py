@@ -85,9 +85,9 @@ def mjx_align_sizing(n: int) -> dict:
     than ``max_rounds``; jobs up to ~35K keep 2,048 seeds / 1,024 poses."""
     seeds = int(min(8192, max(2048, 2 ** round(math.log2(max(n, 1) / 12)))))
     return {**MJX_ALIGN_SIZING, "resample_seeds": seeds, "keep_per_pair": seeds // 2}
-# A chunk is one (object, scale) scene: on a GPU fewer, fuller batches pay, so the mjx scale
-# grid is twice as coarse (contacts move < 3 mm when snapped).
-MJX_REFINE_SIZING = dict(scale_step=0.1)
+# The scale grid (one scene per scale) is the CPU's 0.05 on a GPU too: a 0.1 grid moved a wrap's
+# contacts up to 2 mm when its scale snapped, and the Allegro large-diameter wrap then validated
+# 105 of 478 refined grasps on the cpu engine instead of 98 of 100 (17 of 2,824 on an H100).
 
 
 class SynthConfig(_Strict):
@@ -132,7 +132,6 @@ class SynthConfig(_Strict):
         mjx = data.get("engine") == "mjx"
         if mjx:
             data = {**MJX_SIZING, **data}
-            data["refine"] = {**MJX_REFINE_SIZING, **set_fields(data.get("refine"))}
         gpu = mjx_align_sizing(int(data.get("n", cls.model_fields["n"].default))) if mjx else {}
         data["align"] = {**QUICKSTART_ALIGN, **gpu, **set_fields(data.get("align"))}
         return data
