@@ -163,6 +163,31 @@ def test_killed_job_resumes_without_loss_or_duplicates(job):
     assert sorted(p.name for p in out.glob("grasps-*")) == sorted(s["file"] for s in resumed["shards"] if s["file"])
 
 
+def test_ctrl_c_stops_the_job_after_the_chunk_in_flight(job):
+    if len(load_manifest(job["out"])["shards"]) < 3:
+        pytest.skip("stage 1 gave the tiny job fewer than 3 chunks: nothing to stop in between")
+    out = job["tmp"] / "interrupted"
+    env = dict(os.environ, PYTHONHASHSEED="0")
+    proc = subprocess.Popen(_cli(job["cfg_path"], out), env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        try:
+            if json.loads((out / "manifest.json").read_text())["shards"]:
+                break
+        except (FileNotFoundError, json.JSONDecodeError):
+            pass
+        time.sleep(0.05)
+    assert proc.poll() is None, "the job finished before it could be interrupted: " + proc.stdout.read().decode()[-2000:]
+    os.kill(proc.pid, signal.SIGINT)
+    text = proc.communicate(timeout=300)[0].decode()
+    assert proc.returncode == 130, text[-2000:]
+    assert "run the same command again to resume" in text
+    partial = load_manifest(out)
+    assert not partial["complete"] and 0 < len(partial["shards"]) < len(load_manifest(job["out"])["shards"])
+    assert sorted(p.name for p in out.glob("grasps-*")) == sorted(s["file"] for s in partial["shards"] if s["file"])
+    assert not list(out.glob(".*tmp*")) and (out / "report.md").exists()
+
+
 def test_growth_turns_validated_grasps_into_next_generation_templates():
     from dexfactory.scene.hands import load_hand
     from dexfactory.synth.config import GrowthConfig

@@ -69,12 +69,17 @@ def _run(out, config_path, quiet, console, **overrides) -> None:
                     bar.update(task, completed=min(info["total_success"], cfg.n),
                                status=f"round {info['round']} chunk {info['chunk'] + 1}/{info['chunks']}: "
                                       f"{info['success']}/{info['candidates']} passed")
+                elif event == "interrupt":
+                    bar.update(task, status="stopping after this chunk (Ctrl-C again to stop now)")
                 elif event == "done":
                     bar.update(task, completed=min(info["total_success"], cfg.n), status="report written")
 
             summary = run_job(cfg, out, progress=progress)
     console.print(f"{summary.total_success} validated grasps ({summary.total_rows} refined) in {out} "
                   f"[{summary.seconds:.0f} s this run]; report: {Path(out) / 'report.md'}")
+    if summary.interrupted:
+        console.print("interrupted: run the same command again to resume")
+        raise typer.Exit(130)
 
 
 app = typer.Typer(help="Grasp synthesis.", add_completion=False)

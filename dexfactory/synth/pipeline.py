@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import hashlib
 import os
+import signal
+import threading
 import time
 from collections import defaultdict
 from dataclasses import dataclass, field
@@ -611,6 +613,40 @@ class JobSummary:
     rounds: int
     seconds: float
     complete: bool
+    interrupted: bool = False
+
+
+class StopAfterChunk:
+    """Ctrl-C (SIGINT) asks the job to stop once the chunk in flight is stored; a second one
+    interrupts at once.
+
+    An interrupt raised wherever the main thread happens to be can land inside a native
+    callback (MJX-Warp runs Warp from Python inside XLA's FFI calls): on an H100 that aborted the
+    process (``free(): invalid size``) instead of raising. Between chunks nothing native runs,
+    and the stored shards are what a restart resumes from. Only the main thread can own
+    signals; elsewhere this does nothing.
+    """
+
+    def __init__(self, notify: Callable):
+        self.notify = notify
+        self.requested = False
+        self._previous = None
+
+    def __enter__(self) -> "StopAfterChunk":
+        if threading.current_thread() is threading.main_thread():
+            self._previous = signal.signal(signal.SIGINT, self._handle)
+        return self
+
+    def _handle(self, signum, frame) -> None:
+        if self.requested:
+            signal.signal(signal.SIGINT, self._previous)
+            raise KeyboardInterrupt
+        self.requested = True
+        self.notify("interrupt")
+
+    def __exit__(self, *exc) -> None:
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
 
 
 def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None = None,
@@ -618,7 +654,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     """Run (or resume) the synthesis job into ``out``; writes shards, manifest and the report.
 
     ``progress(event, **info)`` is called as work proceeds (the CLI drives a rich display with
-    it). ``stop_after_chunks`` ends the run early after that many new chunks (tests).
+    it). ``stop_after_chunks`` ends the run early after that many new chunks (tests). Ctrl-C
+    stops it after the chunk in flight (:class:`StopAfterChunk`; ``interrupted`` in the summary).
     """
     from dexfactory.synth.report import write_report
 
@@ -627,54 +664,58 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
     notify = progress or (lambda event, **info: None)
     ctx = load_context(config)
-    try:
-        done = store.completed_chunks()
-        new_chunks = 0
-        rounds_run = 0
-        stopped = False
-        run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
-        prior_wall = float(store.manifest["state"].get("wall_seconds", 0.0))  # earlier (killed) runs
-        for r in range(config.max_rounds):
-            if store.manifest["total_success"] >= config.n:
-                break
-            templates = templates_for_round(ctx, store, r)
-            notify("round_start", round=r, templates=len(templates))
-            plan = plan_or_resume(ctx, store, r, templates)
-            rounds_run = r + 1
-            notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
-                   align_seconds=plan.align_seconds)
-            round_state = store.manifest["state"].setdefault("rounds", {})
-            round_state[str(r)] = {"templates": len(templates), "aligned": plan.aligned,
-                                   "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
-                                   "align_seconds": plan.align_seconds,
-                                   "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
-            for c in chunk_order(plan, store, r, config.probe_per_type):
-                if (r, c) in done:
-                    continue
-                if store.manifest["total_success"] >= config.n:
+    with StopAfterChunk(notify) as interrupt:
+        try:
+            done = store.completed_chunks()
+            new_chunks = 0
+            rounds_run = 0
+            stopped = False
+            run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
+            prior_wall = float(store.manifest["state"].get("wall_seconds", 0.0))  # earlier (killed) runs
+            for r in range(config.max_rounds):
+                if store.manifest["total_success"] >= config.n or interrupt.requested:
+                    stopped = stopped or interrupt.requested
                     break
-                t = time.perf_counter()
-                dead = dead_types(store, r, chunk_object(ctx, plan, c).id, config.prune_after)
-                cols, params, stats = process_chunk(ctx, plan, c, dead)
-                stats["seconds"] = time.perf_counter() - t
-                run_seconds += stats["seconds"]
-                store.append(cols, params, round=r, chunk=c, stats=stats,
-                             state={"run_seconds": run_seconds, "wall_seconds": prior_wall + time.perf_counter() - t_start})
-                new_chunks += 1
-                notify("chunk", round=r, chunk=c, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
-                       success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
-                       target=config.n, candidates=len(plan.chunks[c]), seconds=round(stats["seconds"], 2),
-                       **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
-                if stop_after_chunks is not None and new_chunks >= stop_after_chunks:
-                    stopped = True
+                templates = templates_for_round(ctx, store, r)
+                notify("round_start", round=r, templates=len(templates))
+                plan = plan_or_resume(ctx, store, r, templates)
+                rounds_run = r + 1
+                notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
+                       align_seconds=plan.align_seconds)
+                round_state = store.manifest["state"].setdefault("rounds", {})
+                round_state[str(r)] = {"templates": len(templates), "aligned": plan.aligned,
+                                       "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
+                                       "align_seconds": plan.align_seconds,
+                                       "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
+                for c in chunk_order(plan, store, r, config.probe_per_type):
+                    if (r, c) in done:
+                        continue
+                    if store.manifest["total_success"] >= config.n:
+                        break
+                    t = time.perf_counter()
+                    dead = dead_types(store, r, chunk_object(ctx, plan, c).id, config.prune_after)
+                    cols, params, stats = process_chunk(ctx, plan, c, dead)
+                    stats["seconds"] = time.perf_counter() - t
+                    run_seconds += stats["seconds"]
+                    wall = prior_wall + time.perf_counter() - t_start
+                    store.append(cols, params, round=r, chunk=c, stats=stats,
+                                 state={"run_seconds": run_seconds, "wall_seconds": wall})
+                    new_chunks += 1
+                    notify("chunk", round=r, chunk=c, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
+                           success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
+                           target=config.n, candidates=len(plan.chunks[c]), seconds=round(stats["seconds"], 2),
+                           **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
+                    if interrupt.requested or (stop_after_chunks is not None and new_chunks >= stop_after_chunks):
+                        stopped = True
+                        break
+                if stopped:
                     break
-            if stopped:
-                break
-    finally:
-        ctx.host_pool.close()
+        finally:
+            ctx.host_pool.close()
     complete = store.manifest["total_success"] >= config.n or (not stopped and rounds_run == config.max_rounds)
     store.update_state(complete=complete, wall_seconds=prior_wall + time.perf_counter() - t_start)
     write_report(out)
     notify("done", total_success=store.manifest["total_success"], total_rows=store.manifest["total_rows"])
     return JobSummary(out=out, total_rows=store.manifest["total_rows"], total_success=store.manifest["total_success"],
-                      rounds=rounds_run, seconds=time.perf_counter() - t_start, complete=complete)
+                      rounds=rounds_run, seconds=time.perf_counter() - t_start, complete=complete,
+                      interrupted=interrupt.requested)
