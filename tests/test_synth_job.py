@@ -125,23 +125,27 @@ def test_restart_with_other_config_is_a_data_error(job):
         run_job(cfg, job["out"])
 
 
+def _start_until_shards(cfg_path: Path, out: Path, env: dict, shards: int) -> subprocess.Popen:
+    """The CLI job started into ``out``, returned once its manifest lists ``shards`` shards."""
+    proc = subprocess.Popen(_cli(cfg_path, out), env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    deadline = time.time() + 300
+    while time.time() < deadline and proc.poll() is None:
+        try:
+            if len(json.loads((out / "manifest.json").read_text())["shards"]) >= shards:
+                break
+        except (FileNotFoundError, json.JSONDecodeError):
+            pass
+        time.sleep(0.05)
+    assert proc.poll() is None, "the job finished before it could be stopped: " + proc.stdout.read().decode()[-2000:]
+    return proc
+
+
 def test_killed_job_resumes_without_loss_or_duplicates(job):
     if len(load_manifest(job["out"])["shards"]) < 3:
         pytest.skip("stage 1 gave the tiny job fewer than 3 chunks: nothing to kill in between")
     out = job["tmp"] / "killed"
     env = dict(os.environ, PYTHONHASHSEED="0")
-    proc = subprocess.Popen(_cli(job["cfg_path"], out), env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    deadline = time.time() + 300
-    shards = 0
-    while time.time() < deadline and proc.poll() is None:
-        try:
-            shards = sum(1 for s in json.loads((out / "manifest.json").read_text())["shards"])
-        except (FileNotFoundError, json.JSONDecodeError):
-            shards = 0
-        if shards >= 2:
-            break
-        time.sleep(0.05)
-    assert proc.poll() is None, "the job finished before it could be killed: " + proc.stdout.read().decode()[-2000:]
+    proc = _start_until_shards(job["cfg_path"], out, env, 2)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     partial = load_manifest(out)
@@ -167,17 +171,7 @@ def test_ctrl_c_stops_the_job_after_the_chunk_in_flight(job):
     if len(load_manifest(job["out"])["shards"]) < 3:
         pytest.skip("stage 1 gave the tiny job fewer than 3 chunks: nothing to stop in between")
     out = job["tmp"] / "interrupted"
-    env = dict(os.environ, PYTHONHASHSEED="0")
-    proc = subprocess.Popen(_cli(job["cfg_path"], out), env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    deadline = time.time() + 300
-    while time.time() < deadline and proc.poll() is None:
-        try:
-            if json.loads((out / "manifest.json").read_text())["shards"]:
-                break
-        except (FileNotFoundError, json.JSONDecodeError):
-            pass
-        time.sleep(0.05)
-    assert proc.poll() is None, "the job finished before it could be interrupted: " + proc.stdout.read().decode()[-2000:]
+    proc = _start_until_shards(job["cfg_path"], out, dict(os.environ, PYTHONHASHSEED="0"), 1)
     os.kill(proc.pid, signal.SIGINT)
     text = proc.communicate(timeout=300)[0].decode()
     assert proc.returncode == 130, text[-2000:]

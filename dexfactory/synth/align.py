@@ -558,6 +558,17 @@ def _accept(out: dict, mask: np.ndarray, config: AlignConfig) -> tuple[np.ndarra
     return accepted, qp
 
 
+def _perturbed_poses(out: dict, pick: np.ndarray, config: AlignConfig, rng: np.random.Generator):
+    """Seeds (R0, t0) near the poses ``pick`` of ``out``: each turned about a random axis by a
+    normal angle (std ``resample_rotation_deg``) and shifted (std ``resample_translation``)."""
+    k = len(pick)
+    axis = rng.normal(size=(k, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    angle = np.radians(config.resample_rotation_deg) * rng.normal(size=k)
+    R0 = np.einsum("nij,njk->nik", _axis_angle(axis, angle), out["R"][pick])
+    return R0, out["t"][pick] + rng.normal(scale=config.resample_translation, size=(k, 3))
+
+
 def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray, config: AlignConfig,
                     rng: np.random.Generator):
     """``config.resample_seeds`` new seeds per (template, object) with accepted poses (each
@@ -580,12 +591,9 @@ def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.
         counts = {p: c for p, c in counts.items() if p in keep}
     for ti, oi in sorted(counts):
         rows = np.flatnonzero(accepted & (tidx == ti) & (oidx == oi))
-        pick = rng.choice(rows, size=k)
-        axis = rng.normal(size=(k, 3))
-        axis /= np.linalg.norm(axis, axis=1, keepdims=True)
-        angle = np.radians(config.resample_rotation_deg) * rng.normal(size=k)
-        R0s.append(np.einsum("nij,njk->nik", _axis_angle(axis, angle), out["R"][pick]))
-        t0s.append(out["t"][pick] + rng.normal(scale=config.resample_translation, size=(k, 3)))
+        R0, t0 = _perturbed_poses(out, rng.choice(rows, size=k), config, rng)
+        R0s.append(R0)
+        t0s.append(t0)
         ts.append(np.full(k, ti))
         os_.append(np.full(k, oi))
     return np.concatenate(R0s), np.concatenate(t0s), np.concatenate(ts), np.concatenate(os_)
@@ -626,11 +634,9 @@ def _near_miss_seeds(out: dict, qp: np.ndarray, accepted: np.ndarray, tidx: np.n
             continue
         close = close[np.argsort(score[close])[:8]]
         pick = rng.choice(close, size=k)
-        axis = rng.normal(size=(k, 3))
-        axis /= np.linalg.norm(axis, axis=1, keepdims=True)
-        angle = np.radians(config.resample_rotation_deg) * rng.normal(size=k)
-        R0s.append(np.einsum("nij,njk->nik", _axis_angle(axis, angle), out["R"][pick]))
-        t0s.append(out["t"][pick] + rng.normal(scale=config.resample_translation, size=(k, 3)))
+        R0, t0 = _perturbed_poses(out, pick, config, rng)
+        R0s.append(R0)
+        t0s.append(t0)
         ts.append(np.full(k, ti))
         os_.append(oidx[pick])
     if not ts:
