@@ -50,6 +50,26 @@ LIMIT_TOLERANCE = 1e-6     # rad: joint values this far outside a limit still co
 COLLIDER_GROUP = 3
 
 
+_PRIMITIVE_NAMES = {int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere", int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
+                    int(mujoco.mjtGeom.mjGEOM_BOX): "box"}
+
+
+def primitive_distance(kind: str, size, local: np.ndarray) -> np.ndarray | None:
+    """Signed distance (> 0 outside) of points (N, 3) in a primitive's own frame to a ``sphere``,
+    ``capsule`` or ``box`` of MuJoCo ``size``; None for any other kind."""
+    size = np.asarray(size, dtype=np.float64)
+    if kind == "sphere":
+        return np.linalg.norm(local, axis=-1) - size[0]
+    if kind == "capsule":
+        axis = np.zeros_like(local)
+        axis[:, 2] = np.clip(local[:, 2], -size[1], size[1])
+        return np.linalg.norm(local - axis, axis=-1) - size[0]
+    if kind == "box":
+        q = np.abs(local) - size
+        return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
+    return None
+
+
 class Contact(pydantic.BaseModel):
     """One template contact, hand root frame; ``normal`` points from the hand into the object."""
 
@@ -82,16 +102,9 @@ class ReferenceObject(pydantic.BaseModel):
         from dexfactory.scene.frames import quat_to_mat
 
         local = (np.asarray(points, dtype=np.float64) - self.pos) @ quat_to_mat(np.asarray(self.quat))
-        size = np.asarray(self.size, dtype=np.float64)
-        if self.kind == "sphere":
-            return np.linalg.norm(local, axis=-1) - size[0]
-        if self.kind == "capsule":
-            axis = np.zeros_like(local)
-            axis[:, 2] = np.clip(local[:, 2], -size[1], size[1])
-            return np.linalg.norm(local - axis, axis=-1) - size[0]
-        if self.kind == "box":
-            q = np.abs(local) - size
-            return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
+        dist = primitive_distance(self.kind, self.size, local)
+        if dist is not None:
+            return dist
         raise ConfigError(f"reference_object.kind {self.kind!r}: use sphere, capsule or box")
 
 
@@ -175,17 +188,10 @@ class HandGeometry:
         """Signed distance of root-frame points (N, 3) to one collider geom at the current q."""
         m, d = self.model, self.data
         local = (np.asarray(points) - d.geom_xpos[geom]) @ d.geom_xmat[geom].reshape(3, 3)
-        size = m.geom_size[geom]
         kind = m.geom_type[geom]
-        if kind == mujoco.mjtGeom.mjGEOM_SPHERE:
-            return np.linalg.norm(local, axis=-1) - size[0]
-        if kind == mujoco.mjtGeom.mjGEOM_CAPSULE:
-            axis = np.zeros_like(local)
-            axis[:, 2] = np.clip(local[:, 2], -size[1], size[1])
-            return np.linalg.norm(local - axis, axis=-1) - size[0]
-        if kind == mujoco.mjtGeom.mjGEOM_BOX:
-            q = np.abs(local) - size
-            return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
+        dist = primitive_distance(_PRIMITIVE_NAMES.get(int(kind), ""), m.geom_size[geom], local)
+        if dist is not None:
+            return dist
         raise ConfigError(f"hand {self.hand.name!r}: collider geom {geom} has type {kind}; "
                           "templates support sphere/capsule/box colliders")
 

@@ -32,7 +32,8 @@ from scipy.optimize import least_squares
 
 from dexfactory import taxonomy
 from dexfactory.scene.hands import load_hand
-from dexfactory.synth.templates import Contact, HandGeometry, ReferenceObject, Template, save_template
+from dexfactory.synth.templates import (Contact, HandGeometry, ReferenceObject, Template, primitive_distance,
+                                         save_template)
 
 GAP = 2e-4            # m: fingers stop this far from the primitive
 TOUCH = 1.5e-3        # m: a body within this distance is a template contact
@@ -203,15 +204,7 @@ class Builder:
 
     def sdf(self, points):
         """Signed distance (> 0 outside) of points (N, 3) to the primitive."""
-        local = (np.asarray(points, float) - self.pos) @ self.R
-        if self.kind == "sphere":
-            return np.linalg.norm(local, axis=1) - self.size[0]
-        if self.kind == "capsule":
-            axis = np.zeros_like(local)
-            axis[:, 2] = np.clip(local[:, 2], -self.size[1], self.size[1])
-            return np.linalg.norm(local - axis, axis=1) - self.size[0]
-        q = np.abs(local) - self.size
-        return np.linalg.norm(np.maximum(q, 0.0), axis=1) + np.minimum(q.max(axis=1), 0.0)
+        return primitive_distance(self.kind, self.size, (np.asarray(points, float) - self.pos) @ self.R)
 
     def surface_point(self, direction, along=None):
         """Point on the primitive surface in ``direction`` from its centre (capsule: at ``along``)."""
