@@ -630,23 +630,25 @@ class StopAfterChunk:
     def __init__(self, notify: Callable):
         self.notify = notify
         self.requested = False
+        self._installed = threading.current_thread() is threading.main_thread()
         self._previous = None
 
     def __enter__(self) -> "StopAfterChunk":
-        if threading.current_thread() is threading.main_thread():
+        if self._installed:
             self._previous = signal.signal(signal.SIGINT, self._handle)
         return self
 
     def _handle(self, signum, frame) -> None:
         if self.requested:
-            signal.signal(signal.SIGINT, self._previous)
+            # ``signal.signal`` reports None for a handler not set from Python.
+            signal.signal(signal.SIGINT, self._previous or signal.default_int_handler)
             raise KeyboardInterrupt
         self.requested = True
         self.notify("interrupt")
 
     def __exit__(self, *exc) -> None:
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
+        if self._installed:
+            signal.signal(signal.SIGINT, self._previous or signal.default_int_handler)
 
 
 def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None = None,
