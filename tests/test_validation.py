@@ -54,6 +54,48 @@ def test_early_stop_gives_the_same_labels(allegro, tennis_ball, example_groups):
     assert both[0].steps < both[1].steps  # the failed open-hand grasp stopped early
 
 
+def test_settled_grasps_stop_early_with_the_full_tests_labels(allegro, tennis_ball, example_groups):
+    g = example_groups[("allegro", "tennis_ball")].grasps
+    full, settled = (disturbance_test(allegro, tennis_ball, g, replicas=0, protocol=ValidationProtocol(settle_stop=s))
+                     for s in (False, True))
+    assert full.success.any()  # held grasps are what settle stop cuts short
+    assert np.array_equal(full.success, settled.success)
+    assert settled.steps < full.steps
+    # A held object barely moves after it settles: its maxima are the full test's, to creep.
+    held = full.disp < 0.05
+    np.testing.assert_allclose(settled.disp[held], full.disp[held], atol=1e-3)
+
+
+@pytest.mark.parametrize("motion, stops", [
+    ("rest", True),        # still for two checks in a row
+    ("creep_fast", False),  # 1 mm/s: over the 0.3 mm/s limit
+    ("speeding_up", False),  # under the limit but faster each check: a slip on its way
+    ("finger_moving", False),
+])
+def test_settle_watch(allegro, tennis_ball, motion, stops):
+    from dexfactory.scene.assemble import assemble
+    from dexfactory.sim import State
+    from dexfactory.validate.disturbance import _SettleWatch
+
+    scene = assemble(allegro, tennis_ball)
+    protocol = ValidationProtocol()
+    a, v = scene.object_qpos_adr, scene.object_dof_adr
+    state = State.initial(scene.model, scene.initial_qpos(np.zeros((1, scene.dof))), ctrl=np.zeros((1, scene.dof)))
+    watch = _SettleWatch(scene, state, protocol)
+    speeds = {"rest": [0.0, 0.0, 0.0], "creep_fast": [1e-3] * 3, "speeding_up": [1e-5, 1e-4, 2.5e-4],
+              "finger_moving": [0.0, 0.0, 0.0]}[motion]
+    done = False
+    for speed in speeds:
+        qpos, qvel = state.qpos.copy(), state.qvel.copy()
+        qpos[:, a] += speed * watch.interval
+        qvel[:, v] = speed
+        if motion == "finger_moving":
+            qvel[:, scene.hand_dof_adr[0]] = 0.1
+        state = State(qpos, qvel, state.act, state.ctrl, state.mocap_pos, state.mocap_quat)
+        done = watch.done(np.array([0]), state, np.zeros(1), np.zeros(1), remaining_s=1.0)[0]
+    assert done == stops
+
+
 def test_hard_variant_is_not_easier(allegro, tennis_ball, example_groups):
     g = example_groups[("allegro", "tennis_ball")].grasps
     normal = disturbance_test(allegro, tennis_ball, g, replicas=0)

@@ -42,10 +42,11 @@ def _mjx():
 # new compile of every phase (15-38 s a scene on an H200, whatever the batch). As pytree
 # leaves they are arguments instead: all scales of an object share one compile. MJX-Warp only
 # hands these arrays to its kernels (checked: same rollouts as the static model, to the bit);
-# MJX-JAX reads mesh data at trace time, so it keeps them static.
+# MJX-JAX reads mesh data at trace time, so it keeps them static. (mujoco-mjx 4.1 added the
+# mesh BVH's node order, ``bvh_nodeid``, which a scale reorders: a kernel argument too.)
 SCALE_ARRAYS = ("mesh_vert", "mesh_normal", "mesh_face", "mesh_graph", "mesh_pos")
 SCALE_ARRAYS_WARP = ("dof_length", "mesh_polymap", "mesh_polynormal", "mesh_polyvert", "mesh_polyvertadr",
-                     "mesh_polyvertnum")
+                     "mesh_polyvertnum", "bvh_nodeid")
 
 
 # Contacts a world's constraint rows are sized for (MJX-Warp; see MjxBackend._pool_sizes).
@@ -69,8 +70,9 @@ def _leaf_model_types():
     from mujoco.mjx._src import types as mjx_types
     from mujoco.mjx.warp import types as mjxw_types
 
+    present = {f.name for f in dataclasses.fields(mjxw_types.ModelWarp)}  # bvh_nodeid: 4.1 on
     impl_cls = type("ModelWarpScaleLeaves", (mjxw_types.ModelWarp,),
-                    {"__annotations__": {k: jax.Array for k in SCALE_ARRAYS_WARP}})
+                    {"__annotations__": {k: jax.Array for k in SCALE_ARRAYS_WARP if k in present}})
     model_cls = type("ModelScaleLeaves", (mjx_types.Model,), {
         "__annotations__": {**{k: jax.Array for k in SCALE_ARRAYS}, "_impl": impl_cls},
         # Model.impl looks its type up exactly; the subclass is still MJX-Warp.
@@ -155,10 +157,11 @@ class MjxBackend:
         self.compile_cache = enable_compile_cache()
         # A new batch size costs MJX-Warp seconds of XLA compile, MJX-JAX minutes on a CPU.
         self.cheap_resize = impl == "warp"
-        # Early stop keeps stopped worlds in the batch until the live ones are under a quarter
-        # of it: every new batch size is a compile per scene, and a GPU runs a few more worlds
-        # for little.
-        self.compact_below = 0.25
+        # Early stop keeps stopped worlds in the batch until the live ones are under half of
+        # it: every new batch size is a compile per scene (cached on disk for later jobs), but
+        # at tens of thousands of worlds a GPU's cost grows with the batch. Held grasps settle
+        # and stop in the first second of a push, so most push batches shrink once or twice.
+        self.compact_below = 0.5
         self.naconmax_per_world = naconmax_per_world
         self.njmax = njmax
         # Smallest padded batch: on a GPU a few dozen worlds cost what one does; on a CPU

@@ -27,7 +27,7 @@ import pydantic
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
 from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
-from dexfactory.scene.frames import quat_angle_deg
+from dexfactory.scene.frames import quat_angle_deg, quat_conj, quat_mul
 from dexfactory.sim import Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
@@ -50,6 +50,20 @@ class ValidationProtocol(pydantic.BaseModel):
     max_rotation_deg: float = 15.0
     hard: bool = False  # halves sliding friction, torsional x0.1 (Dexonomy's hard mode)
     early_stop: bool = True  # stop a push world once it failed (engines with cheap_resize)
+    # ...and once it has settled (with early_stop). The pushes hold every input constant, so an
+    # object at rest stays at rest; held grasps mostly creep at a fraction of a mm/s instead.
+    # A world stops as passed after ``settle_checks`` checks in a row at which, over the last
+    # check interval, its object moved slower than ``settle_speed`` and turned slower than
+    # ``settle_spin_deg`` (and does so at that instant), moved no faster than in the interval
+    # before (creep that speeds up is a slip on its way), and its hand joints are still, and
+    # when creeping at those rates to the end of the push would keep it within the limits.
+    # Against the full 2 s on 1,434 quick-start grasps (3 worlds each): 1 of 4,302 labels
+    # differed and the test ran 55% of the steps (docs/architecture.md).
+    settle_stop: bool = True
+    settle_speed: float = 0.0003  # m/s
+    settle_spin_deg: float = 0.3  # deg/s
+    settle_joint_speed: float = 0.01  # rad/s, every hand joint (a closing finger changes the grip)
+    settle_checks: int = 2  # consecutive settled checks before a world stops
 
     def effective_physics(self) -> PhysicsOptions:
         if not self.hard:
@@ -110,6 +124,40 @@ def _object_motion(scene: Scene, qpos: np.ndarray, pos0=np.zeros(3)) -> tuple[np
     return disp, rot
 
 
+class _SettleWatch:
+    """Per push world: the object's pose and travel at the last check, and how many checks in
+    a row it has been settled (see ``ValidationProtocol.settle_stop``)."""
+
+    def __init__(self, scene: Scene, start: State, protocol: ValidationProtocol):
+        self.scene, self.protocol = scene, protocol
+        a = scene.object_qpos_adr
+        self.pose = start.qpos[:, a : a + 7].copy()
+        self.travel = np.full(start.n_worlds, np.inf)
+        self.count = np.zeros(start.n_worlds, dtype=int)
+        self.interval = protocol.check_every * scene.model.opt.timestep
+
+    def done(self, rows: np.ndarray, state: State, max_disp: np.ndarray, max_rot: np.ndarray,
+             remaining_s: float) -> np.ndarray:
+        """Update push worlds ``rows`` (now in ``state``); True where one has settled for good."""
+        p, sc = self.protocol, self.scene
+        a, v = sc.object_qpos_adr, sc.object_dof_adr
+        pose = state.qpos[:, a : a + 7]
+        travel = np.linalg.norm(pose[:, :3] - self.pose[rows, :3], axis=1)
+        turned = quat_angle_deg(quat_mul(quat_conj(self.pose[rows, 3:]), pose[:, 3:]))
+        speed = np.linalg.norm(state.qvel[:, v : v + 3], axis=1)
+        spin = np.degrees(np.linalg.norm(state.qvel[:, v + 3 : v + 6], axis=1))
+        joints = np.abs(state.qvel[:, sc.hand_dof_adr]).max(axis=1)
+        still = ((travel < p.settle_speed * self.interval) & (speed < p.settle_speed)
+                 & (turned < p.settle_spin_deg * self.interval) & (spin < p.settle_spin_deg)
+                 & (joints < p.settle_joint_speed)
+                 & (travel <= self.travel[rows] * (1.0 + 1e-3) + 1e-7)  # creep not speeding up
+                 & (max_disp + remaining_s * p.settle_speed < p.max_translation)
+                 & (max_rot + remaining_s * p.settle_spin_deg < p.max_rotation_deg))
+        self.pose[rows], self.travel[rows] = pose, travel
+        self.count[rows] = np.where(still, self.count[rows] + 1, 0)
+        return self.count[rows] >= p.settle_checks
+
+
 def _scene_for(hand, obj, scale: float, protocol: ValidationProtocol, cache: dict) -> Scene:
     key = (getattr(hand, "name", id(hand)), obj.id, round(float(scale), 6), protocol.hard)
     if key not in cache:
@@ -166,33 +214,37 @@ def run_disturbance(
     max_disp = np.zeros(6 * w)
     max_rot = np.zeros(6 * w)
     if protocol.early_stop and backend.cheap_resize:
-        # ``running``: the push worlds in the batch; ``live`` marks those that have not failed.
-        # A failed world's maxima stop at the check that failed it; the batch drops the failed
-        # worlds once the live ones are under ``compact_below`` of it.
+        # ``running``: the push worlds in the batch; ``live`` marks those that have neither
+        # failed nor settled. A stopped world's maxima stop at the check that stopped it; the
+        # batch drops the stopped worlds once the live ones are under ``compact_below`` of it.
         running = np.flatnonzero(~np.repeat(bad_approach, 6))
         max_disp[np.repeat(bad_approach, 6)] = np.inf
         current = pushed.take(running)
         live = np.ones(running.size, dtype=bool)
         compact_below = getattr(backend, "compact_below", 1.0)
-        for _ in range(n_checks):
+        settle = _SettleWatch(scene, pushed, protocol) if protocol.settle_stop else None
+        for check in range(n_checks):
             if not live.any():
                 break
             sched = Schedule((Phase("push", protocol.check_every, object_force=forces[running]),))
             rr = backend.run(scene, sched, current, push_params.take(running))
             steps += running.size * protocol.check_every
-            d, a = _object_motion(scene, rr.final.qpos)
+            d, rot = _object_motion(scene, rr.final.qpos)
             d[rr.diverged] = np.inf
             rows = running[live]
             max_disp[rows] = np.maximum(max_disp[rows], d[live])
-            max_rot[rows] = np.maximum(max_rot[rows], a[live])
-            live &= (d < protocol.max_translation) & (a < protocol.max_rotation_deg)
+            max_rot[rows] = np.maximum(max_rot[rows], rot[live])
+            live &= (d < protocol.max_translation) & (rot < protocol.max_rotation_deg)
+            if settle is not None:
+                remaining_s = (n_checks - 1 - check) * settle.interval
+                live &= ~settle.done(running, rr.final, max_disp[running], max_rot[running], remaining_s)
             current = rr.final
             if live.sum() < compact_below * running.size:
                 current = current.take(np.flatnonzero(live))
                 running = running[live]
                 live = live[live]
             elif live.any() and not live.all():
-                # Failed worlds stay only to keep the batch size: they take over a live world's
+                # Stopped worlds stay only to keep the batch size: they take over a live world's
                 # state and push, so a flung or diverged object cannot hold the solver at its
                 # iteration limit for the whole batch. (Only live rows are ever read.)
                 filler = np.where(live, np.arange(running.size), np.flatnonzero(live)[0])
