@@ -111,10 +111,13 @@ SPECS = [
 # above the palm and 1 cm towards the fingers, where the fingers wrap it on every phalanx and
 # the thumb touches it with its medial and distal links. Sizes follow household
 # objects within the 0.8-1.2 scale range: the large-diameter wrap a wine bottle / soda can
-# (r 38 / 33 mm), index extension a marker (r 9.5 mm), lateral a coin (2 mm thick, 24 mm across).
+# (r 38 / 33 mm), index extension a marker (r 9.5 mm), lateral a coin (2 mm thick, 24 mm across),
+# the small-diameter wrap a marker (r 9.5 mm: at r 16 mm no household object matched its
+# contacts within 1 mm, and stage 1 accepted no pose).
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
+        2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.0095)},
         16: {"size": (0.01, 0.0012, 0.01)},
         17: {"size": (0.011, 0.09), "pos": (0.0, 0.0, 0.011), "thumb_touch": True},
     },
