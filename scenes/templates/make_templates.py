@@ -113,13 +113,21 @@ SPECS = [
 # objects within the 0.8-1.2 scale range: the large-diameter wrap a wine bottle / soda can
 # (r 38 / 33 mm), index extension a marker (r 9.5 mm), lateral a coin (2 mm thick, 24 mm across),
 # the small-diameter wrap a marker (r 9.5 mm: at r 16 mm no household object matched its
-# contacts within 1 mm, and stage 1 accepted no pose).
+# contacts within 1 mm, and stage 1 accepted no pose), the adducted-thumb wrap a water bottle at
+# 0.8 scale (r 26.5 mm; at r 24 mm nothing matched within 1 mm; at r 28 mm the thumb slid onto
+# the capsule's end cap, past the bottle's body).
+# LEAP: its palm pad in front of the finger bases is 6.5 mm lower than the palm frame, so the
+# small-diameter wrap's marker-sized capsule (r 9.5 mm, as on the Allegro) rests on that pad.
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.0095)},
+        4: {"size": (0.0265, 0.09), "pos": (0.0, 0.0, 0.0265)},
         16: {"size": (0.01, 0.0012, 0.01)},
         17: {"size": (0.011, 0.09), "pos": (0.0, 0.0, 0.011), "thumb_touch": True},
+    },
+    "leap": {
+        2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
     },
 }
 
