@@ -118,6 +118,10 @@ SPECS = [
 # the capsule's end cap, past the bottle's body).
 # LEAP: its palm pad in front of the finger bases is 6.5 mm lower than the palm frame, so the
 # small-diameter wrap's marker-sized capsule (r 9.5 mm, as on the Allegro) rests on that pad.
+# LEAP's fingers stand 45 mm apart, so a power-sphere ball (r 36 mm) centred on the middle
+# finger is out of the straight ring finger's reach (11 mm gap; it curled to its limits beside
+# the ball), and index and thumb, both on the -y side, pushed the ball out towards the ring
+# side. Adducted 0.5 rad the ring wraps the ball with its medial and distal links.
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
@@ -128,6 +132,7 @@ HAND_SPECS = {
     },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
+        11: {"abduction": {"ring": -0.5}},
     },
 }
 

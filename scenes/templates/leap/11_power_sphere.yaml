@@ -2,7 +2,7 @@ hand: leap
 feix_id: 11
 name: Power Sphere
 generation: 0
-q: [1.265599, 0.0, 0.363653, 1.474071, 1.145462, 0.0, 0.645594, 0.942799, 2.142734, 0.0, 1.797734, 1.954734, 0.227793, 1.080037,
+q: [1.265599, 0.0, 0.363653, 1.474071, 1.145462, 0.0, 0.645594, 0.942799, 1.520698, -0.5, 0.0, 0.949941, 0.227793, 1.080037,
   1.144191, 0.855616]
 contacts:
 - body: palm
@@ -26,10 +26,16 @@ contacts:
 - body: mf_ds
   point: [-0.012459, 0.0228, 0.099791]
   normal: [-0.595051, -0.011045, -0.803612]
+- body: rf_md
+  point: [-0.014909, 0.052174, 0.078412]
+  normal: [-0.527364, -0.822497, -0.213039]
+- body: rf_ds
+  point: [-0.02283, 0.04487, 0.096792]
+  normal: [-0.308551, -0.620707, -0.720777]
 - body: th_ds
   point: [-0.040134, -0.00356, 0.09517]
   normal: [0.169467, 0.717161, -0.675989]
-required_groups: [index, middle, thumb, palm]
+required_groups: [index, middle, ring, thumb, palm]
 source: scenes/templates/make_templates.py (sphere [0.036], palm)
 reference_object:
   kind: sphere
