@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Pack what a GPU machine without network needs to run benchmarks/synth.py on MJX-Warp, into
+# git-ignored folders at the repository root, in pieces that fit 64 MiB transfers:
+#   .whl/  CPython 3.12 wheels the CUDA image lacks (mujoco-core, mujoco-mjx, trimesh, pydantic)
+#   .wx/   warp-lang's files without warp-clang.so (Warp's CPU compiler; CUDA kernels compile
+#          through NVRTC inside warp.so) and its examples: one tar.xz (83 MB for 1.20.1, the
+#          wheel is 150 MB) split in 34 MB parts
+#   .wk/   MJX-Warp's CUDA kernels built ahead of time (dexfactory build-warp-kernels)
+# Usage (repository root, with the project's venv active): bash benchmarks/remote/pack.sh
+set -euo pipefail
+cd "$(git rev-parse --show-toplevel)"
+MUJOCO=${MUJOCO:-$(python -c "import mujoco; print(mujoco.__version__)")}
+WARP=${WARP:-$(python -c "import warp; print(warp.__version__)")}
+for d in .whl .wx .wk; do grep -qx "/$d/" .git/info/exclude 2>/dev/null || echo "/$d/" >> .git/info/exclude; done
+plat=(--platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 --platform manylinux_2_27_x86_64
+      --platform manylinux_2_28_x86_64 --platform manylinux_2_34_x86_64)
+get() { python -m pip download -q --no-deps --only-binary=:all: --python-version 3.12 --implementation cp "${plat[@]}" "$@"; }
+rm -rf .whl .wx .wk && mkdir -p .whl .wx .wk
+get -d .whl "mujoco-core==$MUJOCO" "mujoco-mjx==$MUJOCO" trimesh pydantic pydantic-core annotated-types typing-inspection
+tmp=$(mktemp -d)
+get -d "$tmp" "warp-lang==$WARP"
+(cd "$tmp" && mkdir x && cd x && unzip -q ../warp_lang-*.whl && rm -rf warp/bin/warp-clang.so warp/examples warp/tests \
+  && tar cf - . | xz -6 -T0 > ../warp.tar.xz)
+split -b 34000000 -d "$tmp/warp.tar.xz" .wx/part
+dexfactory build-warp-kernels --arch "${ARCH:-90}" --cache-dir "$tmp/kernels"
+tar czf .wk/warpcache.tgz -C "$tmp/kernels" .
+echo "$WARP" > .wk/warp-version
+rm -rf "$tmp"
+du -sh .whl .wx .wk
