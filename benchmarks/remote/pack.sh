@@ -22,8 +22,9 @@ get -d "$tmp" "warp-lang==$WARP"
 (cd "$tmp" && mkdir x && cd x && unzip -q ../warp_lang-*.whl && rm -rf warp/bin/warp-clang.so warp/examples warp/tests \
   && tar cf - . | xz -6 -T0 > ../warp.tar.xz)
 split -b 34000000 -d "$tmp/warp.tar.xz" .wx/part
+ls .wx/part[0-9]* | wc -l > .wx/parts  # setup.sh waits for all of them
 dexfactory build-warp-kernels --arch "${ARCH:-90}" --cache-dir "$tmp/kernels"
 tar czf .wk/warpcache.tgz -C "$tmp/kernels" .
 echo "$WARP" > .wk/warp-version
 rm -rf "$tmp"
-du -sh .whl .wx .wk
+du -sh .whl .wx .wk; echo "warp parts: $(cat .wx/parts)"
