@@ -74,3 +74,8 @@ def quat_angle_deg(quat: np.ndarray) -> np.ndarray:
     q = np.asarray(quat, dtype=np.float64)
     w = np.clip(np.abs(q[..., 0]) / np.maximum(np.linalg.norm(q, axis=-1), 1e-12), 0.0, 1.0)
     return np.degrees(2.0 * np.arccos(w))
+
+
+def angle_between_deg(quat_a: np.ndarray, quat_b: np.ndarray) -> np.ndarray:
+    """Angle (deg) of the rotation taking orientations ``quat_a`` to ``quat_b`` (..., 4)."""
+    return quat_angle_deg(quat_mul(quat_conj(quat_a), quat_b))

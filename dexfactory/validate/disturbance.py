@@ -27,7 +27,7 @@ import pydantic
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
 from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
-from dexfactory.scene.frames import quat_angle_deg, quat_conj, quat_mul
+from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
 from dexfactory.sim import Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
@@ -143,7 +143,7 @@ class _SettleWatch:
         a, v = sc.object_qpos_adr, sc.object_dof_adr
         pose = state.qpos[:, a : a + 7]
         travel = np.linalg.norm(pose[:, :3] - self.pose[rows, :3], axis=1)
-        turned = quat_angle_deg(quat_mul(quat_conj(self.pose[rows, 3:]), pose[:, 3:]))
+        turned = angle_between_deg(self.pose[rows, 3:], pose[:, 3:])
         speed = np.linalg.norm(state.qvel[:, v : v + 3], axis=1)
         spin = np.degrees(np.linalg.norm(state.qvel[:, v + 3 : v + 6], axis=1))
         joints = np.abs(state.qvel[:, sc.hand_dof_adr]).max(axis=1)

@@ -17,7 +17,7 @@ import numpy as np
 
 from dexfactory.randomize import WorldParams, nominal
 from dexfactory.scene.assemble import assemble
-from dexfactory.scene.frames import quat_angle_deg, quat_between, quat_conj, quat_mul, rotate
+from dexfactory.scene.frames import angle_between_deg, quat_between, quat_mul, rotate
 from dexfactory.sim import Phase, Schedule, State, make_backend
 from dexfactory.validate.disturbance import Grasps, ValidationProtocol
 
@@ -88,7 +88,7 @@ def lift_test(
         rise = q_end[:, a + 2] - obj_pos[:, 2]
         # Object relative to the hand: it should have moved with the mocap root by `lift`.
         slip_i = np.linalg.norm(q_end[:, a : a + 3] - (obj_pos + np.array([0.0, 0.0, lift])), axis=1)
-        rot_i = quat_angle_deg(quat_mul(quat_conj(q_end[:, a + 3 : a + 7]), obj_quat))
+        rot_i = angle_between_deg(q_end[:, a + 3 : a + 7], obj_quat)
         ok = (slip_i < protocol.max_translation) & (rot_i < protocol.max_rotation_deg) & ~r.diverged
         success[idx], height[idx], slip[idx], rot[idx] = ok, rise, slip_i, rot_i
     return LiftResult(success=success, lift_height=height, slip=slip, rot_deg=rot)
