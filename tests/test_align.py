@@ -98,7 +98,7 @@ def test_batched_equals_per_candidate(allegro, pinch_and_power):
     oa = A.ObjectArrays.from_objects(objs)
     rng = np.random.default_rng(3)
     pairs = np.array([[0, 0], [1, 1]], np.int64)
-    R0, t0 = A.make_seeds(arrays, objs, pairs, 3, rng, 1.0, 3)
+    R0, t0 = A.make_seeds(arrays, objs, pairs, 3, lambda t, o: rng, 1.0, 3)
     tidx = oidx = np.repeat([0, 1], 3)
     batched = A.optimise_candidates(arrays, oa, tidx, oidx, R0, t0, 0.8, 1.2, CFG)
     for i in (0, 4):
@@ -175,10 +175,10 @@ def test_near_miss_pass_seeds_around_the_closest_poses_of_templates_that_found_n
     out = {"contact_error": err, "normal_error": np.zeros(8), "penetration": np.zeros(8),
            "R": np.tile(np.eye(3), (8, 1, 1)), "t": np.zeros((8, 3))}
     accepted = np.array([True, False, False, False, False, False, False, False])
-    R0, t0, tb, ob = A._near_miss_seeds(out, np.zeros(8), accepted, tidx, oidx, cfg, rng)
+    R0, t0, tb, ob = A._near_miss_seeds(out, np.zeros(8), accepted, tidx, oidx, cfg, lambda t, o: rng)
     assert tb.tolist() == [1] * 6 and set(ob.tolist()) == {2}
     assert R0.shape == (6, 3, 3) and np.allclose(np.linalg.det(R0), 1.0) and t0.shape == (6, 3)
-    assert A._near_miss_seeds(out, np.zeros(8), accepted | (tidx == 1), tidx, oidx, cfg, rng) is None
+    assert A._near_miss_seeds(out, np.zeros(8), accepted | (tidx == 1), tidx, oidx, cfg, lambda t, o: rng) is None
 
 
 def test_adam_optimizer_runs(allegro, pinch_and_power):
@@ -195,7 +195,7 @@ def test_padded_batches_compile_one_size(allegro, pinch_and_power):
     objs = [sphere(t.reference_object.size[0], f"ball_{t.feix_id}") for t in pinch_and_power]
     oa = A.ObjectArrays.from_objects(objs)
     pairs = np.array([[0, 0], [1, 1]], np.int64)
-    R0, t0 = A.make_seeds(arrays, objs, pairs, 3, np.random.default_rng(3), 1.0, 3)
+    R0, t0 = A.make_seeds(arrays, objs, pairs, 3, lambda t, o: np.random.default_rng(3), 1.0, 3)
     tidx = oidx = np.repeat([0, 1], 3)
     padded = CFG.model_copy(update={"batch_size": 24, "pad_batches": True})
     before = A._optimise_chunk._cache_size()
@@ -206,3 +206,22 @@ def test_padded_batches_compile_one_size(allegro, pinch_and_power):
         assert len(out["t"]) == n
         for key in ("t", "s", "contact_error"):
             np.testing.assert_allclose(out[key], plain[key][:n], atol=2e-5)
+
+
+def test_a_pairs_candidates_do_not_depend_on_the_other_templates_and_objects_in_the_job(
+        allegro, pinch_and_power, result):
+    """Seeds come from the pair's names, not from one stream shared by the job: the power sphere
+    on its ball finds the same poses whether or not the pinch template and its ball are aligned
+    alongside (reversed order, too)."""
+    both, objs = result
+    alone = A.align(allegro, pinch_and_power[:1], objs[:1], n_seeds=8, seed=0, scale_range=(0.8, 1.2), config=CFG)
+    swapped = A.align(allegro, pinch_and_power[::-1], objs[::-1], n_seeds=8, seed=0, scale_range=(0.8, 1.2),
+                      config=CFG)
+    rows_both = (both.template_index == 0) & (both.object_index == 0)
+    rows_swapped = (swapped.template_index == 1) & (swapped.object_index == 1)
+    assert rows_both.sum() == len(alone) == rows_swapped.sum() == 8
+    for key in ("object_quat", "object_pos", "object_scale", "contact_error"):
+        np.testing.assert_allclose(getattr(both, key)[rows_both], getattr(alone, key), atol=1e-5)
+        np.testing.assert_allclose(getattr(both, key)[rows_both], getattr(swapped, key)[rows_swapped], atol=1e-5)
+    other_seed = A.align(allegro, pinch_and_power[:1], objs[:1], n_seeds=8, seed=1, scale_range=(0.8, 1.2), config=CFG)
+    assert not np.allclose(other_seed.object_quat, alone.object_quat, atol=1e-3)  # a ball's pose is its spin

@@ -60,9 +60,11 @@ compilation serves every call with the same template/object padding.
 
 from __future__ import annotations
 
+import hashlib
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 from functools import partial
-from typing import Literal, Sequence
+from typing import Literal
 
 import jax
 import jax.numpy as jnp
@@ -425,25 +427,44 @@ def grasp_centre(points: np.ndarray, normals: np.ndarray, reg: float = 0.05) -> 
     return np.linalg.solve(A, b)
 
 
+PairRng = Callable[[int, int], np.random.Generator]  # (template index, object index or -1) -> generator
+
+
+def pair_generators(seed: int, template_keys: Sequence[str],
+                    object_keys: Sequence[str]) -> Callable[[str, int, int], np.random.Generator]:
+    """``rng(pass_, template, object)`` → a generator for one pass over one (template, object)
+    pair (``object`` -1: the whole template), seeded from the job seed and the pair's *names*.
+
+    One shared stream would make a pair's seeds depend on every pair drawn before it, so adding
+    a type to a job changed what stage 1 found for the others (the adducted-thumb template
+    aligned in a job of its own and nowhere in the quick start)."""
+    def rng(pass_: str, ti: int, oi: int) -> np.random.Generator:
+        label = f"{seed}/{pass_}/{template_keys[ti]}/{object_keys[oi] if oi >= 0 else '*'}"
+        return np.random.default_rng(int.from_bytes(hashlib.sha256(label.encode()).digest()[:8], "little"))
+    return rng
+
+
 def make_seeds(template_arrays: TemplateArrays, objects: Sequence, pairs: np.ndarray, n_seeds: int,
-               rng: np.random.Generator, scale: float, in_plane_rotations: int):
+               rng: PairRng, scale: float, in_plane_rotations: int):
     """Initial rotations R0 (N, 3, 3) and translations t0 (N, 3) for each (template, object) pair.
 
     Rotation: a random object surface point's outward normal turned onto -approach (that surface
     faces the palm), then one of ``in_plane_rotations`` spins about the approach axis.
     Translation: the object's bounding-box centre on the template's :func:`grasp_centre`.
-    ``pairs (M, 2)`` = (template index, object index); returns M * n_seeds candidates, pair-major.
+    ``pairs (M, 2)`` = (template index, object index); ``rng(t, o)`` gives each pair's generator.
+    Returns M * n_seeds candidates, pair-major.
     """
     n_rot = min(in_plane_rotations, n_seeds)
     n_pts = -(-n_seeds // n_rot)
     R0s, t0s = [], []
     for ti, oi in pairs:
-        pts, nrm = objects[oi].surface_samples(n_pts, rng, scale=1.0)
+        gen = rng(int(ti), int(oi))
+        pts, nrm = objects[oi].surface_samples(n_pts, gen, scale=1.0)
         a = template_arrays.approach[ti]
         m = template_arrays.mask[ti]
         target = grasp_centre(template_arrays.contacts[ti][m], template_arrays.normals[ti][m])
         R_face = _rotation_between(nrm, np.tile(-a, (n_pts, 1)))           # (n_pts, 3, 3)
-        angles = 2 * np.pi * (np.arange(n_rot) / n_rot) + rng.uniform(0, 2 * np.pi / n_rot)
+        angles = 2 * np.pi * (np.arange(n_rot) / n_rot) + gen.uniform(0, 2 * np.pi / n_rot)
         R_spin = _axis_angle(np.tile(a, (n_rot, 1)), angles)                 # (n_rot, 3, 3)
         R0 = np.einsum("rij,pjk->prik", R_spin, R_face).reshape(-1, 3, 3)[:n_seeds]
         centre = objects[oi].bounds(1.0).mean(axis=0) * scale
@@ -570,7 +591,7 @@ def _perturbed_poses(out: dict, pick: np.ndarray, config: AlignConfig, rng: np.r
 
 
 def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray, config: AlignConfig,
-                    rng: np.random.Generator):
+                    rng: PairRng):
     """``config.resample_seeds`` new seeds per (template, object) with accepted poses (each
     template's ``config.resample_pairs`` best pairs if set): an accepted pose turned by a random
     rotation (std ``resample_rotation_deg``) and shifted (std ``resample_translation``)."""
@@ -591,7 +612,8 @@ def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.
         counts = {p: c for p, c in counts.items() if p in keep}
     for ti, oi in sorted(counts):
         rows = np.flatnonzero(accepted & (tidx == ti) & (oidx == oi))
-        R0, t0 = _perturbed_poses(out, rng.choice(rows, size=k), config, rng)
+        gen = rng(ti, oi)
+        R0, t0 = _perturbed_poses(out, gen.choice(rows, size=k), config, gen)
         R0s.append(R0)
         t0s.append(t0)
         ts.append(np.full(k, ti))
@@ -615,7 +637,7 @@ def _retry_pairs(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.nda
 
 
 def _near_miss_seeds(out: dict, qp: np.ndarray, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray,
-                     config: AlignConfig, rng: np.random.Generator):
+                     config: AlignConfig, rng: PairRng):
     """Seeds around the closest poses of templates with no accepted pose: ``near_miss_seeds`` per
     template, each a pose scoring below ``near_miss_score`` (its worst error / threshold ratio;
     1 = on a threshold) turned and shifted as in the resampling pass. Empty when none is close."""
@@ -633,8 +655,9 @@ def _near_miss_seeds(out: dict, qp: np.ndarray, accepted: np.ndarray, tidx: np.n
         if len(close) == 0:
             continue
         close = close[np.argsort(score[close])[:8]]
-        pick = rng.choice(close, size=k)
-        R0, t0 = _perturbed_poses(out, pick, config, rng)
+        gen = rng(int(ti), -1)
+        pick = gen.choice(close, size=k)
+        R0, t0 = _perturbed_poses(out, pick, config, gen)
         R0s.append(R0)
         t0s.append(t0)
         ts.append(np.full(k, ti))
@@ -694,11 +717,14 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     if template_arrays is None:
         from dexfactory.synth.templates import template_arrays as build_template_arrays
         template_arrays = build_template_arrays(hand, templates)
-    rng = np.random.default_rng(seed)
+    from dexfactory.synth.templates import template_id
+
+    rng = pair_generators(seed, [template_id(t) for t in templates], [o.id for o in objects])
     pairs = compatible_pairs(template_arrays, objects, hi, slack=2 * config.max_contact_error)
     if len(pairs) == 0:
         return _empty_result(template_arrays.mask.shape[1])
-    R0, t0 = make_seeds(template_arrays, objects, pairs, n_seeds, rng, 0.5 * (lo + hi), config.in_plane_rotations)
+    R0, t0 = make_seeds(template_arrays, objects, pairs, n_seeds, partial(rng, "first"), 0.5 * (lo + hi),
+                        config.in_plane_rotations)
     tidx = np.repeat(pairs[:, 0], n_seeds)
     oidx = np.repeat(pairs[:, 1], n_seeds)
     out = _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config)
@@ -708,12 +734,13 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     if len(retry):
         # A template with few seeds per pair can miss its basins everywhere (one surface point per
         # pair at 8 seeds); try its most promising pairs again before giving up on its type.
-        R0b, t0b = make_seeds(template_arrays, objects, retry, config.retry_seeds, rng, 0.5 * (lo + hi),
+        R0b, t0b = make_seeds(template_arrays, objects, retry, config.retry_seeds, partial(rng, "retry"), 0.5 * (lo + hi),
                               config.in_plane_rotations)
         tb, ob = np.repeat(retry[:, 0], config.retry_seeds), np.repeat(retry[:, 1], config.retry_seeds)
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
                                                     tb, ob, R0b, t0b, lo, hi, config)
-    near = _near_miss_seeds(out, qp, accepted, tidx, oidx, config, rng) if config.near_miss_seeds else None
+    near = (_near_miss_seeds(out, qp, accepted, tidx, oidx, config, partial(rng, "near_miss"))
+            if config.near_miss_seeds else None)
     if near is not None:
         # A template whose closest poses sit just past a threshold (a wrap 1.3 mm off a bottle
         # whose seeds all faced its cap) is in the right basin: seed around those poses.
@@ -723,7 +750,7 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     if config.resample_seeds and accepted.any():
         # Second pass: a pair that aligned once tends to align again near that pose, while most
         # pairs never align at all; spend the extra seeds where the first pass found a basin.
-        R0b, t0b, tb, ob = _resample_seeds(out, accepted, tidx, oidx, config, rng)
+        R0b, t0b, tb, ob = _resample_seeds(out, accepted, tidx, oidx, config, partial(rng, "resample"))
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
                                                     tb, ob, R0b, t0b, lo, hi, config)
     mask = template_arrays.mask[tidx]
