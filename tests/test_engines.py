@@ -132,12 +132,12 @@ def test_padded_batches_cover_every_row_in_few_sizes():
     assert sizes == {64, 256, 1024}
 
 
-def test_mjx_compile_cache_defaults_and_opt_out(monkeypatch, tmp_path):
-    """The mjx engine turns on JAX's persistent compile cache (a resumed job loads its compiled
-    phases) unless the user chose a cache dir or set DEXFACTORY_JAX_CACHE to ''."""
+def test_compile_cache_defaults_and_opt_out(monkeypatch, tmp_path):
+    """Jobs and the mjx engine turn on JAX's persistent compile cache (a resumed job loads its
+    compiled phases) unless the user chose a cache dir or set DEXFACTORY_JAX_CACHE to ''."""
     import jax
 
-    from dexfactory.sim.mjx import enable_compile_cache
+    from dexfactory.compile_cache import enable_compile_cache
 
     before = jax.config.jax_compilation_cache_dir
     try:

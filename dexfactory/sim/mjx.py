@@ -11,16 +11,15 @@ from __future__ import annotations
 import dataclasses
 import functools
 import importlib.util
-import os
 from collections import OrderedDict
 from dataclasses import replace
-from pathlib import Path
 
 import jax
 import jax.numpy as jnp
 import mujoco
 import numpy as np
 
+from dexfactory.compile_cache import enable_compile_cache
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import WorldParams
 from dexfactory.sim.schedule import (Phase, Rollout, Schedule, State, bucket, check_schedule, phase_xfrc,
@@ -91,25 +90,6 @@ def scale_arrays_as_leaves(mx):
 
     impl = impl_cls(**fields(mx._impl, SCALE_ARRAYS_WARP))
     return model_cls(**{**fields(mx, SCALE_ARRAYS), "_impl": impl})
-
-
-def enable_compile_cache() -> str | None:
-    """Point JAX's persistent compilation cache at ``~/.cache/dexfactory/jax`` unless the user
-    chose one (``JAX_COMPILATION_CACHE_DIR``) or turned it off (``DEXFACTORY_JAX_CACHE=""``).
-
-    On an H100 over half of a synthesis job's time after its first chunk was compiling (once per
-    object and batch size); a second or resumed job on the machine loads those executables
-    instead (on this CPU the tiny mjx job ran 212 s, then 181 s, with the same grasps).
-    Returns the directory in use (None = off).
-    """
-    current = jax.config.jax_compilation_cache_dir
-    if current:
-        return current
-    path = os.environ.get("DEXFACTORY_JAX_CACHE", str(Path.home() / ".cache" / "dexfactory" / "jax"))
-    if not path:
-        return None
-    jax.config.update("jax_compilation_cache_dir", path)
-    return path
 
 
 def warp_available() -> bool:

@@ -30,6 +30,7 @@ import mujoco
 import numpy as np
 
 from dexfactory import __version__
+from dexfactory.compile_cache import enable_compile_cache
 from dexfactory.data.shards import ShardStore, read_shard
 from dexfactory.synth.config import SynthConfig
 from dexfactory.synth.refine import REJECT_REASONS, RefineInputs, place_hand, refine
@@ -662,6 +663,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     from dexfactory.synth.report import write_report
 
     t_start = time.perf_counter()
+    enable_compile_cache()  # a second or resumed job loads stage 1's and the engines' compiles
     out = Path(out)
     store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
     notify = progress or (lambda event, **info: None)
