@@ -61,6 +61,9 @@ class Spec:
     side_pad: bool = False                     # anchor on the radial (-y) side of the link, not the pad
     thumb_touch: bool = False                  # thumb distal must touch (capsule: its straight part); the
                                                # thumb target is only a preference
+    pad_axis: tuple | None = None              # pad-anchored capsule: its axis direction (palm frame,
+                                               # projected off the pad normal); None = along the finger
+    pad_slide: float = 0.0                     # pad-anchored capsule: moved this far (m) along its axis
 
 
 SPECS = [
@@ -116,6 +119,19 @@ SPECS = [
 # contacts within 1 mm, and stage 1 accepted no pose), the adducted-thumb wrap a water bottle at
 # 0.8 scale (r 26.5 mm; at r 24 mm nothing matched within 1 mm; at r 28 mm the thumb slid onto
 # the capsule's end cap, past the bottle's body).
+# Writing tripod: along the index finger the pen (r 2.8 mm: the thumb stopped the shrink there)
+# touched only the index and thumb tips, 26 mm off the middle finger; the squeeze already turned
+# it 5 deg and the pushes rolled it about its own axis or swung it about the pinch (over 15 deg
+# in 157 of 162 refined pens). Tilted 28 deg towards the middle finger, as a pen leans on the
+# middle finger in the human grasp, its shaft rests on the curled middle distal link 5 cm below
+# the pinch, and slid 46.5 mm down its axis its end rests on the palm by the middle knuckle
+# (grown grasps with that rest validated 100%). The middle finger is curled to where it touches
+# (closing, it would stop on its base link, which the pen's end nearly touches). The pinch
+# solved for r 6.7 mm leaves the thumb touching at r 4.5 mm, a ballpoint pen's.
+# Palmar pinch: a 7.4 mm slab (shrunk from 12 mm) matched only the wooden spoon and a mug
+# handle, which the approach knocked away (17 of 42 refined moved over 1 cm), and its index and
+# thumb contacts were 66 deg off the slab normal, outside the friction cone; sized to the 2 cm
+# wooden cube (half 10.4 mm after the shrink) the pads face each other 28 deg off the normal.
 # LEAP: its palm pad in front of the finger bases is 6.5 mm lower than the palm frame, so the
 # small-diameter wrap's marker-sized capsule (r 9.5 mm, as on the Allegro) rests on that pad.
 # LEAP's fingers stand 45 mm apart, so a power-sphere ball (r 36 mm) centred on the middle
@@ -127,8 +143,12 @@ HAND_SPECS = {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.0095)},
         4: {"size": (0.0265, 0.09), "pos": (0.0, 0.0, 0.0265)},
+        9: {"size": (0.01, 0.01, 0.012)},
         16: {"size": (0.01, 0.0012, 0.01)},
         17: {"size": (0.011, 0.09), "pos": (0.0, 0.0, 0.011), "thumb_touch": True},
+        20: {"size": (0.0067, 0.066), "pad_axis": (0.0, -0.47, 0.88), "pad_slide": -0.0465,
+             "fingers": {"index": "tip", "middle": "curl", "ring": "curl"},
+             "preset": {"index": 0.35, "middle": 0.745, "ring": 0.55}},
     },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
@@ -500,10 +520,14 @@ def build(hand, spec: Spec):
         q = solve_pinch(hand, b, q, anchor_flex, thumb_idx, anchors, 2 * size[thin], side)
         p, n, along = anchor_frame(hand, b, q, anchors, side)
         quat = primitive_quat(spec.kind, n, along, side, to_root)
+        if spec.kind == "capsule" and spec.pad_axis is not None:
+            quat = _capsule_quat(_project(to_root(spec.pad_axis), n))
+
+        slide = _mat(quat)[:, 2] * spec.pad_slide if spec.kind == "capsule" else np.zeros(3)
 
         def thumb_clear(t):  # thumb gap with the primitive's thin size t, resting on the anchors
             size[thin] = t
-            b.set_primitive(spec.kind, size, p + n * (t + GAP), quat)
+            b.set_primitive(spec.kind, size, p + n * (t + GAP) + slide, quat)
             return thumb_gap(hand, b, q)
 
         # Shrink the primitive until the thumb just touches it (bisection: the gap is not linear
@@ -516,7 +540,7 @@ def build(hand, spec: Spec):
                     mid = 0.5 * (lo + hi)
                     lo, hi = (mid, hi) if thumb_clear(mid) >= 0 else (lo, mid)
             thumb_clear(lo)
-        centre = p + n * (size[thin] + GAP)
+        centre = p + n * (size[thin] + GAP) + slide
         spec = Spec(**{**spec.__dict__, "size": tuple(size)})
     b.set_primitive(spec.kind, spec.size, centre, quat)
 
