@@ -127,6 +127,10 @@ def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
         at_limit = np.isclose(res.pregrasp_q[i], info.lower) | np.isclose(res.pregrasp_q[i], info.upper)
         assert dist[info.tip_collider].min() >= 0.04 - 1e-6 or at_limit.any()
         assert res.pregrasp_clearance[i] == pytest.approx(dist[info.tip_collider].min(), abs=1e-6)
+        # Never less clear than the grasp itself (a linearised opening step can overshoot into the object).
+        place_hand(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.grasp_q[i])
+        at_grasp, _, _ = _collider_distances(scene, d, info, 0.05, which=info.tip_collider)
+        assert res.pregrasp_clearance[i] >= at_grasp[info.tip_collider].min() - 1e-9
         assert np.all(res.pregrasp_q[i] >= info.lower - 1e-9) and np.all(res.pregrasp_q[i] <= info.upper + 1e-9)
 
 

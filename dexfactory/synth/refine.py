@@ -513,13 +513,17 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
     target = config.pregrasp_clearance
     q = q.copy()
     jacp = np.zeros((3, m.nv))
-    clear = 0.0
-    for _ in range(config.pregrasp_iterations):
+    best_q, best_clear = q.copy(), -np.inf
+    # Every iterate is measured, the last step's too, and the clearest one is returned with its own
+    # clearance: a step is a linearised jump (rad) that can land a link inside the object.
+    for it in range(config.pregrasp_iterations + 1):
         place_hand(scene, data, root_pos, root_quat, q)
         dist, hand_pt, obj_pt = _collider_distances(scene, data, info, target + 0.01, which=info.tip_collider)
         d_f = dist[info.tip_collider]
         clear = float(d_f.min()) if len(d_f) else target
-        if clear >= target:
+        if clear > best_clear:
+            best_q, best_clear = q.copy(), clear
+        if clear >= target or it == config.pregrasp_iterations:
             break
         dq = np.zeros(m.nv)
         for i in np.flatnonzero(info.tip_collider & (dist < target)):
@@ -541,4 +545,4 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
         if np.allclose(q_new, q, atol=1e-6):
             break
         q = q_new
-    return q, clear
+    return best_q, best_clear
