@@ -170,3 +170,40 @@ def test_host_pool_workers_leave_ctrl_c_to_the_job(pinch, monkeypatch):
     finally:
         pool.close()
     assert ignored.all()
+
+
+def test_approach_path_from_the_pregrasp_stays_out_of_the_object(pinch, refined):
+    """The test closes the hand on the straight joint path pregrasp -> grasp: no finger collider
+    may be 1 mm deeper in the object on it than at the grasp. A pregrasp with the index curled
+    *into* the object (its path starts inside) has that finger's opening cut back."""
+    from dexfactory.synth.refine import _clear_approach
+
+    inputs, res = refined
+    scene = pinch["scene"]
+    info = scene_info(scene)
+    d = mujoco.MjData(scene.model)
+    cfg = RefineConfig()
+    hand = scene.hand
+    index = [hand.joint_names.index(j) for j in hand.config.fingers["index"].joints]
+    finger_cols = info.finger_collider
+
+    def deepest_cut(i, pre):
+        place_hand(scene, d, res.root_pos[i], res.root_quat[i], res.grasp_q[i])
+        at_grasp, _, _ = _collider_distances(scene, d, info, 0.01, which=finger_cols)
+        worst = -np.inf
+        for a in np.arange(cfg.approach_checks) / cfg.approach_checks:
+            place_hand(scene, d, res.root_pos[i], res.root_quat[i], pre + a * (res.grasp_q[i] - pre))
+            dist, _, _ = _collider_distances(scene, d, info, 0.01, which=finger_cols)
+            worst = max(worst, float(np.max((np.minimum(at_grasp, 0.0) - dist)[finger_cols])))
+        return worst  # > 1 mm: the path cuts deeper than the grasp
+
+    for i in range(len(inputs)):
+        assert deepest_cut(i, res.pregrasp_q[i]) <= 1e-3 + 1e-9
+        into = res.grasp_q[i].copy()
+        into[index[1:]] = np.minimum(into[index[1:]] + 0.6, info.upper[index[1:]])  # flex further
+        assert deepest_cut(i, into) > 1e-3
+        q, clear = _clear_approach(scene, d, info, res.root_pos[i], res.root_quat[i], res.grasp_q[i], into, cfg)
+        assert deepest_cut(i, q) <= 1e-3 + 1e-9
+        assert np.abs(q[index] - res.grasp_q[i][index]).max() < 0.5 * np.abs(into[index] - res.grasp_q[i][index]).max()
+        others = np.setdiff1d(np.arange(hand.dof), index)
+        np.testing.assert_allclose(q[others], into[others])  # the other fingers' paths were clear

@@ -41,6 +41,9 @@ class RefineConfig(_Strict):
     squeeze_normal_force: float = pydantic.Field(2.0, gt=0, description="N: the strongest QP contact force at squeeze")
     pregrasp_clearance: float = pydantic.Field(0.04, gt=0, description="m: fingers opened until this clear")
     pregrasp_iterations: int = pydantic.Field(10, ge=1, description="opening steps (J^T n) at most")
+    approach_checks: int = pydantic.Field(
+        10, ge=0, description="points on the straight pregrasp -> grasp joint path at which no finger link may "
+        "cut into the object (1 mm deeper than at the grasp); a finger that does opens less (0 = no check)")
     scale_step: float = pydantic.Field(0.05, gt=0, description="stage-1 scales snap to this grid (one scene per scale)")
     scale_range: tuple[float, float] | None = pydantic.Field(
         None, description="stage-1 scale search range; None = the randomisation preset's object_scale (or 1)")

@@ -17,7 +17,9 @@ within 2 mm, or a contact-force QP residual above 1e-3. Survivors get
   ``squeeze_normal_force`` newtons; K the actuator kp ("inverse P control", Dexonomy);
 - ``pregrasp_q``: the fingers opened along J^T n (moving their closest points straight away
   from the object) until the colliders of each finger's last two links are
-  ``pregrasp_clearance`` (4 cm) clear, or their joint limits stop them.
+  ``pregrasp_clearance`` (4 cm) clear, or their joint limits stop them. The test closes the
+  hand along the straight joint path from pregrasp to grasp, so a finger whose links would cut
+  into the object on that path (``approach_checks`` points) opens less (:func:`_clear_approach`).
 """
 
 from __future__ import annotations
@@ -381,6 +383,9 @@ def _squeeze_pregrasp_rows(scene, root_pos, root_quat, grasp_q, hand_pts, bodies
         place_hand(scene, data, root_pos[i], root_quat[i], grasp_q[i])
         squeeze_q[i] = _squeeze(scene, data, info, grasp_q[i], hand_pts[i], bodies[i], forces[i], mask[i], config)
         pregrasp_q[i], clearance[i] = _pregrasp(scene, data, info, root_pos[i], root_quat[i], grasp_q[i], config)
+        if config.approach_checks:
+            pregrasp_q[i], clearance[i] = _clear_approach(scene, data, info, root_pos[i], root_quat[i], grasp_q[i],
+                                                          pregrasp_q[i], config)
     return squeeze_q, pregrasp_q, clearance
 
 
@@ -546,3 +551,60 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
             break
         q = q_new
     return best_q, best_clear
+
+
+# Fractions of a finger's opening tried, widest first, when its approach path cuts the object.
+APPROACH_OPENINGS = (1.0, 0.75, 0.5, 0.35, 0.25, 0.15, 0.1, 0.05, 0.0)
+
+
+def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q, pregrasp_q,
+                    config) -> tuple[np.ndarray, float]:
+    """Shrink each finger's opening until its straight joint path to the grasp stays out of the object.
+
+    The opening is a per-link jump away from the object, but the test closes the fingers along
+    the straight line between the two joint vectors, and a thumb thrown from one joint limit to
+    another sweeps its tip through the object on the way (LEAP's large-diameter wrap: 20 mm deep
+    at 62 % of the path, the bottle knocked 24 mm / 24 deg before any push). At
+    ``approach_checks`` points of the path, every collider of a finger must stay no deeper than
+    at the grasp (or 0) less 1 mm; a finger that fails tries ``APPROACH_OPENINGS`` of its
+    opening in turn (0 = it starts at the grasp). Fingers are independent chains, so all of them
+    are checked at once. Returns the pregrasp and its last-two-link clearance.
+    """
+    fingers = scene.hand.fingers
+    joint_index = {name: i for i, name in enumerate(scene.hand.joint_names)}
+    finger_joints = [np.array([joint_index[j] for j in scene.hand.config.fingers[f].joints]) for f in fingers]
+    finger_cols = [info.collider_group == info.group_names.index(f) for f in fingers]
+    watched = np.any(finger_cols, axis=0)
+    place_hand(scene, data, root_pos, root_quat, grasp_q)
+    at_grasp, _, _ = _collider_distances(scene, data, info, 0.01, which=watched)
+    floor = np.minimum(at_grasp, 0.0) - 1e-3
+    opening = np.ones(len(fingers))
+    pending = np.ones(len(fingers), bool)
+    fractions = np.arange(config.approach_checks) / config.approach_checks  # 0 = pregrasp, grasp excluded
+    for scale in APPROACH_OPENINGS:
+        if not pending.any():
+            break
+        opening[pending] = scale
+        q_open = grasp_q.copy()
+        for f in range(len(fingers)):
+            q_open[finger_joints[f]] += opening[f] * (pregrasp_q[finger_joints[f]] - grasp_q[finger_joints[f]])
+        if scale == 0.0:
+            break  # at the grasp already: nothing left to sweep
+        cuts = np.zeros(len(fingers), bool)
+        check = np.any([finger_cols[f] for f in np.flatnonzero(pending)], axis=0)
+        for a in fractions:
+            place_hand(scene, data, root_pos, root_quat, q_open + a * (grasp_q - q_open))
+            dist, _, _ = _collider_distances(scene, data, info, 0.01, which=check)
+            deep = check & (dist < floor)
+            cuts |= np.array([bool(np.any(deep & cols)) for cols in finger_cols])
+            if np.all(cuts[pending]):
+                break
+        pending &= cuts
+    q = grasp_q.copy()
+    for f in range(len(fingers)):
+        q[finger_joints[f]] += opening[f] * (pregrasp_q[finger_joints[f]] - grasp_q[finger_joints[f]])
+    place_hand(scene, data, root_pos, root_quat, q)
+    dist, _, _ = _collider_distances(scene, data, info, config.pregrasp_clearance + 0.01, which=info.tip_collider)
+    d_tip = dist[info.tip_collider]
+    return q, float(d_tip.min()) if len(d_tip) else config.pregrasp_clearance
+
