@@ -174,7 +174,7 @@ def test_host_pool_workers_leave_ctrl_c_to_the_job(pinch, monkeypatch):
 
 def test_approach_path_from_the_pregrasp_stays_out_of_the_object(pinch, refined):
     """The test closes the hand on the straight joint path pregrasp -> grasp: no finger collider
-    may be 1 mm deeper in the object on it than at the grasp. A pregrasp with the index curled
+    may be ``approach_cut_depth`` deeper in the object on it than at the grasp. A pregrasp with the index curled
     *into* the object (its path starts inside) has that finger's opening cut back."""
     from dexfactory.synth.refine import _clear_approach
 
@@ -195,15 +195,15 @@ def test_approach_path_from_the_pregrasp_stays_out_of_the_object(pinch, refined)
             place_hand(scene, d, res.root_pos[i], res.root_quat[i], pre + a * (res.grasp_q[i] - pre))
             dist, _, _ = _collider_distances(scene, d, info, 0.01, which=finger_cols)
             worst = max(worst, float(np.max((np.minimum(at_grasp, 0.0) - dist)[finger_cols])))
-        return worst  # > 1 mm: the path cuts deeper than the grasp
+        return worst  # > approach_cut_depth: the path cuts deeper than the grasp
 
     for i in range(len(inputs)):
-        assert deepest_cut(i, res.pregrasp_q[i]) <= 1e-3 + 1e-9
+        assert deepest_cut(i, res.pregrasp_q[i]) <= cfg.approach_cut_depth + 1e-9
         into = res.grasp_q[i].copy()
         into[index[1:]] = np.minimum(into[index[1:]] + 0.6, info.upper[index[1:]])  # flex further
-        assert deepest_cut(i, into) > 1e-3
+        assert deepest_cut(i, into) > cfg.approach_cut_depth
         q, clear = _clear_approach(scene, d, info, res.root_pos[i], res.root_quat[i], res.grasp_q[i], into, cfg)
-        assert deepest_cut(i, q) <= 1e-3 + 1e-9
+        assert deepest_cut(i, q) <= cfg.approach_cut_depth + 1e-9
         assert np.abs(q[index] - res.grasp_q[i][index]).max() < 0.5 * np.abs(into[index] - res.grasp_q[i][index]).max()
         others = np.setdiff1d(np.arange(hand.dof), index)
         np.testing.assert_allclose(q[others], into[others])  # the other fingers' paths were clear

@@ -43,7 +43,13 @@ class RefineConfig(_Strict):
     pregrasp_iterations: int = pydantic.Field(10, ge=1, description="opening steps (J^T n) at most")
     approach_checks: int = pydantic.Field(
         10, ge=0, description="points on the straight pregrasp -> grasp joint path at which no finger link may "
-        "cut into the object (1 mm deeper than at the grasp); a finger that does opens less (0 = no check)")
+        "cut into the object (approach_cut_depth deeper than at the grasp); a finger that does opens less (0 = no check)")
+    # LEAP's thumb thrown between joint limits swept 20 mm through a bottle and knocked it before
+    # any push. Grazes matter too, on small objects: with 4 mm the LEAP quick start fell from
+    # 1,037 validated over 12 types to 1,017 over 11 (tip pinch 68 -> 26 of 74, large diameter
+    # 84 -> 61 of 85), while the Allegro one rose from 1,019 to 1,029 (the adducted-thumb wraps'
+    # thumbs graze a water bottle 1.4-3 mm harmlessly: 41 -> 51 of 51).
+    approach_cut_depth: float = pydantic.Field(0.001, ge=0, description="m: deepest allowed cut on the approach path")
     scale_step: float = pydantic.Field(0.05, gt=0, description="stage-1 scales snap to this grid (one scene per scale)")
     scale_range: tuple[float, float] | None = pydantic.Field(
         None, description="stage-1 scale search range; None = the randomisation preset's object_scale (or 1)")

@@ -19,7 +19,7 @@ within 2 mm, or a contact-force QP residual above 1e-3. Survivors get
   from the object) until the colliders of each finger's last two links are
   ``pregrasp_clearance`` (4 cm) clear, or their joint limits stop them. The test closes the
   hand along the straight joint path from pregrasp to grasp, so a finger whose links would cut
-  into the object on that path (``approach_checks`` points) opens less (:func:`_clear_approach`).
+  over 1 mm into the object on that path (``approach_checks`` points) opens less (:func:`_clear_approach`).
 """
 
 from __future__ import annotations
@@ -566,7 +566,7 @@ def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q,
     another sweeps its tip through the object on the way (LEAP's large-diameter wrap: 20 mm deep
     at 62 % of the path, the bottle knocked 24 mm / 24 deg before any push). At
     ``approach_checks`` points of the path, every collider of a finger must stay no deeper than
-    at the grasp (or 0) less 1 mm; a finger that fails tries ``APPROACH_OPENINGS`` of its
+    at the grasp (or 0) less ``approach_cut_depth`` (1 mm); a finger that fails tries ``APPROACH_OPENINGS`` of its
     opening in turn (0 = it starts at the grasp). Fingers are independent chains, so all of them
     are checked at once. Returns the pregrasp and its last-two-link clearance.
     """
@@ -577,7 +577,7 @@ def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q,
     watched = np.any(finger_cols, axis=0)
     place_hand(scene, data, root_pos, root_quat, grasp_q)
     at_grasp, _, _ = _collider_distances(scene, data, info, 0.01, which=watched)
-    floor = np.minimum(at_grasp, 0.0) - 1e-3
+    floor = np.minimum(at_grasp, 0.0) - config.approach_cut_depth
     opening = np.ones(len(fingers))
     pending = np.ones(len(fingers), bool)
     fractions = np.arange(config.approach_checks) / config.approach_checks  # 0 = pregrasp, grasp excluded
