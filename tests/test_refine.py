@@ -202,7 +202,7 @@ def test_approach_path_from_the_pregrasp_stays_out_of_the_object(pinch, refined)
         into = res.grasp_q[i].copy()
         into[index[1:]] = np.minimum(into[index[1:]] + 0.6, info.upper[index[1:]])  # flex further
         assert deepest_cut(i, into) > cfg.approach_cut_depth
-        q, clear = _clear_approach(scene, d, info, res.root_pos[i], res.root_quat[i], res.grasp_q[i], into, cfg)
+        q, _ = _clear_approach(scene, d, info, res.root_pos[i], res.root_quat[i], res.grasp_q[i], into, 0.0, cfg)
         assert deepest_cut(i, q) <= cfg.approach_cut_depth + 1e-9
         assert np.abs(q[index] - res.grasp_q[i][index]).max() < 0.5 * np.abs(into[index] - res.grasp_q[i][index]).max()
         others = np.setdiff1d(np.arange(hand.dof), index)

@@ -150,6 +150,7 @@ class _SceneInfo:
     group_bodies: list[np.ndarray]  # body ids per group
     finger_collider: np.ndarray  # bool per collider: on a finger (not the palm)
     tip_collider: np.ndarray  # bool per collider: on a finger's last two links (what the pregrasp opens)
+    joint_group: np.ndarray  # (dof,) contact-group index of each hand joint's finger (-1 = none)
     dof_adr: np.ndarray
     qpos_adr: np.ndarray
     kp: np.ndarray  # (dof,)
@@ -177,9 +178,13 @@ def scene_info(scene) -> _SceneInfo:
     finger = (collider_group != palm) & (collider_body != root)
     distal = {scene.body_id(b) for f, bodies in groups.items() if f != "palm" for b in bodies[-2:]}
     tip = finger & np.isin(collider_body, sorted(distal))
+    joint_group = np.full(len(scene.hand.joint_names), -1, dtype=int)
+    for f, cfg in scene.hand.config.fingers.items():
+        joint_group[[scene.hand.joint_names.index(j) for j in cfg.joints]] = names.index(f)
     return _SceneInfo(
         colliders=colliders, collider_body=collider_body, collider_group=collider_group,
         group_names=names, group_bodies=group_bodies, finger_collider=finger, tip_collider=tip,
+        joint_group=joint_group,
         dof_adr=np.asarray(scene.hand_dof_adr, dtype=int), qpos_adr=np.asarray(scene.hand_qpos_adr, dtype=int),
         kp=np.asarray(scene.nominal_kp, dtype=float)[np.asarray(scene.actuator_ids)],
         lower=np.asarray(scene.hand.lower, dtype=float), upper=np.asarray(scene.hand.upper, dtype=float),
@@ -385,7 +390,7 @@ def _squeeze_pregrasp_rows(scene, root_pos, root_quat, grasp_q, hand_pts, bodies
         pregrasp_q[i], clearance[i] = _pregrasp(scene, data, info, root_pos[i], root_quat[i], grasp_q[i], config)
         if config.approach_checks:
             pregrasp_q[i], clearance[i] = _clear_approach(scene, data, info, root_pos[i], root_quat[i], grasp_q[i],
-                                                          pregrasp_q[i], config)
+                                                          pregrasp_q[i], clearance[i], config)
     return squeeze_q, pregrasp_q, clearance
 
 
@@ -510,6 +515,15 @@ def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, c
     return np.clip(q + dq, info.lower, info.upper)
 
 
+def _tip_clearance(scene, data, info: _SceneInfo, root_pos, root_quat, q, target: float):
+    """Clearance of the fingers' last two links at ``q`` (``target`` when there are none), with
+    their distances and closest points (``_collider_distances``, out to ``target`` + 1 cm)."""
+    place_hand(scene, data, root_pos, root_quat, q)
+    dist, hand_pt, obj_pt = _collider_distances(scene, data, info, target + 0.01, which=info.tip_collider)
+    d_tip = dist[info.tip_collider]
+    return (float(d_tip.min()) if len(d_tip) else target), dist, hand_pt, obj_pt
+
+
 def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> tuple[np.ndarray, float]:
     """Open the fingers along J^T n until the colliders of every finger's last two links are
     ``pregrasp_clearance`` clear (links near the palm cannot get 4 cm away without moving the
@@ -522,10 +536,7 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
     # Every iterate is measured, the last step's too, and the clearest one is returned with its own
     # clearance: a step is a linearised jump (rad) that can land a link inside the object.
     for it in range(config.pregrasp_iterations + 1):
-        place_hand(scene, data, root_pos, root_quat, q)
-        dist, hand_pt, obj_pt = _collider_distances(scene, data, info, target + 0.01, which=info.tip_collider)
-        d_f = dist[info.tip_collider]
-        clear = float(d_f.min()) if len(d_f) else target
+        clear, dist, hand_pt, obj_pt = _tip_clearance(scene, data, info, root_pos, root_quat, q, target)
         if clear > best_clear:
             best_q, best_clear = q.copy(), clear
         if clear >= target or it == config.pregrasp_iterations:
@@ -557,7 +568,7 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
 APPROACH_OPENINGS = (1.0, 0.75, 0.5, 0.35, 0.25, 0.15, 0.1, 0.05, 0.0)
 
 
-def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q, pregrasp_q,
+def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q, pregrasp_q, clearance: float,
                     config) -> tuple[np.ndarray, float]:
     """Shrink each finger's opening until its straight joint path to the grasp stays out of the object.
 
@@ -566,45 +577,41 @@ def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q,
     another sweeps its tip through the object on the way (LEAP's large-diameter wrap: 20 mm deep
     at 62 % of the path, the bottle knocked 24 mm / 24 deg before any push). At
     ``approach_checks`` points of the path, every collider of a finger must stay no deeper than
-    at the grasp (or 0) less ``approach_cut_depth`` (1 mm); a finger that fails tries ``APPROACH_OPENINGS`` of its
-    opening in turn (0 = it starts at the grasp). Fingers are independent chains, so all of them
-    are checked at once. Returns the pregrasp and its last-two-link clearance.
+    at the grasp (or 0) less ``approach_cut_depth`` (1 mm); a finger that fails tries
+    ``APPROACH_OPENINGS`` of its opening in turn (0 = it starts at the grasp). Fingers are
+    independent chains, so all of them are checked at once. Returns the pregrasp and its
+    last-two-link clearance (``clearance``, that of ``pregrasp_q``, when no finger changed).
     """
-    fingers = scene.hand.fingers
-    joint_index = {name: i for i, name in enumerate(scene.hand.joint_names)}
-    finger_joints = [np.array([joint_index[j] for j in scene.hand.config.fingers[f].joints]) for f in fingers]
-    finger_cols = [info.collider_group == info.group_names.index(f) for f in fingers]
-    watched = np.any(finger_cols, axis=0)
+    fingers = np.unique(info.joint_group[info.joint_group >= 0])
+    watched = np.isin(info.collider_group, fingers)
     place_hand(scene, data, root_pos, root_quat, grasp_q)
     at_grasp, _, _ = _collider_distances(scene, data, info, 0.01, which=watched)
     floor = np.minimum(at_grasp, 0.0) - config.approach_cut_depth
-    opening = np.ones(len(fingers))
-    pending = np.ones(len(fingers), bool)
+    opening = np.ones(len(info.group_names))  # per contact group; joints of no finger stay opened
+
+    def opened() -> np.ndarray:
+        share = np.where(info.joint_group >= 0, opening[info.joint_group], 1.0)
+        return grasp_q + share * (pregrasp_q - grasp_q)
+
+    pending = np.isin(np.arange(len(info.group_names)), fingers)
     fractions = np.arange(config.approach_checks) / config.approach_checks  # 0 = pregrasp, grasp excluded
     for scale in APPROACH_OPENINGS:
         if not pending.any():
             break
         opening[pending] = scale
-        q_open = grasp_q.copy()
-        for f in range(len(fingers)):
-            q_open[finger_joints[f]] += opening[f] * (pregrasp_q[finger_joints[f]] - grasp_q[finger_joints[f]])
         if scale == 0.0:
             break  # at the grasp already: nothing left to sweep
-        cuts = np.zeros(len(fingers), bool)
-        check = np.any([finger_cols[f] for f in np.flatnonzero(pending)], axis=0)
+        q_open = opened()
+        check = np.isin(info.collider_group, np.flatnonzero(pending))
+        cuts = np.zeros(len(info.group_names), bool)
         for a in fractions:
             place_hand(scene, data, root_pos, root_quat, q_open + a * (grasp_q - q_open))
             dist, _, _ = _collider_distances(scene, data, info, 0.01, which=check)
-            deep = check & (dist < floor)
-            cuts |= np.array([bool(np.any(deep & cols)) for cols in finger_cols])
+            cuts[info.collider_group[check & (dist < floor)]] = True
             if np.all(cuts[pending]):
                 break
         pending &= cuts
-    q = grasp_q.copy()
-    for f in range(len(fingers)):
-        q[finger_joints[f]] += opening[f] * (pregrasp_q[finger_joints[f]] - grasp_q[finger_joints[f]])
-    place_hand(scene, data, root_pos, root_quat, q)
-    dist, _, _ = _collider_distances(scene, data, info, config.pregrasp_clearance + 0.01, which=info.tip_collider)
-    d_tip = dist[info.tip_collider]
-    return q, float(d_tip.min()) if len(d_tip) else config.pregrasp_clearance
-
+    if np.all(opening == 1.0):
+        return pregrasp_q, clearance
+    q = opened()
+    return q, _tip_clearance(scene, data, info, root_pos, root_quat, q, config.pregrasp_clearance)[0]
