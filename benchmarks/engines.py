@@ -1,4 +1,4 @@
-"""Engine throughput on an Allegro + tennis-ball scene: physics steps/s and validated grasps/s.
+"""Engine throughput on one hand + object scene: physics steps/s and validated grasps/s.
 
 For each engine (cpu = mujoco.batch on all cores; mjx-jax; mjx-warp when warp-lang and a GPU
 are present) and each batch size, two numbers:
@@ -9,10 +9,15 @@ are present) and each batch size, two numbers:
   (one nominal world per grasp, pushes forked from the squeeze; the cpu engine stops failed
   pushes early), compile excluded.
 
-The grasps are the bundled example grasps of Allegro on the tennis ball (passing and failing),
+The grasps are, by default, the bundled example grasps of Allegro on the tennis ball (passing
+and failing; a sphere, so every hand-object pair is a primitive collision). ``--grasps`` takes
+any grasp source ``dexfactory validate`` reads (a YAML list, a synthesis job directory) and
+``--object`` picks the object: e.g. a quick start's water-bottle grasps, whose object is a
+convex mesh and so collides through GJK/EPA. The grasps (of the object's most common scale) are
 tiled to B with 1 mm root-position jitter so worlds differ. Writes JSON naming the device.
 
     python benchmarks/engines.py --engines cpu,mjx-jax --batch-sizes 64,256 --out benchmarks/results/engines-cpu.json
+    python benchmarks/engines.py --grasps runs/quickstart --object water_bottle --engines cpu --batch-sizes 256
 """
 
 from __future__ import annotations
@@ -41,19 +46,33 @@ def device_info() -> dict:
     }
 
 
-def make_grasps(n: int, seed: int = 0):
+def load_group(source: str, object_id: str):
+    """The grasp group of ``object_id`` in ``source`` (see ``dexfactory validate``), reduced to
+    the object's most common scale (one scene)."""
+    from dexfactory.validate.grasp_files import is_stored_grasps, load_grasp_file, load_stored_grasps, resolve_grasp_file
+
+    path = resolve_grasp_file(source)
+    groups = load_stored_grasps(path) if is_stored_grasps(path) else load_grasp_file(path)
+    matching = [g for g in groups if g.object == object_id]
+    if not matching:
+        raise SystemExit(f"{path}: no grasps on {object_id!r}; objects there: {sorted({g.object for g in groups})}")
+    group = matching[0]
+    scales, counts = np.unique(np.round(group.grasps.object_scale, 6), return_counts=True)
+    keep = np.flatnonzero(np.round(group.grasps.object_scale, 6) == scales[np.argmax(counts)])
+    return group.hand, group.object_set, group.grasps.take(keep)
+
+
+def make_grasps(base, n: int, seed: int = 0):
     from dexfactory.validate import Grasps
-    from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
 
-    group = next(g for g in load_grasp_file(resolve_grasp_file("examples")) if (g.hand, g.object) == ("allegro", "tennis_ball"))
-    base = group.grasps
-    idx = np.arange(n) % len(base)
-    g = base.take(idx)
+    g = base.take(np.arange(n) % len(base))
     rng = np.random.default_rng(seed)
-    return Grasps(g.root_pos + rng.normal(scale=0.001, size=g.root_pos.shape), g.root_quat, g.pregrasp_q, g.grasp_q, g.squeeze_q)
+    return Grasps(g.root_pos + rng.normal(scale=0.001, size=g.root_pos.shape), g.root_quat, g.pregrasp_q, g.grasp_q, g.squeeze_q,
+                  g.object_scale)
 
 
-def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda row: None) -> list[dict]:
+def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda row: None,
+                 source: str = "examples", object_id: str = "tennis_ball") -> list[dict]:
     from dexfactory.scene.assemble import assemble
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
@@ -62,11 +81,12 @@ def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda 
 
     engine, _, impl = name.partition("-")
     backend = make_backend(engine, impl=impl or None) if engine == "mjx" else make_backend("cpu")
-    hand, obj = load_hand("allegro"), get_object("tennis_ball")
-    scene = assemble(hand, obj)
+    hand_name, object_set, base = load_group(source, object_id)
+    hand, obj = load_hand(hand_name), get_object(object_id, set=object_set)
+    scene = assemble(hand, obj, scale=float(base.object_scale[0]))
     rows = []
     for b in batch_sizes:
-        g = make_grasps(b)
+        g = make_grasps(base, b)
         state = State.initial(
             scene.model,
             scene.initial_qpos(g.pregrasp_q, root_pos=g.root_pos, root_quat=g.root_quat),
@@ -118,19 +138,22 @@ def main() -> None:
     ap.add_argument("--engines", default="cpu,mjx-jax", help="comma list of cpu, mjx-jax, mjx-warp")
     ap.add_argument("--batch-sizes", default="64,256,1024", help="comma list, or per engine: 'cpu=1024,4096;mjx-warp=4096,65536'")
     ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--grasps", default="examples", help="grasp source: 'examples', a YAML grasp list, or a synthesis job directory")
+    ap.add_argument("--object", default="tennis_ball", help="object id of the scene (its grasps in --grasps)")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args()
     info = device_info()
     out = args.out or Path("benchmarks/results") / f"engines-{info['jax_backend']}-{info['cpu_cores']}core.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     results: list[dict] = []
+    scene = f"{load_group(args.grasps, args.object)[0]} + {args.object}"
 
     def write(row=None) -> None:
         # Rewritten after every measurement, so a run cut short still leaves its numbers.
         if row is not None:
             results.append(row)
         tmp = out.with_suffix(".tmp")
-        tmp.write_text(json.dumps({"benchmark": "engines", "scene": "allegro + tennis_ball", "device": info, "results": results}, indent=1))
+        tmp.write_text(json.dumps({"benchmark": "engines", "scene": scene, "grasps": args.grasps, "device": info, "results": results}, indent=1))
         tmp.replace(out)
 
     per_engine = {}
@@ -141,7 +164,7 @@ def main() -> None:
     for name in (n.strip() for n in args.engines.split(",")):
         sizes = per_engine.get(name) or [int(x) for x in args.batch_sizes.split(",")]
         try:
-            bench_engine(name, sizes, args.repeats, on_row=write)
+            bench_engine(name, sizes, args.repeats, on_row=write, source=args.grasps, object_id=args.object)
         except Exception as exc:  # report the engine that failed and go on with the others
             print(f"{name}: failed: {type(exc).__name__}: {exc}", flush=True)
             write({"engine": name, "error": f"{type(exc).__name__}: {exc}"})

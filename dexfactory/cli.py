@@ -18,9 +18,10 @@ if not os.environ.get("DISPLAY"):
 import numpy as np
 import typer
 from rich.console import Console
+from rich.progress import Progress
 from rich.table import Table
 
-from dexfactory.errors import DexfactoryError, UnknownNameError
+from dexfactory.errors import ConfigError, DexfactoryError, UnknownNameError
 
 app = typer.Typer(
     help="dexfactory: taxonomy grasp synthesis, physical validation, tactile proxies and real-robot collection for dexterous hands.",
@@ -112,58 +113,88 @@ def scenes_show(
 
 @app.command("validate")
 def validate_cmd(
-    grasps: str = typer.Argument("examples", help="YAML grasp list, or 'examples' for the bundled examples"),
+    grasps: str = typer.Argument("examples", help="YAML grasp list, a synthesis job directory (or one of its shards), "
+                                                  "or 'examples' for the bundled examples"),
     engine: str = typer.Option("cpu", help="cpu | mjx"),
     impl: str = typer.Option(None, help="mjx implementation: jax | warp"),
     replicas: int = typer.Option(4, min=0, help="randomised replicas per grasp (soft success)"),
     randomization: str = typer.Option("default", help="randomisation preset name or YAML path"),
     hard: bool = typer.Option(False, help="Dexonomy 'hard' variant: half friction"),
+    sample: int = typer.Option(None, min=1, help="stored grasps only: re-validate this many, spread over the grasp types"),
+    grasp_type: str = typer.Option(None, "--type", help="stored grasps only: one grasp type (Feix id or name)"),
     seed: int = typer.Option(0),
     out: Path = typer.Option(None, help="write per-grasp results as JSON here"),
 ) -> None:
-    """Run the six-direction disturbance test on grasps and print per-grasp results."""
+    """Run the six-direction disturbance test on grasps and print per-grasp results.
+
+    Stored grasps of a synthesis job are re-validated on a fresh scene and compared with their
+    stored nominal labels (per type), e.g. a GPU job's grasps on the cpu engine.
+    """
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
     from dexfactory.sim import make_backend
     from dexfactory.validate import DIRECTION_NAMES, ValidationProtocol, disturbance_test
-    from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
+    from dexfactory.validate.grasp_files import is_stored_grasps, load_grasp_file, load_stored_grasps, resolve_grasp_file
 
     path = resolve_grasp_file(grasps)
-    groups = load_grasp_file(path)
+    stored = is_stored_grasps(path)
+    if not stored and (sample is not None or grasp_type is not None):
+        raise ConfigError(f"{path}: --sample and --type select stored grasps of a synthesis job; a YAML grasp list is run whole")
+    groups = load_stored_grasps(path, sample=sample, seed=seed, grasp_type=grasp_type) if stored else load_grasp_file(path)
     backend = make_backend(engine, impl=impl)
     protocol = ValidationProtocol(hard=hard)
     table = Table(title=f"six-direction test of {path.name} on {backend.name}" + (" (hard)" if hard else ""))
-    for col in ("#", "hand", "object", "success", "soft", "max disp (mm)", "max rot (deg)", "worst push", "expected"):
+    for col in ("#", "hand", "object", "success", "soft", "max disp (mm)", "max rot (deg)", "worst push", "stored" if stored else "expected"):
         table.add_column(col)
     rows, n_ok, n_agree, n_expected, i = [], 0, 0, 0, 0
-    for g in groups:
-        hand = load_hand(g.hand)
-        obj = get_object(g.object, set=g.object_set)
-        res = disturbance_test(hand, obj, g.grasps, engine=backend, replicas=replicas, randomization=randomization, protocol=protocol, seed=seed)
-        for k, entry in enumerate(g.entries):
-            i += 1
-            worst = int(np.argmax(res.disp[k]))
-            n_ok += bool(res.success[k])
-            if entry.expected_success is not None:
-                n_expected += 1
-                n_agree += bool(res.success[k]) == entry.expected_success
-            table.add_row(
-                str(i), g.hand, g.object,
-                "[green]pass[/]" if res.success[k] else "[red]fail[/]",
-                f"{res.soft_success[k]:.2f}",
-                f"{1000 * res.disp[k].max():.1f}", f"{res.rot_deg[k].max():.1f}",
-                DIRECTION_NAMES[worst],
-                "" if entry.expected_success is None else ("pass" if entry.expected_success else "fail"),
-            )
-            rows.append({
-                "hand": g.hand, "object": g.object, "success": bool(res.success[k]), "soft_success": float(res.soft_success[k]),
-                "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": entry.expected_success,
-            })
+    per_type: dict[str, list[int]] = {}  # note -> [checked, stored pass, fresh pass, agree]
+    with Progress(console=console, transient=True) as progress:
+        task = progress.add_task("validating", total=sum(len(g.entries) for g in groups))
+        for g in groups:
+            hand = load_hand(g.hand)
+            obj = get_object(g.object, set=g.object_set)
+            res = disturbance_test(hand, obj, g.grasps, engine=backend, replicas=replicas, randomization=randomization,
+                                   protocol=protocol, seed=seed)
+            for k, entry in enumerate(g.entries):
+                i += 1
+                ok = bool(res.success[k])
+                worst = int(np.argmax(res.disp[k]))
+                n_ok += ok
+                if entry.expected_success is not None:
+                    n_expected += 1
+                    n_agree += ok == entry.expected_success
+                    if stored:
+                        c = per_type.setdefault(entry.note, [0, 0, 0, 0])
+                        c[:] = [c[0] + 1, c[1] + entry.expected_success, c[2] + ok, c[3] + (ok == entry.expected_success)]
+                table.add_row(
+                    str(i), g.hand, g.object,
+                    "[green]pass[/]" if ok else "[red]fail[/]",
+                    f"{res.soft_success[k]:.2f}",
+                    f"{1000 * res.disp[k].max():.1f}", f"{res.rot_deg[k].max():.1f}",
+                    DIRECTION_NAMES[worst],
+                    "" if entry.expected_success is None else ("pass" if entry.expected_success else "fail"),
+                )
+                rows.append({
+                    "hand": g.hand, "object": g.object, "success": ok, "soft_success": float(res.soft_success[k]),
+                    "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": entry.expected_success,
+                    "note": entry.note,
+                })
+            progress.advance(task, len(g.entries))
     console.print(table)
-    console.print(f"{n_ok}/{i} grasps pass" + (f"; {n_agree}/{n_expected} match their expected label" if n_expected else ""))
+    if per_type:
+        summary = Table(title="stored labels against this re-validation, per grasp type")
+        for col in ("type", "checked", "stored pass", "pass now", "agree"):
+            summary.add_column(col)
+        for note in sorted(per_type, key=lambda n: int(n.split()[1])):
+            c = per_type[note]
+            summary.add_row(note, str(c[0]), str(c[1]), str(c[2]), f"{c[3]}/{c[0]}" + ("" if c[3] == c[0] else " [red]differ[/]"))
+        console.print(summary)
+    console.print(f"{n_ok}/{i} grasps pass" + (f"; {n_agree}/{n_expected} match their {'stored' if stored else 'expected'} label" if n_expected else ""))
     if out:
         tmp = out.with_suffix(".tmp")
-        tmp.write_text(json.dumps({"file": str(path), "engine": backend.name, "replicas": replicas, "results": rows}, indent=1))
+        tmp.write_text(json.dumps({"file": str(path), "engine": backend.name, "replicas": replicas, "results": rows,
+                                   "per_type": {n: dict(zip(("checked", "stored_pass", "pass", "agree"), c)) for n, c in per_type.items()}},
+                                  indent=1))
         tmp.replace(out)
         console.print(f"wrote {out}")
 
@@ -180,7 +211,6 @@ def build_warp_kernels_cmd(
     Copy the cache to a fresh GPU machine's Warp kernel cache (or build a container image with
     it) and its first synthesis chunk skips minutes of kernel builds.
     """
-    from rich.progress import Progress
 
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import load_object_set

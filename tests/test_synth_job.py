@@ -119,6 +119,31 @@ def test_stored_labels_agree_with_independent_revalidation(job):
     assert checked == len(sample)
 
 
+def test_validate_command_rechecks_a_jobs_stored_labels_per_type(job, tmp_path):
+    # What a user runs on a GPU job's output: a stratified sample re-validated on the cpu
+    # engine against the stored labels, summarised per grasp type.
+    out = tmp_path / "recheck.json"
+    r = subprocess.run([sys.executable, "-m", "dexfactory.cli", "validate", str(job["out"]), "--sample", "8", "--replicas", "0",
+                        "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert "match their stored label" in r.stdout and "per grasp type" in r.stdout
+    data = json.loads(out.read_text())
+    stored = open_grasps(job["out"])
+    assert len(data["results"]) == min(8, len(stored))
+    assert all(d["success"] == d["expected_success"] for d in data["results"])
+    # The sample spreads over the types present: each type gets a share before any gets two.
+    per_type = {int(k.split()[1]): v["checked"] for k, v in data["per_type"].items()}
+    types, counts = np.unique(stored["grasp_type"], return_counts=True)
+    assert len(types) <= 8 and set(per_type) == set(types.tolist())
+    for t, c in zip(types.tolist(), counts.tolist()):
+        assert per_type[t] >= min(c, 8 // len(types))
+    assert sum(per_type.values()) == len(data["results"])
+    # A YAML-only option on a YAML list is a clear error.
+    bad = subprocess.run([sys.executable, "-m", "dexfactory.cli", "validate", "examples", "--sample", "3"],
+                         capture_output=True, text=True, timeout=600)
+    assert bad.returncode == 2 and "select stored grasps" in (bad.stdout + bad.stderr).replace("\n", " ")
+
+
 def test_restart_with_other_config_is_a_data_error(job):
     cfg = load_config(job["cfg_path"], seed=99)
     with pytest.raises(DataError, match="different config.*seed"):

@@ -1,9 +1,12 @@
-"""Read grasps to validate from a YAML grasp list (``scenes/grasps/examples.yaml`` format).
+"""Read grasps to validate: a YAML grasp list (``scenes/grasps/examples.yaml`` format), or the
+stored grasps of a synthesis job (its directory, or one of its shards).
 
-Each entry: ``hand``, ``object`` (id in an object set), ``object_scale``, ``root_pos`` (3),
+Each YAML entry: ``hand``, ``object`` (id in an object set), ``object_scale``, ``root_pos`` (3),
 ``root_quat`` (4, wxyz), ``pregrasp_q``/``grasp_q``/``squeeze_q`` (dof, hand.yaml order),
-optional ``expected_success`` and ``note``. Grasps are grouped by (hand, object) because one
-scene serves each group.
+optional ``expected_success`` and ``note``. Stored grasps become the same entries with the
+stored nominal label as ``expected_success``: re-validating them on a fresh scene (another
+engine, another machine) checks the job's labels. Grasps are grouped by (hand, object set,
+object) because one scene serves each group.
 """
 
 from __future__ import annotations
@@ -14,8 +17,10 @@ from pathlib import Path
 import numpy as np
 import pydantic
 
-from dexfactory.errors import ConfigError
+from dexfactory.data import load_manifest, open_grasps
+from dexfactory.errors import ConfigError, DataError
 from dexfactory.resources import tree
+from dexfactory.taxonomy import grasp_type as feix
 from dexfactory.validate.disturbance import Grasps
 from dexfactory.yamlconfig import format_validation_error, read_yaml
 
@@ -57,8 +62,76 @@ def resolve_grasp_file(name_or_path: str | Path) -> Path:
         return tree("scenes") / "grasps" / "examples.yaml"
     path = Path(name_or_path)
     if not path.exists():
-        raise ConfigError(f"{path}: grasp file not found; pass a YAML grasp list, a shard directory, or 'examples'")
+        raise ConfigError(f"{path}: grasp file not found; pass a YAML grasp list, a synthesis job directory "
+                          "(or one of its grasps-*.h5 shards), or 'examples'")
     return path
+
+
+def is_stored_grasps(path: Path) -> bool:
+    """A synthesis job directory or a shard file (else: a YAML grasp list)."""
+    return path.is_dir() or path.suffix == ".h5"
+
+
+def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int = 0,
+                       grasp_type=None) -> list[GraspGroup]:
+    """Grasps of a synthesis job (``path``: its directory, or a shard inside it) as validation
+    groups whose ``expected_success`` is the stored nominal label.
+
+    ``sample`` draws that many rows at random (``seed``), stratified by grasp type so rare types
+    are checked too; ``grasp_type`` filters first (Feix id, name, or a list of them).
+    """
+    path = Path(path)
+    job_dir = path if path.is_dir() else path.parent
+    try:
+        objects = load_manifest(job_dir)["config"]["objects"]
+    except (DataError, KeyError) as exc:
+        raise ConfigError(f"{path}: re-validating stored grasps needs the job's manifest.json (it names the object set) "
+                          f"in {job_dir}; pass the job directory or a shard inside it ({exc})") from exc
+    table = open_grasps(path, grasp_type=grasp_type)
+    if len(table) == 0:
+        raise ConfigError(f"{path}: no stored grasps" + (f" of type {grasp_type}" if grasp_type is not None else ""))
+    rows = _stratified_sample(table["grasp_type"], sample, seed)
+    entries = []
+    for i in rows:
+        t = int(table["grasp_type"][i])
+        entries.append(GraspEntry(
+            hand=str(table["hand"][i]), object=str(table["object_id"][i]), object_set=str(objects),
+            object_scale=float(table["object_scale"][i]),
+            root_pos=tuple(float(x) for x in table["root_pos"][i]),
+            root_quat=tuple(float(x) for x in table["root_quat"][i] / np.linalg.norm(table["root_quat"][i])),
+            pregrasp_q=table["pregrasp_q"][i].tolist(), grasp_q=table["grasp_q"][i].tolist(),
+            squeeze_q=table["squeeze_q"][i].tolist(), expected_success=bool(table["success"][i]),
+            note=f"type {t} {feix(t).name}",
+        ))
+    return _grouped(entries)
+
+
+def _stratified_sample(types: np.ndarray, sample: int | None, seed: int) -> np.ndarray:
+    """``sample`` row indices spread evenly over the grasp types present (all rows if None)."""
+    if sample is None or sample >= len(types):
+        return np.arange(len(types))
+    rng = np.random.default_rng(seed)
+    by_type = {t: rng.permutation(np.flatnonzero(types == t)) for t in np.unique(types)}
+    picked: list[int] = []
+    depth = 0
+    while len(picked) < sample:  # round-robin over types, so each type gets its share
+        for t in sorted(by_type):
+            if depth < len(by_type[t]) and len(picked) < sample:
+                picked.append(int(by_type[t][depth]))
+        depth += 1
+    return np.sort(np.array(picked))
+
+
+def _grouped(entries: list[GraspEntry]) -> list[GraspGroup]:
+    groups: dict[tuple[str, str, str], list[GraspEntry]] = {}
+    for e in entries:
+        groups.setdefault((e.hand, e.object_set, e.object), []).append(e)
+    out = []
+    for (hand, oset, obj), members in groups.items():
+        g = Grasps(*(np.array([getattr(e, key) for e in members], dtype=float)
+                     for key in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")))
+        out.append(GraspGroup(hand, oset, obj, g, members))
+    return out
 
 
 def load_grasp_file(path: str | Path) -> list[GraspGroup]:
@@ -68,17 +141,10 @@ def load_grasp_file(path: str | Path) -> list[GraspGroup]:
         parsed = GraspFile.model_validate(read_yaml(path))
     except pydantic.ValidationError as exc:
         raise ConfigError(format_validation_error(str(path), exc)) from exc
-    groups: dict[tuple[str, str, str], list[GraspEntry]] = {}
     for i, e in enumerate(parsed.grasps):
         n = {len(e.pregrasp_q), len(e.grasp_q), len(e.squeeze_q)}
         if len(n) != 1:
             raise ConfigError(f"{path}: grasps[{i}]: pregrasp_q, grasp_q and squeeze_q must have the same length (the hand's dof)")
         if abs(np.linalg.norm(e.root_quat) - 1.0) > 1e-3:
             raise ConfigError(f"{path}: grasps[{i}].root_quat is not a unit quaternion (wxyz); normalise it")
-        groups.setdefault((e.hand, e.object_set, e.object), []).append(e)
-    out = []
-    for (hand, oset, obj), entries in groups.items():
-        arr = lambda key: np.array([getattr(e, key) for e in entries], dtype=float)  # noqa: E731
-        g = Grasps(arr("root_pos"), arr("root_quat"), arr("pregrasp_q"), arr("grasp_q"), arr("squeeze_q"), arr("object_scale"))
-        out.append(GraspGroup(hand, oset, obj, g, entries))
-    return out
+    return _grouped(list(parsed.grasps))
