@@ -3,9 +3,11 @@
 import numpy as np
 import pytest
 
-from dexfactory.randomize import load_preset
-from dexfactory.scene.assemble import PhysicsOptions
+from dexfactory.randomize import draw, load_preset
+from dexfactory.scene.assemble import PhysicsOptions, assemble
+from dexfactory.sim import make_backend
 from dexfactory.validate import Grasps, ValidationProtocol, disturbance_test, lift_test
+from dexfactory.validate.disturbance import run_disturbance
 
 
 def _open_hand(g: Grasps) -> Grasps:
@@ -52,6 +54,28 @@ def test_early_stop_gives_the_same_labels(allegro, tennis_ball, example_groups):
     both = [disturbance_test(allegro, tennis_ball, g, replicas=0, protocol=ValidationProtocol(early_stop=e)) for e in (True, False)]
     assert np.array_equal(both[0].success, both[1].success)
     assert both[0].steps < both[1].steps  # the failed open-hand grasp stopped early
+
+
+def test_a_failed_replica_stops_its_other_pushes_with_the_full_tests_labels(allegro, tennis_ball, example_groups):
+    g = example_groups[("allegro", "tennis_ball")].grasps
+    full, early = (disturbance_test(allegro, tennis_ball, g, replicas=3, randomization="default", seed=1,
+                                    protocol=ValidationProtocol(early_stop=e)) for e in (False, True))
+    assert full.replica_success.any() and not full.replica_success.all()
+    assert np.array_equal(full.replica_success, early.replica_success)
+    assert np.array_equal(full.success, early.success)
+    # Nominal worlds keep every push (their per-direction maxima are stored).
+    held = full.disp < 0.05
+    np.testing.assert_allclose(early.disp[held], full.disp[held], atol=1e-3)
+    # The sibling stop itself saves steps: the same worlds with and without it.
+    scene = assemble(allegro, tennis_ball)
+    worlds = g.take(np.repeat(np.arange(len(g)), 2))
+    params = draw(load_preset("default"), len(worlds), np.random.default_rng(1))
+    every = np.ones(len(worlds), dtype=bool)
+    runs = [run_disturbance(scene, worlds, params, make_backend("cpu"), ValidationProtocol(), label_only=mask)
+            for mask in (None, every)]
+    failed = [((d >= 0.05) | (a >= 15.0)).any(axis=1) for d, a, _ in runs]
+    assert failed[0].any() and np.array_equal(failed[0], failed[1])
+    assert runs[1][2] < runs[0][2]
 
 
 def test_settled_grasps_stop_early_with_the_full_tests_labels(allegro, tennis_ball, example_groups):

@@ -49,7 +49,9 @@ class ValidationProtocol(pydantic.BaseModel):
     max_translation: float = 0.05  # m
     max_rotation_deg: float = 15.0
     hard: bool = False  # halves sliding friction, torsional x0.1 (Dexonomy's hard mode)
-    early_stop: bool = True  # stop a push world once it failed (engines with cheap_resize)
+    # Stop a push world once it failed (engines with cheap_resize); in a randomised replica,
+    # whose label alone is kept, stop its other five pushes too.
+    early_stop: bool = True
     # ...and once it has settled (with early_stop). The pushes hold every input constant, so an
     # object at rest stays at rest; held grasps mostly creep at a fraction of a mm/s instead.
     # A world stops as passed after ``settle_checks`` checks in a row at which, over the last
@@ -181,11 +183,15 @@ def run_disturbance(
     params: WorldParams,
     backend,
     protocol: ValidationProtocol,
+    label_only: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """Run the test for ``len(params)`` worlds (world i = grasp ``i``'s row in ``grasps``).
 
     Returns the per-world, per-direction max translation (W, 6) and rotation (W, 6), and the
     physics steps executed. Worlds whose physics diverged get infinite displacement.
+    ``label_only`` (W,) marks worlds of which only the pass/fail label is used (randomised
+    replicas): with early stop, once one of their pushes fails the other five stop where they
+    are, so their maxima are partial but their label is the full test's.
     """
     w = len(grasps)
     qpos = scene.initial_qpos(grasps.pregrasp_q, root_pos=grasps.root_pos, root_quat=grasps.root_quat)
@@ -221,6 +227,7 @@ def run_disturbance(
         max_disp[np.repeat(bad_approach, 6)] = np.inf
         current = pushed.take(running)
         live = np.ones(running.size, dtype=bool)
+        stop_with_sibling = np.zeros(w, dtype=bool) if label_only is None else np.asarray(label_only, bool)
         compact_below = getattr(backend, "compact_below", 1.0)
         settle = _SettleWatch(scene, pushed, protocol) if protocol.settle_stop else None
         for check in range(n_checks):
@@ -234,7 +241,13 @@ def run_disturbance(
             rows = running[live]
             max_disp[rows] = np.maximum(max_disp[rows], d[live])
             max_rot[rows] = np.maximum(max_rot[rows], rot[live])
-            live &= (d < protocol.max_translation) & (rot < protocol.max_rotation_deg)
+            failed = live & ~((d < protocol.max_translation) & (rot < protocol.max_rotation_deg))
+            live &= ~failed
+            if stop_with_sibling.any() and failed.any():
+                world = running // 6
+                decided = np.zeros(w, dtype=bool)
+                decided[world[failed]] = True
+                live &= ~(decided & stop_with_sibling)[world]
             if settle is not None:
                 remaining_s = (n_checks - 1 - check) * settle.interval
                 live &= ~settle.done(running, rr.final, max_disp[running], max_rot[running], remaining_s)
@@ -312,7 +325,8 @@ def disturbance_test(
             for name, values in drawn.as_dict().items():
                 merged[name][is_rep] = values[rep_rows]
             params = WorldParams(**merged)
-        d, a, s = run_disturbance(scene, grasps.take(world_grasp), params, backend, protocol)
+        d, a, s = run_disturbance(scene, grasps.take(world_grasp), params, backend, protocol,
+                                  label_only=np.tile(np.arange(1 + k) > 0, len(idx)))
         steps += s
         ok = ((d < protocol.max_translation) & (a < protocol.max_rotation_deg)).all(axis=1).reshape(len(idx), 1 + k)
         success[idx] = ok[:, 0]
