@@ -138,6 +138,15 @@ SPECS = [
 # finger is out of the straight ring finger's reach (11 mm gap; it curled to its limits beside
 # the ball), and index and thumb, both on the -y side, pushed the ball out towards the ring
 # side. Adducted 0.5 rad the ring wraps the ball with its medial and distal links.
+# LEAP tripod: with the middle finger starting straight (the shared spec presets only the
+# index), the pinch solve curled the index 2.5 rad and bent the middle 0.6 rad backwards until
+# their pads faced opposite ways (normals summing to 0.005), so their mean pad normal was noise
+# and the ball landed on the index and middle knuckle links (if_px / mf_px) by the palm, 30-34 mm
+# from both fingertips, with the thumb tip pressing it onto them; pushes along the fingers and
+# out of the palm rolled or slid it off (a type-only job validated 201 of 1,847 refined). Index
+# and middle start equally flexed and turned 0.1 rad towards each other: the ball sits on both
+# distal pads, their normals 61 deg apart and 149 deg from the thumb's (Allegro: 61, 148 / 143);
+# the type-only job validates 248 of 259 refined.
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
@@ -153,6 +162,7 @@ HAND_SPECS = {
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
         11: {"abduction": {"ring": -0.5}},
+        14: {"preset": {"index": 0.35, "middle": 0.35, "ring": 0.55}, "abduction": {"index": 0.1, "middle": -0.1}},
     },
 }
 
