@@ -207,3 +207,44 @@ def test_approach_path_from_the_pregrasp_stays_out_of_the_object(pinch, refined)
         assert np.abs(q[index] - res.grasp_q[i][index]).max() < 0.5 * np.abs(into[index] - res.grasp_q[i][index]).max()
         others = np.setdiff1d(np.arange(hand.dof), index)
         np.testing.assert_allclose(q[others], into[others])  # the other fingers' paths were clear
+
+
+def test_a_cut_back_finger_that_would_start_inside_the_object_backs_off_instead(pinch, refined):
+    """A grasp whose index presses into the object (stage 2 tolerates 1 mm) and a pregrasp whose
+    index path cuts through it: cut back towards the grasp, the index would start inside the free
+    object and push it alone. It starts ``approach_backoff`` clear instead; the rest is as cut."""
+    from dexfactory.synth.refine import _clear_approach
+
+    inputs, res = refined
+    scene = pinch["scene"]
+    info = scene_info(scene)
+    d = mujoco.MjData(scene.model)
+    cfg = RefineConfig()
+    hand = scene.hand
+    index = [hand.joint_names.index(j) for j in hand.config.fingers["index"].joints]
+    index_cols = info.collider_group == info.group_names.index("index")
+    others = np.setdiff1d(np.arange(hand.dof), index)
+
+    def start_distances(i, q):
+        place_hand(scene, d, res.root_pos[i], res.root_quat[i], q)
+        return _collider_distances(scene, d, info, 0.01, which=index_cols)[0]
+
+    checked = 0
+    for i in range(len(inputs)):
+        pressed = res.grasp_q[i].copy()
+        for _ in range(40):  # flex the index until one of its colliders is inside the object
+            if start_distances(i, pressed)[index_cols].min() < -2e-4:
+                break
+            pressed[index[1:]] = np.minimum(pressed[index[1:]] + 0.01, info.upper[index[1:]])
+        else:
+            continue
+        into = pressed.copy()
+        into[index[1:]] = np.minimum(into[index[1:]] + 0.6, info.upper[index[1:]])
+        q, _ = _clear_approach(scene, d, info, res.root_pos[i], res.root_quat[i], pressed, into, 0.0, cfg)
+        assert start_distances(i, q)[index_cols & info.tip_collider].min() >= 0.5 * cfg.approach_backoff
+        np.testing.assert_allclose(q[others], into[others])
+        off = cfg.model_copy(update={"approach_backoff": 0.0})
+        q_off, _ = _clear_approach(scene, d, info, res.root_pos[i], res.root_quat[i], pressed, into, 0.0, off)
+        assert start_distances(i, q_off)[index_cols].min() < 0  # without the back-off it starts inside
+        checked += 1
+    assert checked > 0

@@ -50,6 +50,12 @@ class RefineConfig(_Strict):
     # 84 -> 61 of 85), while the Allegro one rose from 1,019 to 1,029 (the adducted-thumb wraps'
     # thumbs graze a water bottle 1.4-3 mm harmlessly: 41 -> 51 of 51).
     approach_cut_depth: float = pydantic.Field(0.001, ge=0, description="m: deepest allowed cut on the approach path")
+    # A finger cut back to (near) the grasp may start inside the object (stage 2 tolerates 1 mm):
+    # alone at t = 0, it pushed Allegro's adducted-thumb bottles 5-8 mm and turned them 15-31 deg
+    # before the other fingers closed (10 of 51 quick-start grasps).
+    approach_backoff: float = pydantic.Field(
+        0.006, ge=0, description="m: a cut-back finger that would start inside the object starts this clear of it "
+        "instead, backed off from the grasp along J^T n (0 = off)")
     scale_step: float = pydantic.Field(0.05, gt=0, description="stage-1 scales snap to this grid (one scene per scale)")
     scale_range: tuple[float, float] | None = pydantic.Field(
         None, description="stage-1 scale search range; None = the randomisation preset's object_scale (or 1)")

@@ -579,8 +579,11 @@ def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q,
     ``approach_checks`` points of the path, every collider of a finger must stay no deeper than
     at the grasp (or 0) less ``approach_cut_depth`` (1 mm); a finger that fails tries
     ``APPROACH_OPENINGS`` of its opening in turn (0 = it starts at the grasp). Fingers are
-    independent chains, so all of them are checked at once. Returns the pregrasp and its
-    last-two-link clearance (``clearance``, that of ``pregrasp_q``, when no finger changed).
+    independent chains, so all of them are checked at once. A cut-back finger whose start is
+    then inside the object (a grasp may penetrate 1 mm) would push the free object alone before
+    the others close: it starts ``approach_backoff`` clear instead, opened from the grasp along
+    J^T n (a short, straight path). Returns the pregrasp and its last-two-link clearance
+    (``clearance``, that of ``pregrasp_q``, when no finger changed).
     """
     fingers = np.unique(info.joint_group[info.joint_group >= 0])
     watched = np.isin(info.collider_group, fingers)
@@ -614,4 +617,14 @@ def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q,
     if np.all(opening == 1.0):
         return pregrasp_q, clearance
     q = opened()
+    if config.approach_backoff > 0:
+        place_hand(scene, data, root_pos, root_quat, q)
+        at_start, _, _ = _collider_distances(scene, data, info, 0.01, which=watched)
+        inside = np.unique(info.collider_group[watched & (at_start < 0)])
+        inside = inside[opening[inside] < 1.0]
+        if len(inside):
+            backed, _ = _pregrasp(scene, data, info, root_pos, root_quat, grasp_q,
+                                  config.model_copy(update={"pregrasp_clearance": config.approach_backoff}))
+            joints = np.isin(info.joint_group, inside)
+            q[joints] = backed[joints]
     return q, _tip_clearance(scene, data, info, root_pos, root_quat, q, config.pregrasp_clearance)[0]
