@@ -11,7 +11,7 @@ from dexfactory.scene.hands import load_hand
 from dexfactory.scene.objects import load_object_set
 from dexfactory.sim import make_backend
 from dexfactory.synth.config import RefineConfig
-from dexfactory.synth.refine import (ACCEPTED, MISSING_CONTACT, PENETRATION, RefineInputs, _collider_distances,
+from dexfactory.synth.refine import (ACCEPTED, MISSING_CONTACT, PENETRATION, RefineInputs, _clear_approach, _collider_distances,
                                      place_hand, group_bits, refine, scene_info)
 
 
@@ -172,19 +172,21 @@ def test_host_pool_workers_leave_ctrl_c_to_the_job(pinch, monkeypatch):
     assert ignored.all()
 
 
+def _approach_setup(pinch):
+    """The pinch scene with what the approach tests share: scene info, MjData, the default
+    refine config, the hand and its index finger's joint columns."""
+    scene = pinch["scene"]
+    hand = scene.hand
+    index = [hand.joint_names.index(j) for j in hand.config.fingers["index"].joints]
+    return scene, scene_info(scene), mujoco.MjData(scene.model), RefineConfig(), hand, index
+
+
 def test_approach_path_from_the_pregrasp_stays_out_of_the_object(pinch, refined):
     """The test closes the hand on the straight joint path pregrasp -> grasp: no finger collider
     may be ``approach_cut_depth`` deeper in the object on it than at the grasp. A pregrasp with the index curled
     *into* the object (its path starts inside) has that finger's opening cut back."""
-    from dexfactory.synth.refine import _clear_approach
-
     inputs, res = refined
-    scene = pinch["scene"]
-    info = scene_info(scene)
-    d = mujoco.MjData(scene.model)
-    cfg = RefineConfig()
-    hand = scene.hand
-    index = [hand.joint_names.index(j) for j in hand.config.fingers["index"].joints]
+    scene, info, d, cfg, hand, index = _approach_setup(pinch)
     finger_cols = info.finger_collider
 
     def deepest_cut(i, pre):
@@ -213,15 +215,8 @@ def test_a_cut_back_finger_that_would_start_inside_the_object_backs_off_instead(
     """A grasp whose index presses into the object (stage 2 tolerates 1 mm) and a pregrasp whose
     index path cuts through it: cut back towards the grasp, the index would start inside the free
     object and push it alone. It starts ``approach_backoff`` clear instead; the rest is as cut."""
-    from dexfactory.synth.refine import _clear_approach
-
     inputs, res = refined
-    scene = pinch["scene"]
-    info = scene_info(scene)
-    d = mujoco.MjData(scene.model)
-    cfg = RefineConfig()
-    hand = scene.hand
-    index = [hand.joint_names.index(j) for j in hand.config.fingers["index"].joints]
+    scene, info, d, cfg, hand, index = _approach_setup(pinch)
     index_cols = info.collider_group == info.group_names.index("index")
     others = np.setdiff1d(np.arange(hand.dof), index)
 
