@@ -112,10 +112,11 @@ def _stratified_sample(types: np.ndarray, sample: int | None, seed: int) -> np.n
         return np.arange(len(types))
     rng = np.random.default_rng(seed)
     by_type = {t: rng.permutation(np.flatnonzero(types == t)) for t in np.unique(types)}
+    order = rng.permutation(sorted(by_type))  # a sample smaller than the type count favours no ids
     picked: list[int] = []
     depth = 0
     while len(picked) < sample:  # round-robin over types, so each type gets its share
-        for t in sorted(by_type):
+        for t in order:
             if depth < len(by_type[t]) and len(picked) < sample:
                 picked.append(int(by_type[t][depth]))
         depth += 1
