@@ -243,3 +243,23 @@ def test_a_cut_back_finger_that_would_start_inside_the_object_backs_off_instead(
         assert start_distances(i, q_off)[index_cols].min() < 0  # without the back-off it starts inside
         checked += 1
     assert checked > 0
+
+
+
+def test_a_qp_that_has_not_converged_is_solved_again_before_it_rejects():
+    """The contact-force QP runs a fixed number of iterations: a contact set over the threshold
+    after the first solve is solved again, longer, and only rejected if it stays over."""
+    from dexfactory.synth.refine import qp_residuals
+
+    rng = np.random.default_rng(0)  # three contacts on a pen-sized cylinder (r 7 mm), many sets
+    ang, z = rng.uniform(0, 2 * np.pi, size=(256, 3)), rng.uniform(-0.03, 0.03, size=(256, 3))
+    points = np.stack([0.007 * np.cos(ang), 0.007 * np.sin(ang), z], -1)
+    inward = -np.stack([np.cos(ang), np.sin(ang), np.zeros_like(ang)], -1)
+    mask = np.ones((256, 3), bool)
+    once = qp_residuals(points, inward, mask, RefineConfig(qp_retry_iters=0))
+    twice = qp_residuals(points, inward, mask, RefineConfig(qp_retry_iters=4000))
+    limit = RefineConfig().max_qp_residual
+    assert (twice <= once).all()
+    np.testing.assert_array_equal(twice[once <= limit], once[once <= limit])  # only rejects are solved again
+    rescued = (once > limit) & (twice <= limit)
+    assert rescued.any() and (twice > limit).any()  # some converge, some sets truly cannot hold

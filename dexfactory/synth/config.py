@@ -37,6 +37,14 @@ class RefineConfig(_Strict):
     contact_distance: float = pydantic.Field(0.002, gt=0, description="m: a required group must come this close")
     max_penetration: float = pydantic.Field(0.001, ge=0, description="m of hand-object penetration tolerated")
     max_qp_residual: float = pydantic.Field(1e-3, gt=0, description="contact-force QP residual threshold")
+    # The QP's 400 FISTA iterations do not always converge, so some rejects are the solver's, not
+    # the contacts'. Solving those again with 4,000 (quick start, a8c6dd3): refined 1,199 -> 1,268,
+    # but validated only 1,027 -> 1,032 (prismatic 4-finger 32 -> 75 refined, 30 validated either
+    # way) for 39 s more of stage 2 (30 -> 70 s). Off by default: the six-direction test rejects
+    # nearly all of them anyway.
+    qp_retry_iters: int = pydantic.Field(
+        0, ge=0, description="QP iterations for a second solve of candidates over max_qp_residual after the first "
+        "400 (0 = no second solve)")
     friction: float = pydantic.Field(0.6, gt=0, description="friction coefficient of the refinement QP")
     squeeze_normal_force: float = pydantic.Field(2.0, gt=0, description="N: the strongest QP contact force at squeeze")
     pregrasp_clearance: float = pydantic.Field(0.04, gt=0, description="m: fingers opened until this clear")

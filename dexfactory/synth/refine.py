@@ -430,8 +430,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     q1 = np.zeros(n)
     live = np.flatnonzero((reason == ACCEPTED) & (mask.sum(axis=1) > 0))
     if len(live):
-        qp[live] = _padded(qp_residual, pts[live], -normals_out[live], mask[live],
-                           mu=config.friction, torsional=0.02)
+        qp[live] = qp_residuals(pts[live], -normals_out[live], mask[live], config)
     reason[(reason == ACCEPTED) & (qp > config.max_qp_residual)] = QP_RESIDUAL
     acc = np.flatnonzero(reason == ACCEPTED)
 
@@ -467,6 +466,24 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
         q1_pending=q1_pending,
     )
     return result if defer_q1 else result.finish()
+
+
+def qp_residuals(points, normals, mask, config) -> np.ndarray:
+    """Friction-cone QP residual of each contact set (rows; normals into the object).
+
+    The QP runs a fixed number of FISTA iterations in float32, and 400 do not always converge:
+    residuals of 1e-4..1e-3 on stored quick-start grasps fell to ~0 at 3,000, and some 3-contact
+    sets read 0.04-0.1 at 400 and 1e-5 at 4,000. With ``qp_retry_iters`` (default 0: off, see
+    ``RefineConfig``) the sets over ``max_qp_residual`` are solved again, longer, before they
+    count as rejected.
+    """
+    qp = _padded(qp_residual, points, normals, mask, mu=config.friction, torsional=0.02)
+    again = np.flatnonzero(qp > config.max_qp_residual)
+    if len(again) and config.qp_retry_iters:
+        longer = _padded(qp_residual, points[again], normals[again], mask[again], mu=config.friction, torsional=0.02,
+                         iters=config.qp_retry_iters)
+        qp[again] = np.minimum(qp[again], longer)
+    return qp
 
 
 # QP batches: 256, 1,024 or slices of 4,096 rows (each size is a JAX compile).
