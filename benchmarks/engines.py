@@ -57,8 +57,9 @@ def load_group(source: str, object_id: str):
     if not matching:
         raise SystemExit(f"{path}: no grasps on {object_id!r}; objects there: {sorted({g.object for g in groups})}")
     group = matching[0]
-    scales, counts = np.unique(np.round(group.grasps.object_scale, 6), return_counts=True)
-    keep = np.flatnonzero(np.round(group.grasps.object_scale, 6) == scales[np.argmax(counts)])
+    scale = np.round(group.grasps.object_scale, 6)
+    values, counts = np.unique(scale, return_counts=True)
+    keep = np.flatnonzero(scale == values[np.argmax(counts)])
     return group.hand, group.object_set, group.grasps.take(keep)
 
 
@@ -71,8 +72,9 @@ def make_grasps(base, n: int, seed: int = 0):
                   g.object_scale)
 
 
-def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda row: None,
-                 source: str = "examples", object_id: str = "tennis_ball") -> list[dict]:
+def bench_engine(name: str, batch_sizes: list[int], repeats: int, group, object_id: str,
+                 on_row=lambda row: None) -> list[dict]:
+    """``group``: (hand name, object set, grasps) from :func:`load_group`."""
     from dexfactory.scene.assemble import assemble
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
@@ -81,7 +83,7 @@ def bench_engine(name: str, batch_sizes: list[int], repeats: int, on_row=lambda 
 
     engine, _, impl = name.partition("-")
     backend = make_backend(engine, impl=impl or None) if engine == "mjx" else make_backend("cpu")
-    hand_name, object_set, base = load_group(source, object_id)
+    hand_name, object_set, base = group
     hand, obj = load_hand(hand_name), get_object(object_id, set=object_set)
     scene = assemble(hand, obj, scale=float(base.object_scale[0]))
     rows = []
@@ -146,7 +148,8 @@ def main() -> None:
     out = args.out or Path("benchmarks/results") / f"engines-{info['jax_backend']}-{info['cpu_cores']}core.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     results: list[dict] = []
-    scene = f"{load_group(args.grasps, args.object)[0]} + {args.object}"
+    group = load_group(args.grasps, args.object)  # read once: a job directory is every shard
+    scene = f"{group[0]} + {args.object}"
 
     def write(row=None) -> None:
         # Rewritten after every measurement, so a run cut short still leaves its numbers.
@@ -164,7 +167,7 @@ def main() -> None:
     for name in (n.strip() for n in args.engines.split(",")):
         sizes = per_engine.get(name) or [int(x) for x in args.batch_sizes.split(",")]
         try:
-            bench_engine(name, sizes, args.repeats, on_row=write, source=args.grasps, object_id=args.object)
+            bench_engine(name, sizes, args.repeats, group, args.object, on_row=write)
         except Exception as exc:  # report the engine that failed and go on with the others
             print(f"{name}: failed: {type(exc).__name__}: {exc}", flush=True)
             write({"engine": name, "error": f"{type(exc).__name__}: {exc}"})

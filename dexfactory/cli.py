@@ -133,8 +133,12 @@ def validate_cmd(
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
     from dexfactory.sim import make_backend
+    from dexfactory.taxonomy import grasp_type as feix
     from dexfactory.validate import DIRECTION_NAMES, ValidationProtocol, disturbance_test
     from dexfactory.validate.grasp_files import is_stored_grasps, load_grasp_file, load_stored_grasps, resolve_grasp_file
+
+    def type_label(t: int) -> str:
+        return f"type {t} {feix(t).name}"
 
     path = resolve_grasp_file(grasps)
     stored = is_stored_grasps(path)
@@ -147,7 +151,7 @@ def validate_cmd(
     for col in ("#", "hand", "object", "success", "soft", "max disp (mm)", "max rot (deg)", "worst push", "stored" if stored else "expected"):
         table.add_column(col)
     rows, n_ok, n_agree, n_expected, i = [], 0, 0, 0, 0
-    per_type: dict[str, list[int]] = {}  # note -> [checked, stored pass, fresh pass, agree]
+    per_type: dict[int, list[int]] = {}  # Feix id -> [checked, stored pass, fresh pass, agree]
     with Progress(console=console, transient=True) as progress:
         task = progress.add_task("validating", total=sum(len(g.entries) for g in groups))
         for g in groups:
@@ -163,8 +167,8 @@ def validate_cmd(
                 if entry.expected_success is not None:
                     n_expected += 1
                     n_agree += ok == entry.expected_success
-                    if stored:
-                        c = per_type.setdefault(entry.note, [0, 0, 0, 0])
+                    if entry.grasp_type is not None:
+                        c = per_type.setdefault(entry.grasp_type, [0, 0, 0, 0])
                         c[:] = [c[0] + 1, c[1] + entry.expected_success, c[2] + ok, c[3] + (ok == entry.expected_success)]
                 table.add_row(
                     str(i), g.hand, g.object,
@@ -177,7 +181,7 @@ def validate_cmd(
                 rows.append({
                     "hand": g.hand, "object": g.object, "success": ok, "soft_success": float(res.soft_success[k]),
                     "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": entry.expected_success,
-                    "note": entry.note,
+                    "grasp_type": entry.grasp_type, "note": entry.note,
                 })
             progress.advance(task, len(g.entries))
     console.print(table)
@@ -185,15 +189,16 @@ def validate_cmd(
         summary = Table(title="stored labels against this re-validation, per grasp type")
         for col in ("type", "checked", "stored pass", "pass now", "agree"):
             summary.add_column(col)
-        for note in sorted(per_type, key=lambda n: int(n.split()[1])):
-            c = per_type[note]
-            summary.add_row(note, str(c[0]), str(c[1]), str(c[2]), f"{c[3]}/{c[0]}" + ("" if c[3] == c[0] else " [red]differ[/]"))
+        for t in sorted(per_type):
+            c = per_type[t]
+            summary.add_row(type_label(t), str(c[0]), str(c[1]), str(c[2]), f"{c[3]}/{c[0]}" + ("" if c[3] == c[0] else " [red]differ[/]"))
         console.print(summary)
     console.print(f"{n_ok}/{i} grasps pass" + (f"; {n_agree}/{n_expected} match their {'stored' if stored else 'expected'} label" if n_expected else ""))
     if out:
         tmp = out.with_suffix(".tmp")
         tmp.write_text(json.dumps({"file": str(path), "engine": backend.name, "replicas": replicas, "results": rows,
-                                   "per_type": {n: dict(zip(("checked", "stored_pass", "pass", "agree"), c)) for n, c in per_type.items()}},
+                                   "per_type": {type_label(t): dict(zip(("checked", "stored_pass", "pass", "agree"), c))
+                                                for t, c in sorted(per_type.items())}},
                                   indent=1))
         tmp.replace(out)
         console.print(f"wrote {out}")

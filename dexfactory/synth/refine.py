@@ -477,12 +477,14 @@ def qp_residuals(points, normals, mask, config) -> np.ndarray:
     ``RefineConfig``) the sets over ``max_qp_residual`` are solved again, longer, before they
     count as rejected.
     """
-    qp = _padded(qp_residual, points, normals, mask, mu=config.friction, torsional=0.02)
-    again = np.flatnonzero(qp > config.max_qp_residual)
-    if len(again) and config.qp_retry_iters:
-        longer = _padded(qp_residual, points[again], normals[again], mask[again], mu=config.friction, torsional=0.02,
-                         iters=config.qp_retry_iters)
-        qp[again] = np.minimum(qp[again], longer)
+    def solve(rows, **iters):
+        return _padded(qp_residual, points[rows], normals[rows], mask[rows], mu=config.friction, torsional=0.02, **iters)
+
+    qp = solve(slice(None))
+    if config.qp_retry_iters:
+        again = np.flatnonzero(qp > config.max_qp_residual)
+        if len(again):
+            qp[again] = np.minimum(qp[again], solve(again, iters=config.qp_retry_iters))
     return qp
 
 

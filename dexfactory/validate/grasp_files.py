@@ -11,7 +11,7 @@ object) because one scene serves each group.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +39,7 @@ class GraspEntry(pydantic.BaseModel):
     grasp_q: list[float]
     squeeze_q: list[float]
     expected_success: bool | None = None
+    grasp_type: int | None = pydantic.Field(None, ge=1, le=33, description="Feix id, if known (stored grasps carry theirs)")
     note: str = ""
 
 
@@ -101,7 +102,7 @@ def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int
             root_quat=tuple(float(x) for x in table["root_quat"][i] / np.linalg.norm(table["root_quat"][i])),
             pregrasp_q=table["pregrasp_q"][i].tolist(), grasp_q=table["grasp_q"][i].tolist(),
             squeeze_q=table["squeeze_q"][i].tolist(), expected_success=bool(table["success"][i]),
-            note=f"type {t} {feix(t).name}",
+            grasp_type=t, note=feix(t).name,
         ))
     return _grouped(entries)
 
@@ -129,8 +130,7 @@ def _grouped(entries: list[GraspEntry]) -> list[GraspGroup]:
         groups.setdefault((e.hand, e.object_set, e.object), []).append(e)
     out = []
     for (hand, oset, obj), members in groups.items():
-        g = Grasps(*(np.array([getattr(e, key) for e in members], dtype=float)
-                     for key in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")))
+        g = Grasps(*(np.array([getattr(e, f.name) for e in members], dtype=float) for f in fields(Grasps)))
         out.append(GraspGroup(hand, oset, obj, g, members))
     return out
 
