@@ -246,7 +246,9 @@ def main() -> None:
         _add_stage_apps()
         app()
     except DexfactoryError as exc:
-        Console(stderr=True).print(f"[bold red]error:[/] {exc}", highlight=False)
+        # soft_wrap: rich would otherwise break the message at 80 columns off a TTY, splitting
+        # the file paths users copy from it.
+        Console(stderr=True).print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
         sys.exit(2)
 
 

@@ -141,7 +141,9 @@ def test_validate_command_rechecks_a_jobs_stored_labels_per_type(job, tmp_path):
     # A YAML-only option on a YAML list is a clear error.
     bad = subprocess.run([sys.executable, "-m", "dexfactory.cli", "validate", "examples", "--sample", "3"],
                          capture_output=True, text=True, timeout=600)
-    assert bad.returncode == 2 and "select stored grasps" in (bad.stdout + bad.stderr).replace("\n", " ")
+    assert bad.returncode == 2 and "select stored grasps" in bad.stderr
+    # One line however long the path: a long checkout path once split the message mid-phrase.
+    assert len(bad.stderr.strip().splitlines()) == 1
 
 
 def test_restart_with_other_config_is_a_data_error(job):
