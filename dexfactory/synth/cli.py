@@ -40,7 +40,7 @@ def synth(
              randomization=randomization, replicas=replicas, seed=seed, max_rounds=max_rounds,
              candidates_per_round=candidates_per_round, tactile=tactile)
     except DexfactoryError as exc:
-        console.print(f"[red]error:[/red] {exc}")
+        console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)  # one line, as dexfactory.cli
         raise typer.Exit(2) from None
 
 
