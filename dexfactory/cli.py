@@ -31,7 +31,7 @@ app = typer.Typer(
 )
 scenes_app = typer.Typer(help="The scene library: hands and objects.", no_args_is_help=True)
 app.add_typer(scenes_app, name="scenes")
-console = Console()
+console = Console(soft_wrap=True)  # messages carry paths: never break them at 80 columns off a TTY
 
 
 @scenes_app.command("list")

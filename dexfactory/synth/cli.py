@@ -34,13 +34,13 @@ def synth(
     """Synthesise validated, taxonomy-labelled grasps into columnar HDF5 shards + a report."""
     from rich.console import Console
 
-    console = Console(stderr=True)
+    console = Console(stderr=True, soft_wrap=True)  # paths in messages stay whole off a TTY
     try:
         _run(out, config, quiet, console, hand=hand, objects=objects, types=types, n=n, engine=engine, impl=impl,
              randomization=randomization, replicas=replicas, seed=seed, max_rounds=max_rounds,
              candidates_per_round=candidates_per_round, tactile=tactile)
     except DexfactoryError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)  # one line, as dexfactory.cli
+        console.print(f"[bold red]error:[/] {exc}", highlight=False)
         raise typer.Exit(2) from None
 
 
