@@ -19,8 +19,8 @@ def enable_compile_cache() -> str | None:
     On an H100 over half of a synthesis job's time after its first chunk was compiling (once per
     object and batch size); a second or resumed job on the machine loads those executables
     instead (on this CPU the tiny mjx job ran 212 s, then 181 s, with the same grasps). Stage 1
-    of the CPU quick start compiles its optimiser ~22 times (shape buckets x pass sizes, ~9 s
-    each): a second job loads them.
+    of the CPU quick start compiles its optimiser once per object shape bucket (4 times, 10-17 s
+    each on a 2-core CPU): a second job loads them.
     Returns the directory in use (None = off).
     """
     current = jax.config.jax_compilation_cache_dir

@@ -201,7 +201,7 @@ def test_padded_batches_compile_one_size(allegro, pinch_and_power):
     before = A._optimise_chunk._cache_size()
     outs = [A.optimise_candidates(arrays, oa, tidx[:n], oidx[:n], R0[:n], t0[:n], 0.8, 1.2, padded) for n in (6, 2)]
     assert A._optimise_chunk._cache_size() == before + 1
-    plain = A.optimise_candidates(arrays, oa, tidx, oidx, R0, t0, 0.8, 1.2, CFG)
+    plain = A.optimise_candidates(arrays, oa, tidx, oidx, R0, t0, 0.8, 1.2, CFG.model_copy(update={"pad_batches": False}))
     for out, n in zip(outs, (6, 2)):
         assert len(out["t"]) == n
         for key in ("t", "s", "contact_error"):

@@ -109,10 +109,15 @@ class AlignConfig(pydantic.BaseModel):
     resample_rotation_deg: float = pydantic.Field(20.0, ge=0, description="second pass: std of the seed rotation noise")
     resample_translation: float = pydantic.Field(0.005, ge=0, description="m, second pass: std of the seed translation noise")
     rotation_weight: float = pydantic.Field(0.5, ge=0, description="FPS pose metric: weight of rotation-matrix distance")
-    batch_size: int = pydantic.Field(512, ge=1, description="candidates per compiled chunk")
+    # One compile per shape bucket: the passes after the first (retry, near miss, resampling)
+    # call with odd sizes, and on a 2-core CPU each size compiled for 10-25 s. Measured on the
+    # quick start's stage 1 (cold cache, AMD EPYC): unpadded 512-chunks 329 s (12 compiles),
+    # padded 512 227 s, padded 128 172 s (4 compiles; a row costs about the same at 128 as at
+    # 512, so the padding is cheap). Accepted poses per type stayed within a few percent.
+    batch_size: int = pydantic.Field(128, ge=1, description="candidates per compiled chunk")
     pad_batches: bool = pydantic.Field(
-        False, description="pad every call to batch_size: one compile per shape bucket, for a GPU, "
-        "where a compile costs more than the padded poses (on a CPU padding is paid in full)")
+        True, description="pad every call to batch_size: one compile per shape bucket (off: a call "
+        "shorter than batch_size rounds up to a power of two up to 64, then to a multiple of 64)")
 
 
 @dataclass(frozen=True)
@@ -507,10 +512,10 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
            "wp": jnp.float32(config.penetration_weight)}
     lo = np.broadcast_to(np.asarray(scale_lo, np.float32), (n,))
     hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
-    # Chunk size: the configured one; smaller calls round up (to a power of two up to 64, then to
-    # a multiple of 64) so padding stays small. (Coarser padding would compile fewer sizes, but
-    # it changes the optimiser's float rounding and with it which fragile poses align: the
-    # quick start lost two of its twelve types to it.)
+    # Chunk size: the configured one, every call padded to it (``pad_batches``); unpadded,
+    # smaller calls round up (to a power of two up to 64, then to a multiple of 64). The batch
+    # size changes the optimiser's float rounding (by ~1e-5) and with it which poses near a
+    # threshold align: the same job can align a few poses differently at another size.
     small = max(8, 1 << max(n - 1, 0).bit_length())
     B = config.batch_size if config.pad_batches else min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
     outs = []
