@@ -21,7 +21,7 @@ from rich.console import Console
 from rich.progress import Progress
 from rich.table import Table
 
-from dexfactory.errors import ConfigError, DexfactoryError, UnknownNameError
+from dexfactory.errors import ConfigError, DexfactoryError, UnknownNameError, print_user_error
 
 app = typer.Typer(
     help="dexfactory: taxonomy grasp synthesis, physical validation, tactile proxies and real-robot collection for dexterous hands.",
@@ -246,9 +246,7 @@ def main() -> None:
         _add_stage_apps()
         app()
     except DexfactoryError as exc:
-        # soft_wrap: rich would otherwise break the message at 80 columns off a TTY, splitting
-        # the file paths users copy from it.
-        Console(stderr=True).print(f"[bold red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        print_user_error(exc)
         sys.exit(2)
 
 

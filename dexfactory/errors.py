@@ -29,3 +29,11 @@ class SimulationError(DexfactoryError):
 
 class DataError(DexfactoryError):
     """A dataset file (shard, manifest, episode) is missing, corrupt or incompatible."""
+
+
+def print_user_error(exc: DexfactoryError) -> None:
+    """The CLI's report of ``exc``: one ``error:`` line on stderr. Never wrapped (rich would
+    break it at 80 columns off a TTY): the message names paths that users copy."""
+    from rich.console import Console
+
+    Console(stderr=True, soft_wrap=True).print(f"[bold red]error:[/] {exc}", highlight=False)

@@ -11,7 +11,7 @@ from typing import Optional
 
 import typer
 
-from dexfactory.errors import DexfactoryError
+from dexfactory.errors import DexfactoryError, print_user_error
 
 
 def synth(
@@ -40,7 +40,7 @@ def synth(
              randomization=randomization, replicas=replicas, seed=seed, max_rounds=max_rounds,
              candidates_per_round=candidates_per_round, tactile=tactile)
     except DexfactoryError as exc:
-        console.print(f"[bold red]error:[/] {exc}", highlight=False)
+        print_user_error(exc)
         raise typer.Exit(2) from None
 
 
