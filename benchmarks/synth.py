@@ -69,6 +69,109 @@ class CompileMeter:
         return seconds
 
 
+def _nbytes(obj) -> int:
+    """Bytes of the numpy arrays in a dataclass, dict, tuple or array (what crosses to the device)."""
+    import dataclasses
+
+    import numpy as np
+
+    if obj is None:
+        return 0
+    if isinstance(obj, np.ndarray):
+        return obj.nbytes
+    if isinstance(obj, dict):
+        return sum(_nbytes(v) for v in obj.values())
+    if isinstance(obj, (tuple, list)):
+        return sum(_nbytes(v) for v in obj)
+    if dataclasses.is_dataclass(obj):
+        return sum(_nbytes(getattr(obj, f.name)) for f in dataclasses.fields(obj))
+    return 0
+
+
+class CallMeter:
+    """Device-independent counts of one job, from wrapping the engines' entry points: calls of
+    ``Backend.run``, the padded device runs under them (roomy reruns included), the phases each
+    dispatches (one jitted program call each), the worlds per device run, the bytes of arrays
+    crossing the run boundary each way, device models and blank batched Data made, and stage 1's
+    optimiser calls. These measure the GPU path's shape (many small calls vs few big ones) on
+    any machine, so the redesign can be compared without a GPU."""
+
+    def __init__(self):
+        self.counts = {"backend_run_calls": 0, "device_runs": 0, "device_worlds": 0, "phase_dispatches": 0,
+                       "host_to_device_bytes": 0, "device_to_host_bytes": 0, "device_models": 0,
+                       "blank_data_allocs": 0, "align_optimiser_calls": 0}
+        self._wrap_engines()
+
+    def _guard(self, hook, *args, **kwargs):
+        # A counting hook must never break the job it measures: a failure is recorded instead.
+        if hook is None:
+            return
+        try:
+            hook(*args, **kwargs)
+        except Exception as exc:  # noqa: BLE001
+            self.counts["meter_errors"] = f"{type(exc).__name__}: {exc}"
+
+    def _wrap(self, owner, name, before=None, after=None):
+        original = getattr(owner, name)
+
+        def wrapped(*args, **kwargs):
+            self._guard(before, *args, **kwargs)
+            out = original(*args, **kwargs)
+            self._guard(after, out, *args, **kwargs)
+            return out
+
+        setattr(owner, name, wrapped)
+
+    def _wrap_engines(self):
+        c = self.counts
+        from dexfactory.sim import cpu
+        from dexfactory.synth import align
+
+        def count_run(*_a, **_k):
+            c["backend_run_calls"] += 1
+
+        self._wrap(cpu.CpuBackend, "run", before=count_run)
+        self._wrap(align, "_optimise_chunk", before=lambda *a, **k: c.__setitem__(
+            "align_optimiser_calls", c["align_optimiser_calls"] + 1))
+        try:
+            from dexfactory.sim import mjx
+        except ImportError:
+            return
+        self._wrap(mjx.MjxBackend, "run", before=count_run)
+
+        def device_run_in(_self, scene, schedule, state, params=None, record=("qpos",), roomy=False):
+            c["device_runs"] += 1
+            c["device_worlds"] += state.n_worlds
+            c["phase_dispatches"] += len(schedule.phases)
+            c["host_to_device_bytes"] += _nbytes(state) + _nbytes(params) + _nbytes(schedule.phases)
+
+        def device_run_out(out, *_a, **_k):
+            c["device_to_host_bytes"] += _nbytes(out.records) + _nbytes(out.final)
+
+        self._wrap(mjx.MjxBackend, "_run", before=device_run_in, after=device_run_out)
+        models_before = {}
+
+        def model_in(_self, model):
+            models_before["n"] = len(_self._models)
+
+        def model_out(_out, _self, model):
+            c["device_models"] += len(_self._models) - models_before["n"]
+
+        self._wrap(mjx.MjxBackend, "_device_model", before=model_in, after=model_out)
+        self._wrap(mjx.MjxBackend, "_new_data", before=lambda *a, **k: c.__setitem__(
+            "blank_data_allocs", c["blank_data_allocs"] + 1))
+
+    def summary(self, compiles: int | None, accepted: int) -> dict:
+        """The counts, and each per 1,000 accepted grasps."""
+        out = dict(self.counts, xla_compiles=compiles)
+        out["mean_worlds_per_device_run"] = (self.counts["device_worlds"] / self.counts["device_runs"]
+                                             if self.counts["device_runs"] else None)
+        per = 1000.0 / accepted if accepted else None
+        out["per_1000_accepted"] = ({k: v * per for k, v in out.items()
+                                     if isinstance(v, (int, float)) and not isinstance(v, bool) and not k.startswith("mean")} if per else None)
+        return out
+
+
 def print_progress(t0: float, meter: CompileMeter | None = None):
     """A ``run_job`` progress callback printing one line per event (seconds since ``t0``, and
     the compile seconds since the previous line)."""
@@ -118,6 +221,7 @@ def main(argv=None) -> int:
     else:
         job_dir = args.job_dir or Path(tempfile.mkdtemp(prefix="synth-bench-"))
         meter = CompileMeter()
+        calls = CallMeter()
         t0 = time.perf_counter()
         complete = run_job(cfg, job_dir, progress=print_progress(t0, meter) if args.progress else None).complete
         wall = time.perf_counter() - t0
@@ -148,6 +252,7 @@ def main(argv=None) -> int:
         "physics_steps_per_s": s["steps"] / max(s["seconds"], 1e-9),
         "compile_seconds": None if args.from_job else meter.total,
         "compiles": None if args.from_job else meter.compiles,
+        "calls": None if args.from_job else calls.summary(meter.compiles, s["success"]),
         "types_with_success": len(s["types_with_success"]),
         "acceptance_per_type": per_type,
         "replicas": manifest["config"]["replicas"],
