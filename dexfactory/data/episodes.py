@@ -34,7 +34,9 @@ from dexfactory.errors import DataError
 SCHEMA_VERSION = 1
 SIDECAR_NAME = "normalization.json"
 PARTIAL_SUFFIX = ".partial"
-REQUIRED_METADATA = ("grasp_type", "object_id", "success", "operator_id", "source", "practice")
+REQUIRED_METADATA = ("grasp_type", "object_id", "object_category", "success", "operator_id", "source", "practice")
+#: Grid of stored normalised values: every multiple of 2^-24 in [-1, 1] is exact in float32.
+NORM_STEP = 2.0**-24
 
 
 @dataclass(frozen=True)
@@ -61,10 +63,41 @@ class NormBounds:
         return cls(hand.name, tuple(hand.joint_names), np.asarray(hand.norm_lower), np.asarray(hand.norm_upper))
 
     def normalize(self, q: np.ndarray) -> np.ndarray:
-        return (2.0 * (np.asarray(q) - self.lower) / (self.upper - self.lower) - 1.0).astype(np.float32)
+        """Joint values ``(..., dof)`` in radians -> float32 in [-1, 1], on the grid of NORM_STEP.
+
+        Values outside the bounds are clipped to them. Rounding to multiples of 2^-24 (each
+        exactly representable in float32 on [-1, 1]) is what makes the round trip exact:
+        ``normalize(denormalize(x)) == x`` bit for bit for every stored ``x``, and
+        ``|denormalize(normalize(q)) - q| <= (upper - lower) * NORM_STEP / 4`` inside the bounds.
+
+        Args:
+          q: joint positions, last axis in ``joint_names`` order.
+
+        Returns:
+          float32 array of the same shape.
+        """
+        q = self._last_dim(q, "q")
+        x = 2.0 * (q - self.lower) / (self.upper - self.lower) - 1.0
+        return (np.round(np.clip(x, -1.0, 1.0) / NORM_STEP) * NORM_STEP).astype(np.float32)
 
     def denormalize(self, x: np.ndarray) -> np.ndarray:
-        return (np.asarray(x, np.float64) + 1.0) * 0.5 * (self.upper - self.lower) + self.lower
+        """Inverse of :meth:`normalize`: values in [-1, 1] -> radians (float64).
+
+        Args:
+          x: normalised values, last axis in ``joint_names`` order.
+
+        Returns:
+          float64 array of the same shape.
+        """
+        x = self._last_dim(x, "x")
+        return (x + 1.0) * 0.5 * (self.upper - self.lower) + self.lower
+
+    def _last_dim(self, a, what: str) -> np.ndarray:
+        a = np.asarray(a, np.float64)
+        if a.shape[-1:] != (len(self.joint_names),):
+            raise DataError(f"normalisation ({self.hand}): {what} has shape {a.shape}, expected (..., "
+                            f"{len(self.joint_names)}) in the order {', '.join(self.joint_names)}")
+        return a
 
     def to_json(self) -> dict:
         return {"hand": self.hand, "joint_names": list(self.joint_names),
@@ -346,6 +379,27 @@ def read_episode(path: str | Path, *, images: bool = True) -> LoadedEpisode:
             residual_mm=f["retarget/residual_mm"][()] if "retarget/residual_mm" in f else None,
             extras=extras,
         )
+
+
+def read_metadata(path: str | Path) -> dict:
+    """The ``/metadata`` JSON of an episode file alone (splits, datasheets: no arrays read).
+
+    Args:
+      path: an episode ``.h5``.
+
+    Returns:
+      The metadata dict.
+    """
+    path = Path(path)
+    try:
+        with h5py.File(path, "r") as f:
+            return json.loads(f["metadata"][()])
+    except OSError as exc:
+        raise DataError(f"{path}: cannot open as HDF5 ({exc}); the file is truncated or not an episode") from exc
+    except KeyError as exc:
+        raise DataError(f"{path}: /metadata missing; not an episode file") from exc
+    except (ValueError, TypeError) as exc:
+        raise DataError(f"{path}: /metadata is not JSON ({exc})") from exc
 
 
 def list_episodes(directory: str | Path) -> list[Path]:

@@ -14,7 +14,7 @@ from dexfactory.data.episodes import (
 )
 from dexfactory.errors import DataError
 
-META = {"grasp_type": 3, "object_id": "mug", "success": True, "operator_id": "op", "source": "sim", "practice": False}
+META = {"grasp_type": 3, "object_id": "mug", "object_category": "mug", "success": True, "operator_id": "op", "source": "sim", "practice": False}
 
 
 def make_data(bounds: NormBounds, T=12, real=False) -> EpisodeData:
