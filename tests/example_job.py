@@ -34,7 +34,7 @@ def write_example_job(out: Path, hand: str = "allegro", grasp_types=(3, 11, 14))
                 cols.setdefault(k, []).append(v)
     n = len(cols["hand"])
     cols["grasp_type"] = [grasp_types[i % len(grasp_types)] for i in range(n)]
-    store = ShardStore.open(out, {"example_job": hand})
+    store = ShardStore.open(out, {"example_job": hand, "objects": "household", "hand": hand})
     store.append({k: np.asarray(v) for k, v in cols.items()}, round=0, chunk=0)
     store.update_state(complete=True)
     return out

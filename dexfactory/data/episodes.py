@@ -3,6 +3,7 @@
 Layout (T = control steps on the common timeline, 20 Hz for real collection)::
 
     /observations/images/{camera}        uint8   (T, H, W, 3)
+    /observations/depth/{camera}         uint16  (T, H, W)     mm (optional; sim cameras), 0 = no reading
     /observations/joint_positions        float32 (T, dof)   normalised to [-1, 1] by the sidecar bounds
     /observations/joint_torques          float32 (T, dof)   N·m
     /observations/tactile/{finger}       uint8   (T, h, w)
@@ -13,6 +14,10 @@ Layout (T = control steps on the common timeline, 20 Hz for real collection)::
     /human/keypoints                     float32 (T, 25, 3) raw human hand pose on the timeline
     /retarget/residual_mm                float32 (T,)
     /extras/...                          anything else (raw streams, phases, contacts)
+
+Every array is chunked along time (images one frame per chunk, so a loader reads single frames)
+and gzip-compressed. ``/observations/joint_positions`` and ``/actions`` carry the attribute
+``joint_names`` (the joint order of their columns); it must match the sidecar's.
 
 The file is written under ``<name>.h5.partial`` with attribute ``complete = False`` and renamed to
 ``<name>.h5`` only once everything is written, so a crash never leaves a file that looks finished.
@@ -144,6 +149,7 @@ class EpisodeData:
     actions: np.ndarray                         # (T, dof) rad targets
     metadata: dict
     images: dict[str, np.ndarray] = field(default_factory=dict)   # camera -> (T, H, W, 3) uint8
+    depth: dict[str, np.ndarray] = field(default_factory=dict)    # camera -> (T, H, W) uint16 mm
     tactile: dict[str, np.ndarray] = field(default_factory=dict)  # finger -> (T, h, w) uint8
     human_keypoints: np.ndarray | None = None   # (T, 25, 3)
     residual_mm: np.ndarray | None = None       # (T,)
@@ -227,6 +233,16 @@ class EpisodeWriter:
         return False
 
 
+def _store(group: h5py.Group, name: str, data: np.ndarray, *, frames: bool = False) -> h5py.Dataset:
+    """A chunked, gzip-compressed dataset; ``frames`` = one time step per chunk (images)."""
+    data = np.asarray(data)
+    if data.ndim == 0 or data.size == 0:
+        return group.create_dataset(name, data=data)
+    t_chunk = 1 if frames else max(1, min(len(data), 256))
+    return group.create_dataset(name, data=data, chunks=(t_chunk,) + data.shape[1:], compression="gzip",
+                                compression_opts=1, shuffle=not frames)
+
+
 def _write_episode_groups(f: h5py.File, data: EpisodeData, bounds: NormBounds, metadata: dict) -> None:
     t = np.asarray(data.timestamps, np.float64)
     T = t.shape[0]
@@ -238,25 +254,30 @@ def _write_episode_groups(f: h5py.File, data: EpisodeData, bounds: NormBounds, m
     missing = [k for k in REQUIRED_METADATA if k not in metadata]
     if missing:
         raise DataError(f"episode metadata lacks {missing}; pass them to the writer")
-    f.create_dataset("timestamps", data=t)
+    _store(f, "timestamps", t)
     obs = f.create_group("observations")
-    jp = obs.create_dataset("joint_positions", data=bounds.normalize(data.joint_positions))
-    jp.attrs["normalized"] = True
-    obs.create_dataset("joint_torques", data=np.asarray(data.joint_torques, np.float32))
-    act = f.create_dataset("actions", data=bounds.normalize(data.actions))
-    act.attrs["normalized"] = True
+    jp = _store(obs, "joint_positions", bounds.normalize(data.joint_positions))
+    _store(obs, "joint_torques", np.asarray(data.joint_torques, np.float32))
+    act = _store(f, "actions", bounds.normalize(data.actions))
+    for ds in (jp, act):
+        ds.attrs["normalized"] = True
+        ds.attrs["joint_names"] = list(bounds.joint_names)
     img = obs.create_group("images")
     for cam, frames in data.images.items():
-        img.create_dataset(cam, data=np.asarray(frames, np.uint8), compression="gzip", compression_opts=1)
+        _store(img, cam, np.asarray(frames, np.uint8), frames=True)
+    if data.depth:
+        dep = obs.create_group("depth")
+        for cam, frames in data.depth.items():
+            _store(dep, cam, np.asarray(frames, np.uint16), frames=True)
     tac = obs.create_group("tactile")
     for finger, frames in data.tactile.items():
-        tac.create_dataset(finger, data=np.asarray(frames, np.uint8), compression="gzip", compression_opts=1)
+        _store(tac, finger, np.asarray(frames, np.uint8))
     if data.human_keypoints is not None:
-        f.create_dataset("human/keypoints", data=np.asarray(data.human_keypoints, np.float32))
+        _store(f, "human/keypoints", np.asarray(data.human_keypoints, np.float32))
     if data.residual_mm is not None:
-        f.create_dataset("retarget/residual_mm", data=np.asarray(data.residual_mm, np.float32))
+        _store(f, "retarget/residual_mm", np.asarray(data.residual_mm, np.float32))
     for key, arr in data.extras.items():
-        f.create_dataset(f"extras/{key}", data=np.asarray(arr))
+        _store(f, f"extras/{key}", np.asarray(arr))
     meta = dict(metadata)
     meta.setdefault("hand", bounds.hand)
     meta["n_steps"] = int(T)
@@ -279,68 +300,174 @@ def write_episode(path: str | Path, data: EpisodeData, bounds: NormBounds) -> Pa
     return Path(path)
 
 
+REQUIRED_DATASETS = ("timestamps", "observations/joint_positions", "observations/joint_torques", "actions", "metadata")
+REQUIRED_GROUPS = ("observations/images", "observations/tactile")
+
+
 def check_episode(path: str | Path, bounds: NormBounds | None = None) -> list[str]:
-    """Return the schema problems of an episode file (empty list = valid)."""
+    """Every schema deviation of an episode file, each as ``"/path/inside: problem"`` (empty = valid).
+
+    Shared by sim and real episodes. ``bounds`` (the directory's sidecar) adds the joint-order
+    and dof checks against it.
+
+    Args:
+      path: an episode ``.h5`` (or a ``.partial`` left by an interrupted writer).
+      bounds: the normalisation sidecar the file must agree with.
+
+    Returns:
+      The problems found, in file order; ``"/: ..."`` for the file as a whole.
+    """
     path = Path(path)
-    problems: list[str] = []
     try:
         f = h5py.File(path, "r")
     except OSError as exc:
-        return [f"cannot open as HDF5 ({exc})"]
-    with f:
-        if not bool(f.attrs.get("complete", False)):
-            problems.append("attribute 'complete' is not True (interrupted episode)")
-        for key in ("timestamps", "observations/joint_positions", "observations/joint_torques", "actions",
-                    "metadata", "observations/images", "observations/tactile"):
-            if key not in f:
-                problems.append(f"missing /{key}")
-        if problems:
-            return problems
-        T = f["timestamps"].shape[0]
-        if T == 0:
-            problems.append("episode has no steps")
-        if np.any(np.diff(f["timestamps"][()]) <= 0):
-            problems.append("/timestamps not strictly increasing")
-        dof = f["observations/joint_positions"].shape[-1]
-        if bounds is not None and dof != len(bounds.joint_names):
-            problems.append(f"dof {dof} does not match the sidecar's {len(bounds.joint_names)} joints")
-        for key in ("observations/joint_positions", "observations/joint_torques", "actions"):
-            ds = f[key]
-            if ds.dtype != np.float32 or ds.shape != (T, dof):
-                problems.append(f"/{key}: {ds.dtype} {ds.shape}, expected float32 ({T}, {dof})")
-            elif not np.all(np.isfinite(ds[()])):
-                problems.append(f"/{key}: non-finite values")
-        for key in ("observations/joint_positions", "actions"):
-            v = f[key][()]
-            if v.size and (v.min() < -1.0 - 1e-4 or v.max() > 1.0 + 1e-4):
-                problems.append(f"/{key}: outside [-1, 1] (not normalised by the sidecar bounds)")
-        for cam, ds in f["observations/images"].items():
-            if ds.dtype != np.uint8 or ds.ndim != 4 or ds.shape[0] != T or ds.shape[-1] != 3:
-                problems.append(f"/observations/images/{cam}: {ds.dtype} {ds.shape}, expected uint8 ({T}, H, W, 3)")
-        for finger, ds in f["observations/tactile"].items():
-            if ds.dtype != np.uint8 or ds.ndim != 3 or ds.shape[0] != T:
-                problems.append(f"/observations/tactile/{finger}: {ds.dtype} {ds.shape}, expected uint8 ({T}, h, w)")
-        try:
-            meta = json.loads(f["metadata"][()])
-        except (ValueError, TypeError) as exc:
-            problems.append(f"/metadata is not JSON ({exc})")
-            meta = {}
-        missing = [k for k in REQUIRED_METADATA if k not in meta]
-        if missing:
-            problems.append(f"/metadata lacks {missing}")
-        if meta.get("source") == "real":
-            if "human/keypoints" not in f or f["human/keypoints"].shape[:1] != (T,):
-                problems.append("real episode lacks /human/keypoints (T, 25, 3)")
-            if "retarget/residual_mm" not in f or f["retarget/residual_mm"].shape != (T,):
-                problems.append("real episode lacks /retarget/residual_mm (T,)")
+        return [f"/: cannot open as HDF5 ({exc}); the file is truncated or not HDF5: delete it and record "
+                "(or roll out) the episode again"]
+    problems: list[str] = []
+    try:
+        with f:
+            _check_open(f, bounds, problems)
+    except (OSError, KeyError, RuntimeError) as exc:  # a truncated file can open yet fail on reading a dataset
+        problems.append(f"/: unreadable ({exc}); the file is truncated: delete it and record the episode again")
     return problems
 
 
+def _check_open(f: h5py.File, bounds: NormBounds | None, problems: list[str]) -> None:
+    if not bool(f.attrs.get("complete", False)):
+        problems.append("/: attribute 'complete' is not True (interrupted episode)")
+    for key in REQUIRED_DATASETS:
+        if key not in f:
+            problems.append(f"/{key}: missing")
+        elif not isinstance(f[key], h5py.Dataset):
+            problems.append(f"/{key}: is a group, expected a dataset")
+    for key in REQUIRED_GROUPS:
+        if key not in f:
+            problems.append(f"/{key}: missing group")
+        elif not isinstance(f[key], h5py.Group):
+            problems.append(f"/{key}: is a dataset, expected a group")
+    meta = {}
+    if isinstance(f.get("metadata"), h5py.Dataset):
+        try:
+            meta = json.loads(f["metadata"][()])
+        except (ValueError, TypeError) as exc:
+            problems.append(f"/metadata: not JSON ({exc})")
+        else:
+            missing = [k for k in REQUIRED_METADATA if k not in meta]
+            if missing:
+                problems.append(f"/metadata: lacks {missing}")
+            if meta.get("source") not in ("sim", "real", None):
+                problems.append(f"/metadata: source {meta.get('source')!r}, expected 'sim' or 'real'")
+    T = None
+    if isinstance(f.get("timestamps"), h5py.Dataset):
+        ts = f["timestamps"]
+        if ts.ndim != 1 or ts.dtype != np.float64:
+            problems.append(f"/timestamps: {ts.dtype} {ts.shape}, expected float64 (T,)")
+        else:
+            T = ts.shape[0]
+            if T == 0:
+                problems.append("/timestamps: episode has no steps")
+            elif np.any(np.diff(ts[()]) <= 0):
+                problems.append("/timestamps: not strictly increasing")
+    dof = None
+    jp = f.get("observations/joint_positions")
+    if isinstance(jp, h5py.Dataset) and jp.ndim == 2:
+        dof = jp.shape[1]
+    if bounds is not None and dof is not None and dof != len(bounds.joint_names):
+        problems.append(f"/observations/joint_positions: dof {dof} does not match the sidecar's "
+                        f"{len(bounds.joint_names)} joints (hand {bounds.hand})")
+    for key in ("observations/joint_positions", "observations/joint_torques", "actions"):
+        ds = f.get(key)
+        if not isinstance(ds, h5py.Dataset):
+            continue
+        want = (T if T is not None else ds.shape[0], dof if dof is not None else ds.shape[-1])
+        if ds.dtype != np.float32 or ds.shape != want:
+            problems.append(f"/{key}: {ds.dtype} {ds.shape}, expected float32 ({want[0]}, {want[1]})")
+            continue
+        v = ds[()]
+        if not np.all(np.isfinite(v)):
+            problems.append(f"/{key}: non-finite values")
+        elif key != "observations/joint_torques" and v.size and (v.min() < -1.0 - 1e-4 or v.max() > 1.0 + 1e-4):
+            problems.append(f"/{key}: outside [-1, 1] (not normalised by the sidecar bounds)")
+        if key != "observations/joint_torques":
+            names = ds.attrs.get("joint_names")
+            if names is not None and bounds is not None and tuple(str(n) for n in names) != bounds.joint_names:
+                problems.append(f"/{key}: joint order {list(map(str, names))} differs from the sidecar's "
+                                f"{list(bounds.joint_names)}; episodes of one directory must share one joint order")
+    T_ = T if T is not None else -1
+    if isinstance(f.get("observations/images"), h5py.Group):
+        for cam, ds in f["observations/images"].items():
+            if not isinstance(ds, h5py.Dataset) or ds.dtype != np.uint8 or ds.ndim != 4 or ds.shape[0] != T_ \
+                    or ds.shape[-1] != 3:
+                got = f"{ds.dtype} {ds.shape}" if isinstance(ds, h5py.Dataset) else "a group"
+                problems.append(f"/observations/images/{cam}: {got}, expected uint8 ({T}, H, W, 3)")
+    if "observations/depth" in f:
+        images = f["observations/images"] if isinstance(f.get("observations/images"), h5py.Group) else {}
+        for cam, ds in f["observations/depth"].items():
+            shape = images[cam].shape[1:3] if cam in images else None
+            if not isinstance(ds, h5py.Dataset) or ds.dtype != np.uint16 or ds.ndim != 3 or ds.shape[0] != T_:
+                got = f"{ds.dtype} {ds.shape}" if isinstance(ds, h5py.Dataset) else "a group"
+                problems.append(f"/observations/depth/{cam}: {got}, expected uint16 ({T}, H, W) mm")
+            elif shape is not None and ds.shape[1:] != shape:
+                problems.append(f"/observations/depth/{cam}: {ds.shape[1:]} pixels, its image has {shape}")
+    if isinstance(f.get("observations/tactile"), h5py.Group):
+        for finger, ds in f["observations/tactile"].items():
+            if not isinstance(ds, h5py.Dataset) or ds.dtype != np.uint8 or ds.ndim != 3 or ds.shape[0] != T_:
+                got = f"{ds.dtype} {ds.shape}" if isinstance(ds, h5py.Dataset) else "a group"
+                problems.append(f"/observations/tactile/{finger}: {got}, expected uint8 ({T}, h, w)")
+    if meta.get("source") == "real":
+        if "human/keypoints" not in f or f["human/keypoints"].shape[:1] != (T,):
+            problems.append("/human/keypoints: real episode lacks it, expected (T, 25, 3)")
+        if "retarget/residual_mm" not in f or f["retarget/residual_mm"].shape != (T,):
+            problems.append("/retarget/residual_mm: real episode lacks it, expected (T,)")
+
+
 def validate_episode(path: str | Path, bounds: NormBounds | None = None) -> None:
-    """Raise :class:`DataError` listing every schema problem of ``path``."""
+    """Raise :class:`DataError` naming ``path`` and every schema problem (with its path inside the file)."""
     problems = check_episode(path, bounds)
     if problems:
         raise DataError(f"{path}: not a valid episode: " + "; ".join(problems))
+
+
+def check_episode_dirs(directories, *, partial: bool = True) -> dict[Path, list[str]]:
+    """Check every episode of one or more directories (sim, real, mixed) as one dataset.
+
+    Each file is checked against its directory's sidecar; the sidecars of all directories must
+    agree on the joint order (a sim set and a real set loaded together must share it).
+
+    Args:
+      directories: episode directories.
+      partial: also report ``.partial`` files left by interrupted writers.
+
+    Returns:
+      ``{path: problems}`` for every file or sidecar with a problem (empty = all valid).
+    """
+    report: dict[Path, list[str]] = {}
+    first: tuple[Path, NormBounds] | None = None
+    for directory in map(Path, directories):
+        if not directory.is_dir():
+            report[directory] = ["not a directory of episodes"]
+            continue
+        try:
+            bounds = read_sidecar(directory)
+        except DataError as exc:
+            report[directory / SIDECAR_NAME] = [str(exc).split(": ", 1)[-1]]
+            bounds = None
+        if bounds is not None:
+            if first is None:
+                first = (directory / SIDECAR_NAME, bounds)
+            elif bounds.joint_names != first[1].joint_names:
+                report[directory / SIDECAR_NAME] = [
+                    f"joint_names: order {list(bounds.joint_names)} (hand {bounds.hand}) differs from "
+                    f"{first[0]}'s {list(first[1].joint_names)} (hand {first[1].hand}); re-export one set "
+                    "in the other's joint order before using them together"]
+        files = list_episodes(directory) + (list_incomplete(directory) if partial else [])
+        if not files and bounds is not None:
+            report.setdefault(directory, []).append("no episode files (*.h5)")
+        for path in files:
+            problems = check_episode(path, bounds)
+            if problems:
+                report[path] = problems
+    return report
 
 
 @dataclass
@@ -353,6 +480,7 @@ class LoadedEpisode:
     actions: np.ndarray                # normalised, as stored
     images: dict[str, np.ndarray]
     tactile: dict[str, np.ndarray]
+    depth: dict[str, np.ndarray]
     human_keypoints: np.ndarray | None
     residual_mm: np.ndarray | None
     extras: dict[str, np.ndarray]
@@ -375,6 +503,7 @@ def read_episode(path: str | Path, *, images: bool = True) -> LoadedEpisode:
             actions=f["actions"][()],
             images={k: v[()] for k, v in f["observations/images"].items()} if images else {},
             tactile={k: v[()] for k, v in f["observations/tactile"].items()},
+            depth={k: v[()] for k, v in f["observations/depth"].items()} if images and "observations/depth" in f else {},
             human_keypoints=f["human/keypoints"][()] if "human/keypoints" in f else None,
             residual_mm=f["retarget/residual_mm"][()] if "retarget/residual_mm" in f else None,
             extras=extras,

@@ -21,6 +21,7 @@ from typing import Protocol
 import mujoco
 import numpy as np
 
+from dexfactory.data.align import latest_at as _latest_at
 from dexfactory.data.episodes import EpisodeData, EpisodeWriter, NormBounds, write_sidecar
 from dexfactory.errors import SimulationError
 from dexfactory.real.interfaces import HardwareError
@@ -254,9 +255,3 @@ class Recorder:
 def _mean_rate(t: np.ndarray) -> float | None:
     """Average sample rate of a timestamp stream (Hz)."""
     return float((len(t) - 1) / (t[-1] - t[0])) if len(t) > 1 and t[-1] > t[0] else None
-
-
-def _latest_at(t: np.ndarray, frame_t: np.ndarray, frames: list) -> np.ndarray:
-    """Per tick, the latest frame at or before it (the first frame before any has arrived)."""
-    idx = np.clip(np.searchsorted(frame_t, t + 1e-9, side="right") - 1, 0, len(frames) - 1)
-    return np.stack(frames)[idx]

@@ -30,6 +30,55 @@ class LiftResult:
     rot_deg: np.ndarray  # (N,) rotation of the object relative to its start
 
 
+@dataclass
+class TabletopPlacement:
+    """Where a tabletop pick starts: the object resting on the table, the hand root (mocap) at the grasp."""
+
+    obj_pos: np.ndarray  # (N, 3)
+    obj_quat: np.ndarray  # (N, 4) wxyz
+    mocap_pos: np.ndarray  # (N, 1, 3)
+    mocap_quat: np.ndarray  # (N, 1, 4)
+
+
+def tabletop_physics(protocol: ValidationProtocol | None = None, **overrides):
+    """The protocol's physics with gravity on (the lift test and sim episodes); ``overrides`` replace fields."""
+    protocol = protocol or ValidationProtocol()
+    return protocol.effective_physics().model_copy(update={"gravity": (0.0, 0.0, -9.81), **overrides})
+
+
+def tabletop_scene(hand, obj, scale: float, physics):
+    """The lift test's scene: ``hand`` and ``obj`` at ``scale`` over a table whose top is at z = 0."""
+    return assemble(hand, obj, scale=float(scale), table=True, physics=physics)
+
+
+def tabletop_placement(hand, obj, grasps: Grasps, scale: float) -> TabletopPlacement:
+    """Turn each grasp palm-down and rest the object on the table in that orientation.
+
+    Args:
+      hand: the hand (its palm frame gives the palm normal).
+      obj: the object asset.
+      grasps: grasps in the object frame, all at ``scale``.
+      scale: the object scale (its lowest point touches the table top).
+
+    Returns:
+      Object poses and the matching hand root (mocap) poses, one row per grasp.
+    """
+    verts = np.asarray(obj.trimesh(scale=float(scale)).vertices)
+    palm_axis = np.array(hand.config.palm_frame.quat)
+    n = len(grasps)
+    out = TabletopPlacement(np.zeros((n, 3)), np.zeros((n, 4)), np.zeros((n, 1, 3)), np.zeros((n, 1, 4)))
+    for i in range(n):
+        # World rotation turning the palm normal (object frame) to point down.
+        normal = rotate(quat_mul(grasps.root_quat[i], palm_axis), np.array([0.0, 0.0, 1.0]))
+        turn = quat_between(normal, np.array([0.0, 0.0, -1.0]))
+        z_low = rotate(turn, verts)[:, 2].min()
+        out.obj_quat[i] = turn
+        out.obj_pos[i] = [0.0, 0.0, -z_low + 1e-4]
+        out.mocap_pos[i, 0] = out.obj_pos[i] + rotate(turn, grasps.root_pos[i])
+        out.mocap_quat[i, 0] = quat_mul(turn, grasps.root_quat[i])
+    return out
+
+
 def lift_test(
     hand,
     obj,
@@ -45,7 +94,7 @@ def lift_test(
     """Run the lift test for every grasp (one world each, nominal physics unless ``params``)."""
     protocol = protocol or ValidationProtocol()
     backend = make_backend(engine) if isinstance(engine, str) else engine
-    physics = protocol.effective_physics().model_copy(update={"gravity": (0.0, 0.0, -9.81)})
+    physics = tabletop_physics(protocol)
     n = len(grasps)
     success = np.zeros(n, dtype=bool)
     height = np.zeros(n)
@@ -54,23 +103,9 @@ def lift_test(
     for scale in np.unique(grasps.object_scale):
         idx = np.flatnonzero(grasps.object_scale == scale)
         g = grasps.take(idx)
-        scene = assemble(hand, obj, scale=float(scale), table=True, physics=physics)
-        verts = np.asarray(obj.trimesh(scale=float(scale)).vertices)
-        palm_axis = np.array(hand.config.palm_frame.quat)
-        n_i = len(idx)
-        obj_quat = np.zeros((n_i, 4))
-        obj_pos = np.zeros((n_i, 3))
-        mocap_pos = np.zeros((n_i, 1, 3))
-        mocap_quat = np.zeros((n_i, 1, 4))
-        for i in range(n_i):
-            # World rotation turning the palm normal (object frame) to point down.
-            normal = rotate(quat_mul(g.root_quat[i], palm_axis), np.array([0.0, 0.0, 1.0]))
-            turn = quat_between(normal, np.array([0.0, 0.0, -1.0]))
-            z_low = rotate(turn, verts)[:, 2].min()
-            obj_quat[i] = turn
-            obj_pos[i] = [0.0, 0.0, -z_low + 1e-4]
-            mocap_pos[i, 0] = obj_pos[i] + rotate(turn, g.root_pos[i])
-            mocap_quat[i, 0] = quat_mul(turn, g.root_quat[i])
+        scene = tabletop_scene(hand, obj, scale, physics)
+        place = tabletop_placement(hand, obj, g, scale)
+        obj_pos, obj_quat, mocap_pos, mocap_quat = place.obj_pos, place.obj_quat, place.mocap_pos, place.mocap_quat
         qpos = scene.initial_qpos(g.pregrasp_q, obj_pos, obj_quat, root_pos=mocap_pos[:, 0], root_quat=mocap_quat[:, 0])
         a = scene.object_qpos_adr
         state = State.initial(scene.model, qpos, ctrl=g.pregrasp_q, mocap_pos=mocap_pos, mocap_quat=mocap_quat)
