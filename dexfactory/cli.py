@@ -238,6 +238,13 @@ def _add_stage_apps() -> None:
     app.add_typer(synth_app, name="synth", help="Grasp synthesis")
     app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
     app.add_typer(real_app, name="real", help="Real-robot collection")
+    from dexfactory.data import cli as data_cli
+    from dexfactory.episodes.cli import episodes
+
+    app.command("episodes")(episodes)
+    app.command("check-episodes")(data_cli.check_episodes)
+    app.command("split")(data_cli.split)
+    app.command("datasheet")(data_cli.datasheet)
 
 
 def main() -> None:

@@ -281,7 +281,8 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
         "rates_hz": {"control": config.control_hz, "joint_state": config.joint_hz, "tactile": config.tactile_hz,
                      "camera": config.control_hz if config.cameras else None, "physics": 1.0 / dt},
         "cameras": {c: {**poses[c].to_json(), "width": config.width, "height": config.height} for c in config.cameras},
-        "randomization": {k: float(v[0]) for k, v in params.as_dict().items()},
+        # the draw as applied: the object scale is the grasp's own (object_scale above), not re-drawn
+        "randomization": {k: float(v[0]) for k, v in params.as_dict().items() if k != "object_scale"},
         **(metadata or {}),
     }
     return EpisodeData(

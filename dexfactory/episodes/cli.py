@@ -1,0 +1,69 @@
+"""``dexfactory episodes``: sim demonstration episodes from a synthesis job (command code)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import typer
+from rich.console import Console
+
+
+def episodes(
+    source: Path = typer.Option(..., "--from", help="synthesis job directory (its validated grasps are rolled out)"),
+    n: int = typer.Option(..., "--n", min=1, help="episodes wanted in --out in all (those already there are skipped)"),
+    out: Path = typer.Option(..., "--out", help="episode directory"),
+    config: Path = typer.Option(None, help="episode config YAML (EpisodeConfig fields; flags override it)"),
+    cameras: str = typer.Option(None, help="comma-separated cameras: overview, wrist, overhead [overview,wrist]"),
+    width: int = typer.Option(None, help="image width [640]"),
+    height: int = typer.Option(None, help="image height [480]"),
+    depth: bool = typer.Option(None, "--depth/--no-depth", help="store depth images [on]"),
+    randomization: str = typer.Option(None, help="randomisation preset name or path [default]"),
+    seed: int = typer.Option(None, help="episode seed (grasp order and randomisation draws) [0]"),
+    workers: int = typer.Option(None, min=1, help="processes [every core]"),
+    quiet: bool = typer.Option(False, help="no progress display"),
+) -> None:
+    """Roll out validated grasps as full sim episodes (approach, pre-grasp, grasp, lift, hold, place)."""
+    from dexfactory.episodes.config import EpisodeConfig
+    from dexfactory.episodes.job import run_episodes
+
+    console = Console(soft_wrap=True)
+    overrides = dict(cameras=cameras.split(",") if cameras else None, width=width, height=height, depth=depth,
+                     randomization=randomization, seed=seed)
+    cfg = (EpisodeConfig.from_yaml(config, **overrides) if config
+           else EpisodeConfig(**{k: v for k, v in overrides.items() if v is not None}))
+    if quiet:
+        summary = run_episodes(source, out, n, cfg, workers=workers)
+    elif console.is_terminal:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+        with Progress(TextColumn("episodes"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                      TextColumn("{task.fields[status]}"), console=console) as bar:
+            task = bar.add_task("episodes", total=n, status="starting workers")
+
+            def progress(event, info):
+                if event == "start":
+                    bar.update(task, completed=info["skipped"], status=f"{info['skipped']} already done")
+                elif event == "episode":
+                    bar.advance(task)
+                    bar.update(task, status=f"{info['file']} {'ok' if info['success'] else 'dropped'} ({info['seconds']:.0f} s)")
+                elif event == "failed":
+                    bar.advance(task)
+                    bar.update(task, status=f"{info['file']} failed: {info['error']}")
+
+            summary = run_episodes(source, out, n, cfg, workers=workers, progress=progress)
+    else:  # plain lines off a TTY (logs, CI)
+        def progress(event, info):
+            if event == "start":
+                console.print(f"episodes: {info['todo']} to roll out, {info['skipped']} already in {out}")
+            elif event == "episode":
+                console.print(f"episode {info['file']}: grasp {info['grasp']} type {info['grasp_type']} on "
+                              f"{info['object_id']}: {'success' if info['success'] else 'failure'} ({info['seconds']:.1f} s)")
+            elif event == "failed":
+                console.print(f"episode {info['file']} failed: {info['error']}")
+
+        summary = run_episodes(source, out, n, cfg, workers=workers, progress=progress)
+    console.print(f"{summary.written} episodes written, {summary.skipped} already there, {len(summary.failed)} failed "
+                  f"in {summary.seconds:.0f} s ({summary.episodes_per_minute:.2f} episodes/min); "
+                  f"{summary.successes} successful in {out}")
+    for line in summary.failed:
+        console.print(f"failed: {line}")
