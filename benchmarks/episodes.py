@@ -1,0 +1,117 @@
+"""Sim episode benchmark: episodes/minute with rendering, and loader samples/s.
+
+    python benchmarks/episodes.py --from runs/quickstart [--n 8] [--workers 2] [--width 640 --height 480]
+
+Rolls out ``--n`` episodes of the job's validated grasps into a fresh directory with the given
+image size and cameras (default: 640x480 overview + wrist, RGB + depth, full phases, preset
+``default``), then times the loaders over them: ``EpisodeDataset`` windows (obs_horizon 2,
+action_horizon 16) with and without images, and ``GraspDataset`` rows of the job. Writes
+``benchmarks/results/episodes-<device>.json`` (or ``--out``), naming the CPU and core count; the
+machine's load average is recorded too (episodes/minute on a shared machine is a lower bound).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from device_info import cpu_cores, cpu_model
+
+from dexfactory.data.loaders import EpisodeDataset, GraspDataset, iterate_batches
+from dexfactory.episodes import EpisodeConfig, run_episodes
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def loader_rate(dataset, batch_size: int, min_time: float) -> dict:
+    """Samples/s of ``iterate_batches`` over ``dataset`` (shuffled), at least ``min_time`` s of batches."""
+    n, t0, batches = 0, time.perf_counter(), 0
+    epoch = 0
+    while time.perf_counter() - t0 < min_time:
+        for b in iterate_batches(dataset, batch_size, shuffle=True, seed=epoch):
+            n += len(next(iter(b.values())))
+            batches += 1
+            if time.perf_counter() - t0 >= min_time:
+                break
+        epoch += 1
+    dt = time.perf_counter() - t0
+    return {"samples": n, "batches": batches, "seconds": round(dt, 3), "samples_per_s": round(n / dt, 1)}
+
+
+def main(argv=None) -> Path:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--from", dest="source", type=Path, required=True, help="synthesis job directory")
+    ap.add_argument("--n", type=int, default=8, help="episodes to roll out")
+    ap.add_argument("--workers", type=int, default=None, help="processes [every core]")
+    ap.add_argument("--width", type=int, default=640)
+    ap.add_argument("--height", type=int, default=480)
+    ap.add_argument("--cameras", default="overview,wrist")
+    ap.add_argument("--no-depth", action="store_true")
+    ap.add_argument("--keep", type=Path, default=None, help="write the episodes here (kept) instead of a temp dir")
+    ap.add_argument("--min-time", type=float, default=5.0, help="s of loader batches per measurement")
+    ap.add_argument("--out", type=Path, default=None, help="JSON to write")
+    args = ap.parse_args(argv)
+
+    cfg = EpisodeConfig(width=args.width, height=args.height, cameras=args.cameras.split(","), depth=not args.no_depth)
+    tmp = None
+    if args.keep is None:
+        tmp = Path(tempfile.mkdtemp(prefix="dexfactory-episodes-bench-"))
+    out_dir = args.keep or tmp / "episodes"
+    workers = args.workers or cpu_cores()
+    load_before = os.getloadavg()
+    t0 = time.perf_counter()
+    times = []
+    summary = run_episodes(args.source, out_dir, args.n, cfg, workers=workers,
+                           progress=lambda e, i: (times.append(time.perf_counter() - t0), print(e, i, flush=True))
+                           if e == "episode" else None)
+    wall = time.perf_counter() - t0
+    load_after = os.getloadavg()
+    size_mb = sum(p.stat().st_size for p in Path(out_dir).glob("*.h5")) / 1e6
+
+    ds_img = EpisodeDataset(out_dir, obs_horizon=2, action_horizon=16, depth=not args.no_depth)
+    ds_low = EpisodeDataset(out_dir, obs_horizon=2, action_horizon=16, cameras=[], tactile=False)
+    grasps = GraspDataset(args.source)
+    loaders = {
+        "episodes_images_b32": loader_rate(ds_img, 32, args.min_time),
+        "episodes_lowdim_b256": loader_rate(ds_low, 256, args.min_time),
+        "grasps_b1024": loader_rate(grasps, 1024, args.min_time),
+    }
+    ds_img.close()
+    report = {
+        "benchmark": "episodes",
+        "device": {"cpu_model": cpu_model(), "cpu_cores": cpu_cores(), "load_average_before": load_before,
+                   "load_average_after": load_after},
+        "source": str(args.source),
+        "config": cfg.model_dump(mode="json"),
+        "workers": workers,
+        "episodes_written": summary.written,
+        "episodes_failed": len(summary.failed),
+        "episodes_successful": summary.successes,
+        "steps_per_episode": cfg.n_steps,
+        "wall_s": round(wall, 1),
+        "episodes_per_minute": round(60.0 * summary.written / wall, 3) if wall > 0 else 0.0,
+        # after the first completion: excludes process start-up and the first JAX compile
+        "episodes_per_minute_steady": round(60.0 * (len(times) - 1) / (times[-1] - times[0]), 3) if len(times) > 2 else None,
+        "episode_mb_mean": round(size_mb / max(1, summary.written), 2),
+        "loader": loaders,
+    }
+    slug = f"cpu-{cpu_cores()}core-{args.width}x{args.height}-{len(cfg.cameras)}cam"
+    out = args.out or RESULTS / f"episodes-{slug}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    t = out.with_suffix(".json.tmp")
+    t.write_text(json.dumps(report, indent=2))
+    t.replace(out)
+    print(json.dumps({k: report[k] for k in ("episodes_per_minute", "episodes_per_minute_steady", "loader")}, indent=1))
+    print(f"wrote {out}")
+    if tmp is not None:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
+if __name__ == "__main__":
+    main()
