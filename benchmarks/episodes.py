@@ -1,6 +1,7 @@
 """Sim episode benchmark: episodes/minute with rendering, and loader samples/s.
 
     python benchmarks/episodes.py --from runs/quickstart [--n 8] [--workers 2] [--width 640 --height 480]
+    python benchmarks/episodes.py --from runs/quickstart --loaders-only DIR   # loaders over DIR's episodes
 
 Rolls out ``--n`` episodes of the job's validated grasps into a fresh directory with the given
 image size and cameras (default: 640x480 overview + wrist, RGB + depth, full phases, preset
@@ -15,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import shutil
 import tempfile
 import time
@@ -43,6 +45,40 @@ def loader_rate(dataset, batch_size: int, min_time: float) -> dict:
     return {"samples": n, "batches": batches, "seconds": round(dt, 3), "samples_per_s": round(n / dt, 1)}
 
 
+def measure_loaders(episodes: Path, job: Path, depth: bool, min_time: float) -> dict:
+    """Samples/s of the episode loader with and without frames, and of the grasp loader."""
+    ds_img = EpisodeDataset(episodes, obs_horizon=2, action_horizon=16, depth=depth)
+    ds_low = EpisodeDataset(episodes, obs_horizon=2, action_horizon=16, cameras=[], tactile=False)
+    out = {
+        "episodes_images_b32": loader_rate(ds_img, 32, min_time),
+        "episodes_lowdim_b256": loader_rate(ds_low, 256, min_time),
+        "grasps_b1024": loader_rate(GraspDataset(job), 1024, min_time),
+        "episode_samples": len(ds_low), "cameras": ds_img.cameras, "depth": depth,
+    }
+    ds_img.close()
+    return out
+
+
+def _write(report: dict, out: Path) -> Path:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    t = out.with_suffix(".json.tmp")
+    t.write_text(json.dumps(report, indent=2))
+    t.replace(out)
+    print(f"wrote {out}")
+    return out
+
+
+def loaders_only(args) -> Path:
+    load_before = os.getloadavg()
+    loaders = measure_loaders(args.loaders_only, args.source, not args.no_depth, args.min_time)
+    report = {"benchmark": "episodes-loaders",
+              "device": {"cpu_model": cpu_model(), "cpu_cores": cpu_cores(), "load_average_before": load_before,
+                         "load_average_after": os.getloadavg()},
+              "episodes": str(args.loaders_only), "source": str(args.source), "loader": loaders}
+    print(json.dumps(loaders, indent=1))
+    return _write(report, args.out or RESULTS / f"episodes-loaders-cpu-{cpu_cores()}core.json")
+
+
 def main(argv=None) -> Path:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--from", dest="source", type=Path, required=True, help="synthesis job directory")
@@ -54,8 +90,11 @@ def main(argv=None) -> Path:
     ap.add_argument("--no-depth", action="store_true")
     ap.add_argument("--keep", type=Path, default=None, help="write the episodes here (kept) instead of a temp dir")
     ap.add_argument("--min-time", type=float, default=5.0, help="s of loader batches per measurement")
+    ap.add_argument("--loaders-only", type=Path, default=None, help="time the loaders over this episode directory only")
     ap.add_argument("--out", type=Path, default=None, help="JSON to write")
     args = ap.parse_args(argv)
+    if args.loaders_only is not None:
+        return loaders_only(args)
 
     cfg = EpisodeConfig(width=args.width, height=args.height, cameras=args.cameras.split(","), depth=not args.no_depth)
     tmp = None
@@ -64,24 +103,19 @@ def main(argv=None) -> Path:
     out_dir = args.keep or tmp / "episodes"
     workers = args.workers or cpu_cores()
     load_before = os.getloadavg()
+    cpu0 = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     times = []
     summary = run_episodes(args.source, out_dir, args.n, cfg, workers=workers,
                            progress=lambda e, i: (times.append(time.perf_counter() - t0), print(e, i, flush=True))
                            if e == "episode" else None)
     wall = time.perf_counter() - t0
+    cpu1 = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_s = sum(b.ru_utime + b.ru_stime - a.ru_utime - a.ru_stime for a, b in zip(cpu0, cpu1))
     load_after = os.getloadavg()
     size_mb = sum(p.stat().st_size for p in Path(out_dir).glob("*.h5")) / 1e6
 
-    ds_img = EpisodeDataset(out_dir, obs_horizon=2, action_horizon=16, depth=not args.no_depth)
-    ds_low = EpisodeDataset(out_dir, obs_horizon=2, action_horizon=16, cameras=[], tactile=False)
-    grasps = GraspDataset(args.source)
-    loaders = {
-        "episodes_images_b32": loader_rate(ds_img, 32, args.min_time),
-        "episodes_lowdim_b256": loader_rate(ds_low, 256, args.min_time),
-        "grasps_b1024": loader_rate(grasps, 1024, args.min_time),
-    }
-    ds_img.close()
+    loaders = measure_loaders(out_dir, args.source, not args.no_depth, args.min_time)
     report = {
         "benchmark": "episodes",
         "device": {"cpu_model": cpu_model(), "cpu_cores": cpu_cores(), "load_average_before": load_before,
@@ -98,16 +132,14 @@ def main(argv=None) -> Path:
         # after the first completion: excludes process start-up and the first JAX compile
         "episodes_per_minute_steady": round(60.0 * (len(times) - 1) / (times[-1] - times[0]), 3) if len(times) > 2 else None,
         "episode_mb_mean": round(size_mb / max(1, summary.written), 2),
+        # CPU time of this process and its workers: what the rate would be with the cores to itself
+        "cpu_s_per_episode": round(cpu_s / max(1, summary.written), 1),
+        "episodes_per_minute_if_cores_idle": round(60.0 * cpu_cores() * summary.written / cpu_s, 3) if cpu_s else None,
         "loader": loaders,
     }
     slug = f"cpu-{cpu_cores()}core-{args.width}x{args.height}-{len(cfg.cameras)}cam"
-    out = args.out or RESULTS / f"episodes-{slug}.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    t = out.with_suffix(".json.tmp")
-    t.write_text(json.dumps(report, indent=2))
-    t.replace(out)
     print(json.dumps({k: report[k] for k in ("episodes_per_minute", "episodes_per_minute_steady", "loader")}, indent=1))
-    print(f"wrote {out}")
+    out = _write(report, args.out or RESULTS / f"episodes-{slug}.json")
     if tmp is not None:
         shutil.rmtree(tmp, ignore_errors=True)
     return out

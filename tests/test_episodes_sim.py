@@ -244,3 +244,29 @@ def test_split_and_datasheet_commands(sim_set, tmp_path):
         assert heading in text
     assert f"episodes: **{N}** (sim {N})" in text and f"{N} of {N} files pass" in text
     assert "| friction |" in text and "object_scale" not in text.split("## Randomisation")[1].split("## Quality")[0]
+
+
+def test_torch_dataset_batches_with_a_dataloader(sim_set):
+    torch = pytest.importorskip("torch")
+    from dexfactory.data.loaders import torch_dataset
+
+    ds = torch_dataset(EpisodeDataset(sim_set[1], obs_horizon=2, action_horizon=4, cameras=["overview"]))
+    b = next(iter(torch.utils.data.DataLoader(ds, batch_size=3, shuffle=False)))
+    assert tuple(b["actions"].shape) == (3, 4, 16) and tuple(b["images/overview"].shape) == (3, 2, 24, 32, 3)
+
+
+def test_torch_dataset_without_torch_is_one_clear_error(sim_set, monkeypatch):
+    import builtins
+
+    from dexfactory.data.loaders import torch_dataset
+
+    real_import = builtins.__import__
+
+    def no_torch(name, *a, **k):
+        if name == "torch" or name.startswith("torch."):
+            raise ImportError("no torch")
+        return real_import(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_torch)
+    with pytest.raises(DataError, match=r"dexfactory\[torch\]"):
+        torch_dataset(GraspDataset(sim_set[0]))

@@ -13,6 +13,7 @@ import os
 from collections import Counter, defaultdict
 from pathlib import Path
 
+import h5py
 import numpy as np
 
 from dexfactory.data.episodes import check_episode, list_episodes, list_incomplete, read_metadata, read_sidecar
@@ -90,18 +91,24 @@ def datasheet_markdown(directory: str | Path) -> str:
             f"- operators: {', '.join(sorted({str(m.get('operator_id')) for m in metas.values()}))}", ""]
 
     cams: dict[str, set] = defaultdict(set)
-    for m in metas.values():
-        for c, v in (m.get("cameras") or {}).items():
-            cams[c].add(f"{v.get('width')}x{v.get('height')}")
-    fingers = sorted({f for m in metas.values() for f in m.get("fingers", [])})
+    fingers: dict[str, set] = defaultdict(set)
+    first_of_source = {}
+    for p in files:
+        first_of_source.setdefault(metas[p.name].get("source", "?"), p)
+    for p in first_of_source.values():  # one file per source: the frame layout, not the metadata's word for it
+        with h5py.File(p, "r") as f:
+            for c, ds in f["observations/images"].items():
+                cams[c].add(f"{ds.shape[2]}x{ds.shape[1]}" + (" + depth" if f"observations/depth/{c}" in f else ""))
+            for finger, ds in f["observations/tactile"].items():
+                fingers[finger].add(f"{ds.shape[2]}x{ds.shape[1]}")
     out += ["## Contents", "",
             "Layout: `dexfactory/data/episodes.py` (DESIGN.md \"Episode HDF5\"): `/observations/images/{camera}` "
             "uint8 RGB, `/observations/depth/{camera}` uint16 mm (sim), `/observations/joint_positions` and "
             "`/actions` float32 in [-1, 1] (denormalise with `normalization.json`), `/observations/joint_torques` "
             "float32 N·m, `/observations/tactile/{finger}` uint8, `/metadata` JSON.", "",
-            "- cameras: " + (", ".join(c + " (" + ", ".join(sorted(s)) + ")" for c, s in sorted(cams.items()))
-                             or "as recorded (real: see metadata)"),
-            f"- tactile fingers: {', '.join(fingers) or 'none'}", ""]
+            "- cameras: " + (", ".join(c + " (" + ", ".join(sorted(s)) + ")" for c, s in sorted(cams.items())) or "none"),
+            "- tactile: " + (", ".join(f + " (" + ", ".join(sorted(s)) + ")" for f, s in sorted(fingers.items())) or "none"),
+            ""]
 
     def count_table(field: str, label: str) -> list[str]:
         by: dict[str, Counter] = defaultdict(Counter)
@@ -114,7 +121,8 @@ def datasheet_markdown(directory: str | Path) -> str:
         splits = [s for s in ("train", "val", "test", "unsplit") if any(c[s] for c in by.values())]
         rows = [[k, sum(c[s] for s in sources), *(c[s] for s in sources), *(c[s] for s in splits),
                  f"{100.0 * c['success'] / max(1, sum(c[s] for s in sources)):.0f}%"]
-                for k, c in sorted(by.items(), key=lambda kv: (len(kv[0].split(" ")[0]), kv[0]))]
+                for k, c in sorted(by.items(), key=lambda kv: (int(kv[0].split(" ")[0]), kv[0]) if field == "grasp_type"
+                                   and kv[0].split(" ")[0].isdigit() else (0, kv[0]))]
         return [f"## Per {label}", "", _table([label, "episodes", *sources, *splits, "success"], rows), ""]
 
     out += count_table("grasp_type", "grasp type")

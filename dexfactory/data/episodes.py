@@ -271,7 +271,7 @@ def _write_episode_groups(f: h5py.File, data: EpisodeData, bounds: NormBounds, m
             _store(dep, cam, np.asarray(frames, np.uint16), frames=True)
     tac = obs.create_group("tactile")
     for finger, frames in data.tactile.items():
-        _store(tac, finger, np.asarray(frames, np.uint8))
+        _store(tac, finger, np.asarray(frames, np.uint8), frames=True)
     if data.human_keypoints is not None:
         _store(f, "human/keypoints", np.asarray(data.human_keypoints, np.float32))
     if data.residual_mm is not None:

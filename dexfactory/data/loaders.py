@@ -56,12 +56,6 @@ class _Episode:
     metadata: dict
 
 
-def _window(t: int, length: int, before: int, after: int) -> tuple[np.ndarray, np.ndarray]:
-    """Indices ``t - before .. t + after`` clipped to the episode, and which of them are padding."""
-    idx = np.arange(t - before, t + after + 1)
-    return np.clip(idx, 0, length - 1), (idx < 0) | (idx >= length)
-
-
 class EpisodeDataset:
     """Windows of episode files (sim, real or both) for policy training; ``ds[i]`` is one sample dict.
 
@@ -111,6 +105,10 @@ class EpisodeDataset:
         self.cameras = have if cameras is None else list(cameras)
         self._lengths = np.array([e.length for e in self.episodes])
         self._starts = np.concatenate([[0], np.cumsum(self._lengths)])
+        # low-dimensional arrays of all episodes end to end: a batch is one gather per array
+        self._low = {k: np.concatenate([getattr(e, k) for e in self.episodes])
+                     for k in ("joint_positions", "joint_torques", "actions")}
+        self._types = np.array([e.grasp_type for e in self.episodes], np.int64)
         self._files: dict[tuple[int, int], h5py.File] = {}
 
     @staticmethod
@@ -145,27 +143,49 @@ class EpisodeDataset:
             f = self._files[key] = h5py.File(self.episodes[e].path, "r")
         return f
 
-    def __getitem__(self, i: int) -> dict[str, np.ndarray]:
-        e, t = self.locate(int(i))
-        ep = self.episodes[e]
-        obs_idx, obs_pad = _window(t, ep.length, self.obs_horizon - 1, 0)
-        act_idx, act_pad = _window(t, ep.length, 0, self.action_horizon - 1)
+    def batch(self, index) -> dict[str, np.ndarray]:
+        """Samples ``index`` stacked (shapes: module docstring); low-dim windows in one gather each."""
+        index = np.asarray(index, dtype=np.int64).reshape(-1)
+        if index.size and (index.min() < 0 or index.max() >= len(self)):
+            raise IndexError(f"samples {index.min()}..{index.max()} of {len(self)}")
+        e = np.searchsorted(self._starts, index, side="right") - 1
+        t = index - self._starts[e]
+        last = (self._lengths[e] - 1)[:, None]
+        obs = t[:, None] + np.arange(1 - self.obs_horizon, 1)[None]
+        act = t[:, None] + np.arange(self.action_horizon)[None]
+        obs_rows = self._starts[e][:, None] + np.clip(obs, 0, last)
+        act_rows = self._starts[e][:, None] + np.minimum(act, last)
         out = {
-            "joint_positions": ep.joint_positions[obs_idx], "joint_torques": ep.joint_torques[obs_idx],
-            "actions": ep.actions[act_idx], "obs_is_pad": obs_pad, "action_is_pad": act_pad,
-            "episode_index": np.int64(e), "t": np.int64(t), "grasp_type": np.int64(ep.grasp_type),
+            "joint_positions": self._low["joint_positions"][obs_rows],
+            "joint_torques": self._low["joint_torques"][obs_rows],
+            "actions": self._low["actions"][act_rows],
+            "obs_is_pad": obs < 0, "action_is_pad": act > last,
+            "episode_index": e, "t": t, "grasp_type": self._types[e],
         }
         if self.cameras or self.fingers:
-            f = self._file(e)
-            # h5py fancy indexing needs increasing unique indices: read those, then expand
-            uniq, inv = np.unique(obs_idx, return_inverse=True)
-            for cam in self.cameras:
-                out[f"images/{cam}"] = f[f"observations/images/{cam}"][uniq][inv]
-                if self.depth and f"observations/depth/{cam}" in f:
-                    out[f"depth/{cam}"] = f[f"observations/depth/{cam}"][uniq][inv]
-            for finger in self.fingers:
-                out[f"tactile/{finger}"] = f[f"observations/tactile/{finger}"][uniq][inv]
+            frames: dict[str, list] = {}
+            for b in range(len(index)):
+                for k, v in self._frames(int(e[b]), obs_rows[b] - self._starts[e[b]]).items():
+                    frames.setdefault(k, []).append(v)
+            out.update({k: np.stack(v) for k, v in frames.items()})
         return out
+
+    def _frames(self, e: int, steps: np.ndarray) -> dict[str, np.ndarray]:
+        """Image / depth / tactile frames of episode ``e`` at ``steps`` (non-decreasing, contiguous)."""
+        f = self._file(e)
+        lo, hi = int(steps[0]), int(steps[-1]) + 1
+        rel = steps - lo  # one contiguous slice read per stream (h5py point selections are slow)
+        out = {}
+        for cam in self.cameras:
+            out[f"images/{cam}"] = f[f"observations/images/{cam}"][lo:hi][rel]
+            if self.depth and f"observations/depth/{cam}" in f:
+                out[f"depth/{cam}"] = f[f"observations/depth/{cam}"][lo:hi][rel]
+        for finger in self.fingers:
+            out[f"tactile/{finger}"] = f[f"observations/tactile/{finger}"][lo:hi][rel]
+        return out
+
+    def __getitem__(self, i: int) -> dict[str, np.ndarray]:
+        return {k: v[0] for k, v in self.batch([int(i)]).items()}
 
     def close(self) -> None:
         for f in self._files.values():
@@ -271,30 +291,39 @@ def iterate_batches(dataset, batch_size: int, *, shuffle: bool = True, seed: int
             yield {k: put(v) for k, v in batch.items()} if put else batch
 
 
-def torch_dataset(dataset):
-    """A ``torch.utils.data.Dataset`` over ``dataset`` whose samples are tensors (needs the ``torch`` extra).
+class TorchDataset:
+    """Map-style dataset for ``torch.utils.data.DataLoader``: samples of ``inner`` as tensors.
+
+    A plain class rather than a ``torch.utils.data.Dataset`` subclass, so this module imports
+    without torch and the object pickles to spawned DataLoader workers (the DataLoader needs only
+    ``len`` and ``[i]``). String fields are dropped (collate cannot batch them).
+    """
+
+    def __init__(self, inner):
+        import torch  # noqa: F401, PLC0415 - fail here, not in a worker
+
+        self.inner = inner
+
+    def __len__(self) -> int:
+        return len(self.inner)
+
+    def __getitem__(self, i):
+        import torch  # noqa: PLC0415
+
+        return {k: torch.as_tensor(np.asarray(v)) for k, v in self.inner[int(i)].items()
+                if np.asarray(v).dtype.kind not in "USO"}
+
+
+def torch_dataset(dataset) -> TorchDataset:
+    """Wrap an :class:`EpisodeDataset` or :class:`GraspDataset` for PyTorch (needs the ``torch`` extra).
 
     Args:
-      dataset: an :class:`EpisodeDataset` or :class:`GraspDataset`.
+      dataset: the dataset to wrap.
 
     Returns:
-      A map-style torch dataset; batch it with ``torch.utils.data.DataLoader`` (shapes as above).
+      A :class:`TorchDataset`; batch it with ``torch.utils.data.DataLoader`` (shapes as above).
     """
     try:
-        import torch  # noqa: PLC0415
-        from torch.utils.data import Dataset  # noqa: PLC0415
+        return TorchDataset(dataset)
     except ImportError as exc:
-        raise DataError("torch_dataset needs PyTorch: pip install 'dexfactory[torch]'") from exc
-
-    class _TorchDataset(Dataset):
-        def __init__(self, inner):
-            self.inner = inner
-
-        def __len__(self):
-            return len(self.inner)
-
-        def __getitem__(self, i):
-            return {k: torch.as_tensor(np.asarray(v)) for k, v in self.inner[i].items()
-                    if np.asarray(v).dtype.kind not in "US"}
-
-    return _TorchDataset(dataset)
+        raise DataError("torch_dataset needs PyTorch: pip install 'dexfactory[torch]' (the CPU build is enough)") from exc
