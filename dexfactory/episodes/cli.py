@@ -29,8 +29,28 @@ def episodes(
     console = Console(soft_wrap=True)
     overrides = dict(cameras=cameras.split(",") if cameras else None, width=width, height=height, depth=depth,
                      randomization=randomization, seed=seed)
-    cfg = (EpisodeConfig.from_yaml(config, **overrides) if config
-           else EpisodeConfig(**{k: v for k, v in overrides.items() if v is not None}))
+    if config:
+        cfg = EpisodeConfig.from_yaml(config, **overrides)
+    else:
+        import pydantic
+
+        from dexfactory.errors import ConfigError
+        from dexfactory.yamlconfig import format_validation_error
+
+        try:
+            cfg = EpisodeConfig(**{k: v for k, v in overrides.items() if v is not None})
+        except pydantic.ValidationError as exc:
+            raise ConfigError(format_validation_error("dexfactory episodes flags", exc)) from None
+    try:
+        _run(source, n, out, cfg, workers, quiet, console)
+    except KeyboardInterrupt:
+        console.print(f"interrupted: the episodes in {out} are complete; run the same command again to resume")
+        raise typer.Exit(130) from None
+
+
+def _run(source, n, out, cfg, workers, quiet, console) -> None:
+    from dexfactory.episodes.job import run_episodes
+
     if quiet:
         summary = run_episodes(source, out, n, cfg, workers=workers)
     elif console.is_terminal:

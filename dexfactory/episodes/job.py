@@ -274,7 +274,14 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
         with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=get_context("spawn")) as pool:
             pending = {pool.submit(roll_and_write, t): t for t in tasks}
             while pending:
-                ready, _ = wait(pending, return_when=FIRST_COMPLETED)
+                try:
+                    ready, _ = wait(pending, return_when=FIRST_COMPLETED)
+                except KeyboardInterrupt:  # stop: episodes in flight finish (atomic), the rest never start
+                    pool.shutdown(wait=True, cancel_futures=True)
+                    for fut, task in pending.items():
+                        if fut.done() and not fut.cancelled() and fut.exception() is None:
+                            finished(fut.result())
+                    raise
                 for fut in ready:
                     task = pending.pop(fut)
                     exc = fut.exception()
