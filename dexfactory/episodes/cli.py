@@ -44,7 +44,7 @@ def episodes(
     try:
         _run(source, n, out, cfg, workers, quiet, console)
     except KeyboardInterrupt:
-        console.print(f"interrupted: the episodes in {out} are complete; run the same command again to resume")
+        console.print(f"interrupted: every episode file in {out} is complete; run the same command again to resume")
         raise typer.Exit(130) from None
 
 

@@ -273,24 +273,24 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
         # spawn: the parent may hold JAX / GL state that must not be forked
         with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=get_context("spawn")) as pool:
             pending = {pool.submit(roll_and_write, t): t for t in tasks}
-            while pending:
-                try:
+            try:
+                while pending:
                     ready, _ = wait(pending, return_when=FIRST_COMPLETED)
-                except KeyboardInterrupt:  # stop: episodes in flight finish (atomic), the rest never start
-                    pool.shutdown(wait=True, cancel_futures=True)
-                    for fut, task in pending.items():
-                        if fut.done() and not fut.cancelled() and fut.exception() is None:
+                    for fut in ready:
+                        task = pending.pop(fut)
+                        exc = fut.exception()
+                        if exc is None:
                             finished(fut.result())
-                    raise
-                for fut in ready:
-                    task = pending.pop(fut)
-                    exc = fut.exception()
-                    if exc is None:
+                        elif isinstance(exc, DexfactoryError):
+                            failed(task, exc)
+                        else:
+                            raise exc
+            except KeyboardInterrupt:  # Ctrl-C: queued episodes are cancelled; those already handed to a worker end atomically
+                pool.shutdown(wait=True, cancel_futures=True)
+                for fut in pending:
+                    if fut.done() and not fut.cancelled() and fut.exception() is None:
                         finished(fut.result())
-                    elif isinstance(exc, DexfactoryError):
-                        failed(task, exc)
-                    else:
-                        raise exc
+                raise
     listed = {p.name for p in list_episodes(out)}
     summary.successes = sum(1 for k, v in job["episodes"].items() if k in listed and v["success"])
     summary.seconds = time.perf_counter() - t0
