@@ -1,0 +1,154 @@
+"""What every exporter shares: reading an episode directory as one consistent set, and writing
+the output directory all at once (a staging directory renamed when complete)."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from dexfactory.data.episodes import LoadedEpisode, NormBounds, list_episodes, read_episode, read_sidecar
+from dexfactory.errors import DataError
+
+
+@dataclass(frozen=True)
+class EpisodeSet:
+    """The episodes of one directory, checked to share one hand, joint order and stream layout.
+
+    Attributes:
+        directory: the episodes directory.
+        paths: its complete episode files, sorted.
+        bounds: the normalisation sidecar (joint names, order, bounds).
+        cameras: camera name -> frame shape (H, W, 3), the same in every episode.
+        tactile: finger name -> map shape (h, w), the same in every episode.
+        fps: control rate on the common timeline (Hz), from the timestamps.
+        lengths: steps per episode.
+    """
+
+    directory: Path
+    paths: tuple[Path, ...]
+    bounds: NormBounds
+    cameras: dict[str, tuple[int, int, int]]
+    tactile: dict[str, tuple[int, int]]
+    fps: int
+    lengths: tuple[int, ...]
+
+    @property
+    def dof(self) -> int:
+        return len(self.bounds.joint_names)
+
+    def read(self, i: int, *, images: bool = True) -> LoadedEpisode:
+        return read_episode(self.paths[i], images=images)
+
+    def __iter__(self) -> Iterator[LoadedEpisode]:
+        for i in range(len(self.paths)):
+            yield self.read(i)
+
+
+def open_episode_set(directory: str | Path) -> EpisodeSet:
+    """Scan an episode directory (shapes only, no frames read) and check it is exportable as one set.
+
+    Args:
+        directory: a directory of episode HDF5 files with their ``normalization.json``.
+
+    Returns:
+        The :class:`EpisodeSet`.
+
+    Raises:
+        DataError: no episodes, a file that fails the schema check, or episodes that disagree
+            on joint count, cameras, tactile maps or control rate (naming the file and dataset).
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise DataError(f"{directory}: not an episodes directory")
+    paths = tuple(list_episodes(directory))
+    if not paths:
+        raise DataError(f"{directory}: holds no complete episode files (*.h5); record or generate episodes first")
+    bounds = read_sidecar(directory)
+    cameras: dict[str, tuple[int, ...]] | None = None
+    tactile: dict[str, tuple[int, ...]] | None = None
+    fps: int | None = None
+    lengths = []
+    for path in paths:
+        read_episode(path, images=False)  # the schema check, one error naming every problem of the file
+        with h5py.File(path, "r") as f:
+            dof = f["observations/joint_positions"].shape[-1]
+            if dof != len(bounds.joint_names):
+                raise DataError(f"{path}: /observations/joint_positions has {dof} joints, the sidecar "
+                                f"{directory / 'normalization.json'} names {len(bounds.joint_names)}; "
+                                "export episodes of one hand and joint order together")
+            cams = {k: tuple(v.shape[1:]) for k, v in f["observations/images"].items()}
+            tac = {k: tuple(v.shape[1:]) for k, v in f["observations/tactile"].items()}
+            t = f["timestamps"][()]
+        if cameras is None:
+            cameras, tactile = cams, tac
+        elif cams != cameras:
+            raise DataError(f"{path}: /observations/images holds {cams}, {paths[0].name} holds {cameras}; "
+                            "an exported set needs the same cameras and frame sizes in every episode")
+        elif tac != tactile:
+            raise DataError(f"{path}: /observations/tactile holds {tac}, {paths[0].name} holds {tactile}; "
+                            "an exported set needs the same tactile maps in every episode")
+        if len(t) > 1:
+            rate = 1.0 / float(np.median(np.diff(t)))
+            if abs(rate - round(rate)) > 1e-3 or (fps is not None and round(rate) != fps):
+                raise DataError(f"{path}: /timestamps step at {rate:.4f} Hz, expected "
+                                f"{fps if fps is not None else 'a whole number of'} Hz; exported formats need one frame rate")
+            fps = round(rate)
+        lengths.append(len(t))
+    return EpisodeSet(directory, paths, bounds, cameras or {}, tactile or {}, fps or 20, tuple(lengths))
+
+
+def task_text(metadata: dict) -> str:
+    """A language instruction for an episode, from its grasp type and object."""
+    name = metadata.get("grasp_name")
+    if not name:
+        from dexfactory.taxonomy import grasp_type  # noqa: PLC0415  (leaf module, no stage import)
+
+        try:
+            name = grasp_type(metadata["grasp_type"]).name
+        except Exception:  # an unknown id still exports, named by its number
+            name = f"grasp type {metadata.get('grasp_type')}"
+    return f"{name} grasp of the {str(metadata.get('object_id', 'object')).replace('_', ' ')}, lift and hold"
+
+
+@contextlib.contextmanager
+def staged_output(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
+    """Yield a staging directory beside ``out``; rename it to ``out`` only if the block succeeds.
+
+    A failure (an exception, Ctrl-C) removes the staging directory, so ``out`` is either absent,
+    untouched, or the complete export.
+
+    Args:
+        out: the export directory to create.
+        overwrite: replace an existing ``out`` (only after the new export is complete).
+
+    Raises:
+        DataError: ``out`` exists and ``overwrite`` is False.
+    """
+    out = Path(out)
+    if out.exists() and not overwrite:
+        raise DataError(f"{out}: already exists; choose another --out or pass --overwrite")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    try:
+        yield stage
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    if out.exists():
+        old = out.with_name(f".{out.name}.old-{os.getpid()}")
+        os.replace(out, old)
+        os.replace(stage, out)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(stage, out)
+
+
+ProgressFn = Callable[[int], None]
