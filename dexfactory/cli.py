@@ -235,11 +235,13 @@ def _add_stage_apps() -> None:
     from dexfactory.real.cli import app as real_app
     from dexfactory.synth.cli import app as synth_app
     from dexfactory.tactile.cli import app as tactile_app
+    from dexfactory.viz.cli import app as viz_app
 
     app.add_typer(synth_app, name="synth", help="Grasp synthesis")
     app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
     app.add_typer(real_app, name="real", help="Real-robot collection")
     app.add_typer(export_app, name="export", help="Export episodes to LeRobot / RLDS / robomimic")
+    app.add_typer(viz_app, name="viz", help="Episode videos and grasp pictures")
 
 
 def main() -> None:
