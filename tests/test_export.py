@@ -229,3 +229,8 @@ def test_cli_export_and_errors(episodes, tmp_path):
     r = subprocess.run([sys.executable, "-m", "dexfactory.cli", "export", "robomimic", str(episodes), "--out",
                         str(tmp_path / "rm")], capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and "already exists" in r.stderr and "Traceback" not in r.stderr
+    before = (tmp_path / "rm/dataset.hdf5").stat().st_ino
+    r = runner.invoke(app, ["export", "robomimic", str(episodes), "--out", str(tmp_path / "rm"), "--overwrite"])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "rm/dataset.hdf5").stat().st_ino != before  # replaced whole, once complete
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rm"]
