@@ -242,6 +242,13 @@ def _add_stage_apps() -> None:
     app.add_typer(real_app, name="real", help="Real-robot collection")
     app.add_typer(export_app, name="export", help="Export episodes to LeRobot / RLDS / robomimic")
     app.add_typer(viz_app, name="viz", help="Episode videos and grasp pictures")
+    from dexfactory.data import cli as data_cli
+    from dexfactory.episodes.cli import episodes
+
+    app.command("episodes")(episodes)
+    app.command("check-episodes")(data_cli.check_episodes)
+    app.command("split")(data_cli.split)
+    app.command("datasheet")(data_cli.datasheet)
 
 
 def main() -> None:
