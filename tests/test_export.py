@@ -234,3 +234,40 @@ def test_cli_export_and_errors(episodes, tmp_path):
     assert r.exit_code == 0, r.output
     assert (tmp_path / "rm/dataset.hdf5").stat().st_ino != before  # replaced whole, once complete
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rm"]
+
+
+def test_split_manifest_carries_into_every_format(episodes, tmp_path):
+    """A ``splits.json`` beside the episodes (``dexfactory split``) becomes each format's own splits."""
+    import shutil
+
+    pq = pytest.importorskip("pyarrow.parquet")
+    tfds = pytest.importorskip("tensorflow_datasets")
+    pytest.importorskip("av")
+    from dexfactory.data.export.lerobot import export_lerobot
+    from dexfactory.data.export.rlds import export_rlds
+    from dexfactory.data.export.robomimic import export_robomimic
+    from dexfactory.data.splits import write_split_manifest
+
+    d = tmp_path / "eps"
+    shutil.copytree(episodes, d)
+    write_split_manifest(d, ["ep-000.h5", "ep-001.h5", "ep-002.h5"], ["test", "train", "val"])
+
+    root = export_lerobot(d, tmp_path / "lerobot")
+    info = json.loads((root / "meta/info.json").read_text())
+    assert info["splits"] == {"train": "0:1", "val": "1:2", "test": "2:3"}
+    eps = pq.read_table(root / "meta/episodes/chunk-000/file-000.parquet").to_pydict()
+    assert eps["source_file"] == ["ep-001.h5", "ep-002.h5", "ep-000.h5"] and eps["split"] == ["train", "val", "test"]
+
+    with h5py.File(export_robomimic(d, tmp_path / "rm"), "r") as f:
+        masks = {k: [x.decode() for x in f[f"mask/{k}"][()]] for k in f["mask"]}
+        assert masks["train"] == ["demo_0"] and masks["valid"] == ["demo_1"] and masks["test"] == ["demo_2"]
+        assert f["data/demo_2"].attrs["source_file"] == "ep-000.h5"
+
+    builder = tfds.builder_from_directory(str(export_rlds(d, tmp_path / "rlds")))
+    assert {k: v.num_examples for k, v in builder.info.splits.items()} == {"train": 1, "val": 1, "test": 1}
+    (ep,) = tfds.as_numpy(builder.as_dataset(split="test"))
+    assert ep["episode_metadata"]["file_path"].decode().endswith("ep-000.h5")
+
+    (d / "extra.h5").write_bytes((d / "ep-000.h5").read_bytes())  # an episode the manifest does not list
+    with pytest.raises(DataError, match=r"splits\.json.*extra\.h5"):
+        export_robomimic(d, tmp_path / "rm2")

@@ -19,7 +19,7 @@ def test_episode_video_has_one_frame_per_step(tmp_path, leap):
     T, rng = 14, np.random.default_rng(0)
     q = bounds.lower + (bounds.upper - bounds.lower) * rng.uniform(0.2, 0.8, (T, 16))
     data = EpisodeData(np.arange(T) / 20, q, np.zeros_like(q), q, {
-        "grasp_type": 2, "object_id": "mug", "success": True, "operator_id": "sim", "source": "sim", "practice": False},
+        "grasp_type": 2, "object_id": "mug", "object_category": "mug", "success": True, "operator_id": "sim", "source": "sim", "practice": False},
         images={"overview": rng.integers(0, 255, (T, 48, 64, 3), dtype=np.uint8),
                 "wrist": rng.integers(0, 255, (T, 60, 80, 3), dtype=np.uint8)},
         tactile={f: rng.integers(0, 255, (T, 12, 16), dtype=np.uint8) for f in ("thumb", "index", "middle")})

@@ -15,6 +15,7 @@ import h5py
 import numpy as np
 
 from dexfactory.data.episodes import LoadedEpisode, NormBounds, list_episodes, read_episode, read_sidecar
+from dexfactory.data.splits import MANIFEST_NAME, SPLIT_NAMES, read_split_manifest
 from dexfactory.errors import DataError
 
 
@@ -30,6 +31,9 @@ class EpisodeSet:
         tactile: finger name -> map shape (h, w), the same in every episode.
         fps: control rate on the common timeline (Hz), from the timestamps.
         lengths: steps per episode.
+        splits: split name of each episode (``train``/``val``/``test``) from the directory's
+            ``splits.json`` (``dexfactory split``), or None without one. With splits, ``paths``
+            are ordered split by split (train, val, test), so each split is one index range.
     """
 
     directory: Path
@@ -39,6 +43,16 @@ class EpisodeSet:
     tactile: dict[str, tuple[int, int]]
     fps: int
     lengths: tuple[int, ...]
+    splits: tuple[str, ...] | None = None
+
+    def split_ranges(self) -> dict[str, tuple[int, int]]:
+        """``{split: (first, end)}`` episode index ranges (all of them ``train`` without splits)."""
+        if self.splits is None:
+            return {"train": (0, len(self.paths))}
+        out: dict[str, tuple[int, int]] = {}
+        for i, s in enumerate(self.splits):
+            out[s] = (out.get(s, (i, i))[0], i + 1)
+        return out
 
     @property
     def dof(self) -> int:
@@ -102,7 +116,18 @@ def open_episode_set(directory: str | Path) -> EpisodeSet:
                                 f"{fps if fps is not None else 'a whole number of'} Hz; exported formats need one frame rate")
             fps = round(rate)
         lengths.append(len(t))
-    return EpisodeSet(directory, paths, bounds, cameras or {}, tactile or {}, fps or 20, tuple(lengths))
+    splits = None
+    if (directory / MANIFEST_NAME).exists():
+        assignment = read_split_manifest(directory).assignment()
+        unlisted = [p.name for p in paths if p.name not in assignment]
+        if unlisted:
+            raise DataError(f"{directory / MANIFEST_NAME}: does not list {unlisted[:3]}{' ...' if len(unlisted) > 3 else ''}; "
+                            "write the split again with `dexfactory split` after adding episodes")
+        rank = {name: k for k, name in enumerate(SPLIT_NAMES)}
+        order = sorted(range(len(paths)), key=lambda i: (rank.get(assignment[paths[i].name], len(rank)), i))
+        paths, lengths = tuple(paths[i] for i in order), [lengths[i] for i in order]
+        splits = tuple(assignment[p.name] for p in paths)
+    return EpisodeSet(directory, paths, bounds, cameras or {}, tactile or {}, fps or 20, tuple(lengths), splits)
 
 
 def task_text(metadata: dict) -> str:

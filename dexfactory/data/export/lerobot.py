@@ -14,7 +14,9 @@ The layout follows ``lerobot.datasets`` (codebase ``v3.0``; paths from its ``uti
 Each episode gets its own data file and video file (file index = episode index within a chunk of
 1,000), which the format allows (LeRobot rolls to a new file by size) and which lets an export
 stream episode by episode. Joint values are exported as stored: normalised to [-1, 1] by the
-hand's bounds, which ``info.json`` carries under ``dexfactory.normalization``. Read it back with
+hand's bounds, which ``info.json`` carries under ``dexfactory.normalization``. A ``splits.json``
+beside the episodes (``dexfactory split``) becomes ``info.json``'s ``splits`` (episode ranges,
+``"train": "0:40"``), the episodes ordered split by split. Read it back with
 ``lerobot.datasets.lerobot_dataset.LeRobotDataset(repo_id, root=DIR)``.
 """
 
@@ -176,7 +178,7 @@ def export_lerobot(episodes_dir: str | Path, out: str | Path, *, repo_id: str | 
                             f"videos/{key}/from_timestamp": 0.0, f"videos/{key}/to_timestamp": T / es.fps})
                 stats[key] = _image_stats(ep.images[cam])
             meta = ep.metadata
-            row.update({"grasp_type": int(meta.get("grasp_type", -1)), "object_id": str(meta.get("object_id", "")),
+            row.update({"split": es.splits[ei] if es.splits else "train", "grasp_type": int(meta.get("grasp_type", -1)), "object_id": str(meta.get("object_id", "")),
                         "object_category": str(meta.get("object_category", "")),
                         "operator_id": str(meta.get("operator_id", "")), "source": str(meta.get("source", "")),
                         "success": bool(meta.get("success", False)), "source_file": ep.path.name,
@@ -199,7 +201,7 @@ def export_lerobot(episodes_dir: str | Path, out: str | Path, *, repo_id: str | 
             "codebase_version": CODEBASE_VERSION, "robot_type": es.bounds.hand,
             "total_episodes": len(ep_rows), "total_frames": frame0, "total_tasks": len(tasks),
             "chunks_size": CHUNKS_SIZE, "data_files_size_in_mb": 100, "video_files_size_in_mb": 200,
-            "fps": es.fps, "splits": {"train": f"0:{len(ep_rows)}"},
+            "fps": es.fps, "splits": {k: f"{a}:{b}" for k, (a, b) in es.split_ranges().items()},
             "data_path": DATA_PATH, "video_path": VIDEO_PATH if video_keys else None,
             "features": feats,
             "dexfactory": {"repo_id": repo_id or f"dexfactory/{Path(episodes_dir).resolve().name}",

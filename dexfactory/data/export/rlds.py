@@ -16,7 +16,9 @@ the observation carries joint positions, joint torques, every camera and every t
 
 Joint values are exported as stored (normalised to [-1, 1]); the bounds are in the dataset's
 description metadata (``normalization.json`` copied beside the shards). Read back with
-``tfds.builder_from_directory(OUT/<name>/<version>).as_dataset(split="train")``.
+``tfds.builder_from_directory(OUT/<name>/<version>).as_dataset(split="train")``. A
+``splits.json`` beside the episodes (``dexfactory split``) gives TFDS splits ``train``/``val``/``test``;
+without one every episode is in ``train``.
 """
 
 from __future__ import annotations
@@ -114,8 +116,9 @@ def export_rlds(episodes_dir: str | Path, out: str | Path, *, name: str = DATASE
     es = open_episode_set(episodes_dir)
     features = rlds_features(es.dof, es.cameras, es.tactile)
 
-    def examples():
-        for i, ep in enumerate(es):
+    def examples(first: int, end: int):
+        for i in range(first, end):
+            ep = es.read(i)
             yield f"{i:06d}-{ep.path.stem}", _example(ep, es)
             if progress:
                 progress(1)
@@ -124,7 +127,7 @@ def export_rlds(episodes_dir: str | Path, out: str | Path, *, name: str = DATASE
     out = Path(out)
     with staged_output(out, overwrite=overwrite) as stage:
         builder = tfds.dataset_builders.store_as_tfds_dataset(
-            name=name, version=version, features=features, split_datasets={"train": examples()},
+            name=name, version=version, features=features, split_datasets={k: examples(a, b) for k, (a, b) in es.split_ranges().items()},
             data_dir=stage, file_format="tfrecord", disable_shuffling=True,
             description=(f"dexfactory {es.bounds.hand} episodes from {Path(episodes_dir).resolve()}: RLDS with a "
                          f"{es.dof}-DoF joint-position action, {es.fps} Hz. Joint values normalised to [-1, 1] by "

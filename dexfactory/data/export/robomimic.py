@@ -10,7 +10,9 @@
         actions                (T, dof) f32 target joint positions, normalised
         rewards                (T,) f32: 1 on the last step of a successful episode
         dones                  (T,) int64: 1 on the last step
-    mask/train, mask/valid     demo names (a deterministic 90/10 split), mask/sim, mask/real by source
+    mask/train, mask/valid     demo names: the directory's splits.json (``dexfactory split``; its val is
+                               robomimic's valid, test kept as mask/test), else a seeded 90/10 split;
+                               mask/sim, mask/real by source
 
 ``env_args.type`` is robomimic's ``EnvType.GYM_TYPE`` (2): there is no robosuite environment to
 replay these in; ``env_kwargs`` carries the hand, joint names, normalisation bounds and fps. Read it
@@ -45,7 +47,7 @@ def export_robomimic(episodes_dir: str | Path, out: str | Path, *, seed: int = 0
     Args:
         episodes_dir: directory of episode HDF5 files with their ``normalization.json``.
         out: the directory to create; the file is ``out/dataset.hdf5``.
-        seed: seed of the train/valid split.
+        seed: seed of the 90/10 train/valid split used when the directory has no ``splits.json``.
         overwrite: replace an existing ``out`` once the new export is complete.
         progress: called with 1 after each episode.
 
@@ -54,10 +56,15 @@ def export_robomimic(episodes_dir: str | Path, out: str | Path, *, seed: int = 0
     """
     es = open_episode_set(episodes_dir)
     n = len(es.paths)
-    n_valid = int(round(VALID_FRACTION * n)) if n >= 2 else 0
-    n_valid = max(n_valid, 1) if n >= 2 else 0
-    valid = set(np.random.default_rng(seed).permutation(n)[:n_valid].tolist())
     names = [f"demo_{i}" for i in range(n)]
+    if es.splits is not None:  # the directory's splits.json; robomimic names the validation split "valid"
+        split_masks = {s: [names[i] for i in range(n) if es.splits[i] == s] for s in dict.fromkeys(es.splits)}
+        split_masks = {("valid" if k == "val" else k): v for k, v in split_masks.items()}
+    else:
+        n_valid = max(int(round(VALID_FRACTION * n)), 1) if n >= 2 else 0
+        valid = set(np.random.default_rng(seed).permutation(n)[:n_valid].tolist())
+        split_masks = {"train": [d for i, d in enumerate(names) if i not in valid],
+                       "valid": [d for i, d in enumerate(names) if i in valid]}
     sources: dict[str, list[str]] = {}
     out = Path(out)
     with staged_output(out, overwrite=overwrite) as stage:
@@ -98,8 +105,7 @@ def export_robomimic(episodes_dir: str | Path, out: str | Path, *, seed: int = 0
                                "normalization": es.bounds.to_json(), "obs_keys": obs_keys(es.cameras, es.tactile),
                                "source_dir": str(Path(episodes_dir).resolve())},
             })
-            masks = {"train": [d for i, d in enumerate(names) if i not in valid],
-                     "valid": [d for i, d in enumerate(names) if i in valid], **sources}
+            masks = {**split_masks, **sources}
             for key, demos in masks.items():
                 f.create_dataset(f"mask/{key}", data=np.array(demos, dtype="S"))
     return out / FILE_NAME
