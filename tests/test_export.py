@@ -33,8 +33,9 @@ def make_episode(bounds: NormBounds, T: int, k: int, *, real: bool = False, cams
     meta = {"grasp_type": [2, 24, 11][k % 3], "object_id": ["mug", "soda_can", "tennis_ball"][k % 3],
             "object_category": "household", "success": k != 1, "operator_id": "op_a" if real else "sim",
             "source": "real" if real else "sim", "practice": False}
+    depth = {"overview": rng.integers(200, 1500, (T,) + cams["overview"], dtype=np.uint16)} if "overview" in cams else {}
     return EpisodeData(timestamps=np.arange(T) / FPS, joint_positions=q, joint_torques=rng.normal(0, 0.2, q.shape),
-                       actions=np.clip(q + 0.01, lo, hi), metadata=meta, images=images, tactile=tactile,
+                       actions=np.clip(q + 0.01, lo, hi), metadata=meta, images=images, tactile=tactile, depth=depth,
                        human_keypoints=rng.normal(size=(T, 25, 3)) if real else None,
                        residual_mm=rng.uniform(0, 2, T) if real else None)
 
@@ -101,6 +102,7 @@ def test_lerobot_round_trip(episodes, tmp_path, leap):
             np.testing.assert_array_equal(chunk[0], ep.actions[t])
             np.testing.assert_array_equal(chunk[2], ep.actions[min(t + 2, len(ep.timestamps) - 1)])
             np.testing.assert_array_equal(item["observation.tactile.thumb"].numpy(), ep.tactile["thumb"][t])
+            np.testing.assert_array_equal(item["observation.depth.overview"].numpy(), ep.depth["overview"][t])
             for cam in CAMS:
                 frame = item[f"observation.images.{cam}"].numpy()  # (3, H, W) float in [0, 1], decoded from MP4
                 assert frame.shape == (3,) + CAMS[cam]
@@ -134,6 +136,7 @@ def test_rlds_round_trip(episodes, tmp_path):
         np.testing.assert_array_equal(np.stack([s["observation"]["joint_positions"] for s in steps]), ep.joint_positions)
         np.testing.assert_array_equal(np.stack([s["observation"]["image_wrist"] for s in steps]), ep.images["wrist"])
         np.testing.assert_array_equal(np.stack([s["observation"]["tactile_index"] for s in steps]), ep.tactile["index"])
+        np.testing.assert_array_equal(np.stack([s["observation"]["depth_overview"][..., 0] for s in steps]), ep.depth["overview"])
         assert [bool(s["is_first"]) for s in steps].count(True) == 1 and bool(steps[-1]["is_last"])
         assert steps[-1]["reward"] == float(ep.metadata["success"])
         np.testing.assert_allclose([s["timestamp"] for s in steps], ep.timestamps)
@@ -172,6 +175,7 @@ def test_robomimic_round_trip(episodes, tmp_path):
             np.testing.assert_array_equal(item["next_obs"]["joint_positions"], ep.joint_positions[2:6])
             np.testing.assert_array_equal(item["obs"]["wrist_image"], ep.images["wrist"][1:5])
             np.testing.assert_array_equal(item["obs"]["tactile_thumb"][..., 0], ep.tactile["thumb"][1:5])
+            np.testing.assert_array_equal(item["obs"]["overview_depth"][..., 0], ep.depth["overview"][1:5])
             start += len(ep.timestamps)
     finally:
         ds.close_and_delete_hdf5_handle()

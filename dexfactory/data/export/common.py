@@ -29,6 +29,7 @@ class EpisodeSet:
         bounds: the normalisation sidecar (joint names, order, bounds).
         cameras: camera name -> frame shape (H, W, 3), the same in every episode.
         tactile: finger name -> map shape (h, w), the same in every episode.
+        depth: camera name -> depth map shape (H, W) (uint16 mm), the same in every episode.
         fps: control rate on the common timeline (Hz), from the timestamps.
         lengths: steps per episode.
         splits: split name of each episode (``train``/``val``/``test``) from the directory's
@@ -41,6 +42,7 @@ class EpisodeSet:
     bounds: NormBounds
     cameras: dict[str, tuple[int, int, int]]
     tactile: dict[str, tuple[int, int]]
+    depth: dict[str, tuple[int, int]]
     fps: int
     lengths: tuple[int, ...]
     splits: tuple[str, ...] | None = None
@@ -88,6 +90,7 @@ def open_episode_set(directory: str | Path) -> EpisodeSet:
     bounds = read_sidecar(directory)
     cameras: dict[str, tuple[int, ...]] | None = None
     tactile: dict[str, tuple[int, ...]] | None = None
+    depth: dict[str, tuple[int, ...]] | None = None
     fps: int | None = None
     lengths = []
     for path in paths:
@@ -100,15 +103,19 @@ def open_episode_set(directory: str | Path) -> EpisodeSet:
                                 "export episodes of one hand and joint order together")
             cams = {k: tuple(v.shape[1:]) for k, v in f["observations/images"].items()}
             tac = {k: tuple(v.shape[1:]) for k, v in f["observations/tactile"].items()}
+            dep = {k: tuple(v.shape[1:]) for k, v in f["observations/depth"].items()} if "observations/depth" in f else {}
             t = f["timestamps"][()]
         if cameras is None:
-            cameras, tactile = cams, tac
+            cameras, tactile, depth = cams, tac, dep
         elif cams != cameras:
             raise DataError(f"{path}: /observations/images holds {cams}, {paths[0].name} holds {cameras}; "
                             "an exported set needs the same cameras and frame sizes in every episode")
         elif tac != tactile:
             raise DataError(f"{path}: /observations/tactile holds {tac}, {paths[0].name} holds {tactile}; "
                             "an exported set needs the same tactile maps in every episode")
+        elif dep != depth:
+            raise DataError(f"{path}: /observations/depth holds {dep}, {paths[0].name} holds {depth}; "
+                            "an exported set needs depth from the same cameras in every episode")
         if len(t) > 1:
             rate = 1.0 / float(np.median(np.diff(t)))
             if abs(rate - round(rate)) > 1e-3 or (fps is not None and round(rate) != fps):
@@ -127,7 +134,8 @@ def open_episode_set(directory: str | Path) -> EpisodeSet:
         order = sorted(range(len(paths)), key=lambda i: (rank.get(assignment[paths[i].name], len(rank)), i))
         paths, lengths = tuple(paths[i] for i in order), [lengths[i] for i in order]
         splits = tuple(assignment[p.name] for p in paths)
-    return EpisodeSet(directory, paths, bounds, cameras or {}, tactile or {}, fps or 20, tuple(lengths), splits)
+    return EpisodeSet(directory, paths, bounds, cameras or {}, tactile or {}, depth or {}, fps or 20, tuple(lengths),
+                      splits)
 
 
 def task_text(metadata: dict) -> str:

@@ -8,7 +8,8 @@ The layout follows ``lerobot.datasets`` (codebase ``v3.0``; paths from its ``uti
     meta/episodes/chunk-000/file-000.parquet        one row per episode: tasks, length, frame range,
                                                     data and video file indices, video time range, stats/...
     data/chunk-CCC/file-FFF.parquet                 frames: observation.state, observation.effort, action,
-                                                    observation.tactile.<finger>, timestamp, indices
+                                                    observation.tactile.<finger>, observation.depth.<camera>
+                                                    (uint16 mm, when the episodes have depth), timestamp, indices
     videos/observation.images.<camera>/chunk-CCC/file-FFF.mp4
 
 Each episode gets its own data file and video file (file index = episode index within a chunk of
@@ -49,6 +50,8 @@ def _features(es: EpisodeSet) -> dict:
     }
     for finger, (h, w) in es.tactile.items():
         feats[f"observation.tactile.{finger}"] = {"dtype": "uint8", "shape": [h, w], "names": ["height", "width"]}
+    for cam, (h, w) in es.depth.items():  # lossless in parquet: MP4 would round the millimetres
+        feats[f"observation.depth.{cam}"] = {"dtype": "uint16", "shape": [h, w], "names": ["height", "width"]}
     for cam, shape in es.cameras.items():
         feats[f"observation.images.{cam}"] = {"dtype": "video", "shape": list(shape),
                                               "names": ["height", "width", "channels"], "info": None}
@@ -140,6 +143,7 @@ def export_lerobot(episodes_dir: str | Path, out: str | Path, *, repo_id: str | 
             cols = {
                 "observation.state": ep.joint_positions, "observation.effort": ep.joint_torques, "action": ep.actions,
                 **{f"observation.tactile.{f}": ep.tactile[f] for f in es.tactile},
+                **{f"observation.depth.{c}": ep.depth[c] for c in es.depth},
             }
             arrays = {}
             for key, v in cols.items():

@@ -9,7 +9,8 @@ the observation carries joint positions, joint torques, every camera and every t
                       operator_id, source, success, practice, metadata_json
     steps (tfds.features.Dataset), per step:
         observation: joint_positions (dof,) f32, joint_torques (dof,) f32,
-                     image_<camera> (H, W, 3) uint8 PNG (lossless), tactile_<finger> (h, w) uint8
+                     image_<camera> (H, W, 3) uint8 PNG (lossless), tactile_<finger> (h, w) uint8,
+                     depth_<camera> (H, W, 1) uint16 PNG, mm (when the episodes have depth)
         action (dof,) f32          target joint positions
         reward f32                 1 on the last step of a successful episode, else 0
         discount f32, is_first, is_last, is_terminal (bool), language_instruction (text), timestamp f64
@@ -36,13 +37,14 @@ DATASET_NAME = "dexfactory_episodes"
 VERSION = "1.0.0"
 
 
-def rlds_features(dof: int, cameras: dict, tactile: dict):
+def rlds_features(dof: int, cameras: dict, tactile: dict, depth: dict | None = None):
     """The TFDS features dict of one episode (RLDS, extended to a ``dof``-joint action).
 
     Args:
         dof: joints of the hand (the action and joint observation width).
         cameras: camera name -> (H, W, 3).
         tactile: finger name -> (h, w).
+        depth: camera name -> (H, W) of its uint16 depth maps (mm).
 
     Returns:
         A ``tfds.features.FeaturesDict``.
@@ -57,6 +59,8 @@ def rlds_features(dof: int, cameras: dict, tactile: dict):
         obs[f"image_{cam}"] = F.Image(shape=tuple(shape), dtype=tf.uint8, encoding_format="png")
     for finger, shape in tactile.items():
         obs[f"tactile_{finger}"] = F.Tensor(shape=tuple(shape), dtype=tf.uint8)
+    for cam, shape in (depth or {}).items():
+        obs[f"depth_{cam}"] = F.Image(shape=tuple(shape) + (1,), dtype=tf.uint16, encoding_format="png", doc="mm")
     step = F.FeaturesDict({
         "observation": F.FeaturesDict(obs),
         "action": F.Tensor(shape=(dof,), dtype=tf.float32, doc=f"{dof}-DoF target joint positions, normalised"),
@@ -84,6 +88,7 @@ def _example(ep, es) -> dict:
         obs = {"joint_positions": ep.joint_positions[t], "joint_torques": ep.joint_torques[t]}
         obs.update({f"image_{c}": ep.images[c][t] for c in es.cameras})
         obs.update({f"tactile_{f}": ep.tactile[f][t] for f in es.tactile})
+        obs.update({f"depth_{c}": ep.depth[c][t][..., None] for c in es.depth})
         steps.append({"observation": obs, "action": ep.actions[t], "reward": reward[t], "discount": np.float32(1.0),
                       "is_first": t == 0, "is_last": t == T - 1, "is_terminal": t == T - 1,
                       "language_instruction": instruction, "timestamp": float(ep.timestamps[t])})
@@ -114,7 +119,7 @@ def export_rlds(episodes_dir: str | Path, out: str | Path, *, name: str = DATASE
     import tensorflow_datasets as tfds  # noqa: PLC0415  (optional extra)
 
     es = open_episode_set(episodes_dir)
-    features = rlds_features(es.dof, es.cameras, es.tactile)
+    features = rlds_features(es.dof, es.cameras, es.tactile, es.depth)
 
     def examples(first: int, end: int):
         for i in range(first, end):

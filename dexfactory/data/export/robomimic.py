@@ -6,6 +6,7 @@
         obs/joint_torques      (T, dof) f32
         obs/<camera>_image     (T, H, W, 3) uint8
         obs/tactile_<finger>   (T, h, w, 1) uint8 (robomimic's depth modality: HWC)
+        obs/<camera>_depth     (T, H, W, 1) uint16 mm (when the episodes have depth)
         next_obs/...           the same keys, one step ahead (the last step repeated)
         actions                (T, dof) f32 target joint positions, normalised
         rewards                (T,) f32: 1 on the last step of a successful episode
@@ -34,10 +35,10 @@ GYM_ENV_TYPE = 2  # robomimic.envs.env_base.EnvType.GYM_TYPE
 VALID_FRACTION = 0.1
 
 
-def obs_keys(cameras, tactile) -> dict[str, list[str]]:
-    """robomimic observation keys by modality (``low_dim``, ``rgb``, ``depth`` for the tactile maps)."""
+def obs_keys(cameras, tactile, depth=()) -> dict[str, list[str]]:
+    """robomimic observation keys by modality (``low_dim``; ``rgb``; ``depth`` for depth and tactile maps)."""
     return {"low_dim": ["joint_positions", "joint_torques"], "rgb": [f"{c}_image" for c in cameras],
-            "depth": [f"tactile_{f}" for f in tactile]}
+            "depth": [f"{c}_depth" for c in depth] + [f"tactile_{f}" for f in tactile]}
 
 
 def export_robomimic(episodes_dir: str | Path, out: str | Path, *, seed: int = 0, overwrite: bool = False,
@@ -76,10 +77,11 @@ def export_robomimic(episodes_dir: str | Path, out: str | Path, *, seed: int = 0
                 g = data.create_group(names[i])
                 obs = {"joint_positions": ep.joint_positions, "joint_torques": ep.joint_torques}
                 obs.update({f"{c}_image": ep.images[c] for c in es.cameras})
-                obs.update({f"tactile_{k}": ep.tactile[k][..., None] for k in es.tactile})  # (T, h, w, 1): robomimic depth maps are HWC
+                obs.update({f"tactile_{k}": ep.tactile[k][..., None] for k in es.tactile})
+                obs.update({f"{c}_depth": ep.depth[c][..., None] for c in es.depth})  # (T, h, w, 1): robomimic depth maps are HWC
                 for key, arr in obs.items():
                     nxt = np.concatenate([arr[1:], arr[-1:]], axis=0)
-                    big = arr.dtype == np.uint8
+                    big = arr.ndim >= 3
                     kw = {"compression": "gzip", "compression_opts": 1, "chunks": (1,) + arr.shape[1:]} if big else {}
                     g.create_dataset(f"obs/{key}", data=arr, **kw)
                     g.create_dataset(f"next_obs/{key}", data=nxt, **kw)
@@ -102,7 +104,7 @@ def export_robomimic(episodes_dir: str | Path, out: str | Path, *, seed: int = 0
             data.attrs["env_args"] = json.dumps({
                 "env_name": f"dexfactory-{es.bounds.hand}", "type": GYM_ENV_TYPE,
                 "env_kwargs": {"hand": es.bounds.hand, "fps": es.fps, "joint_names": list(es.bounds.joint_names),
-                               "normalization": es.bounds.to_json(), "obs_keys": obs_keys(es.cameras, es.tactile),
+                               "normalization": es.bounds.to_json(), "obs_keys": obs_keys(es.cameras, es.tactile, es.depth),
                                "source_dir": str(Path(episodes_dir).resolve())},
             })
             masks = {**split_masks, **sources}
