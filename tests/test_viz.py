@@ -22,7 +22,8 @@ def test_episode_video_has_one_frame_per_step(tmp_path, leap):
         "grasp_type": 2, "object_id": "mug", "object_category": "mug", "success": True, "operator_id": "sim", "source": "sim", "practice": False},
         images={"overview": rng.integers(0, 255, (T, 48, 64, 3), dtype=np.uint8),
                 "wrist": rng.integers(0, 255, (T, 60, 80, 3), dtype=np.uint8)},
-        tactile={f: rng.integers(0, 255, (T, 12, 16), dtype=np.uint8) for f in ("thumb", "index", "middle")})
+        tactile={f: rng.integers(0, 255, (T, 12, 16), dtype=np.uint8) for f in ("thumb", "index", "middle")},
+        depth={"overview": rng.integers(300, 900, (T, 48, 64), dtype=np.uint16)})
     path = write_episode(tmp_path / "ep.h5", data, bounds)
     info = write_episode_video(path, tmp_path / "ep.mp4")
     frames = read_mp4(tmp_path / "ep.mp4")

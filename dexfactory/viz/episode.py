@@ -87,6 +87,19 @@ def _tactile_colour(maps: np.ndarray) -> np.ndarray:
     return lut[(maps.astype(np.uint16) * 255 // peak).astype(np.uint8)]
 
 
+def _depth_colour(depth: np.ndarray) -> np.ndarray:
+    """Colour (T, H, W) uint16 mm depth maps (0 = no reading, drawn black), near = bright."""
+    import matplotlib  # noqa: PLC0415
+
+    lut = (np.asarray(matplotlib.colormaps["viridis"](np.linspace(0, 1, 256)))[:, :3] * 255).astype(np.uint8)
+    valid = depth > 0
+    lo, hi = (float(depth[valid].min()), float(depth[valid].max())) if valid.any() else (0.0, 1.0)
+    idx = np.clip(255 * (hi - depth.astype(np.float64)) / max(hi - lo, 1.0), 0, 255).astype(np.uint8)
+    out = lut[idx]
+    out[~valid] = 0
+    return out
+
+
 def episode_frames(ep: LoadedEpisode, *, joint_names=None, radians: np.ndarray | None = None):
     """Yield the composite frames (H, W, 3) uint8 of an episode, one per step.
 
@@ -97,6 +110,8 @@ def episode_frames(ep: LoadedEpisode, *, joint_names=None, radians: np.ndarray |
     """
     T = len(ep.timestamps)
     cams = {c: ep.images[c] for c in sorted(ep.images)}
+    for c in sorted(getattr(ep, "depth", {}) or {}):  # depth beside RGB, coloured over the episode's range
+        cams[f"{c} depth"] = _depth_colour(ep.depth[c])
     cam_w = sum(round(v.shape[2] * CAMERA_HEIGHT / v.shape[1]) + 4 for v in cams.values())
     fingers = sorted(ep.tactile)
     tac_w = sum(round(ep.tactile[f].shape[2] * TACTILE_HEIGHT / ep.tactile[f].shape[1]) + 4 for f in fingers)
