@@ -90,6 +90,9 @@ class RealityProfile(_Strict):
     joint_damping_scale: float = Field(1.0, gt=0)
     object_mass_scale: float = Field(1.0, gt=0)
     command_latency_s: float = Field(0.0, ge=0, le=0.5)
+    # fraction of the hand's own weight that the arm and the servos' gravity feed-forward carry
+    # (1 = the validation protocol's weightless hand)
+    hand_weight_carried: float = Field(1.0, ge=0, le=1)
     joint_noise_std: float = Field(0.0, ge=0)
     torque_noise_std: float = Field(0.0, ge=0)
     camera_noise_std: float = Field(0.0, ge=0)

@@ -31,6 +31,38 @@ def render_tactile(model, data, hand, obj, scale, config):
     return render_from_mujoco(model, data, hand, obj, scale, config)
 
 
+def reality_world_params(reality: RealityProfile, base=None):
+    """The profile's physics as one world of :class:`WorldParams` (scales of the protocol's nominal values).
+
+    Args:
+      reality: the stand-in's reality profile.
+      base: the nominal physics (``PhysicsOptions``; the validation protocol's by default).
+
+    Returns:
+      A one-world ``WorldParams``, the same type the engines' randomised worlds use.
+    """
+    from dexfactory.randomize.presets import nominal  # noqa: PLC0415
+    from dexfactory.scene.assemble import PhysicsOptions  # noqa: PLC0415
+
+    base = base or PhysicsOptions()
+    w = nominal(1, friction=base.friction[0] * reality.friction_scale,
+                object_mass=base.object_mass * reality.object_mass_scale)
+    return type(w)(**{**w.as_dict(), "actuator_gain": np.array([reality.actuator_gain_scale]),
+                      "joint_damping": np.array([reality.joint_damping_scale])})
+
+
+def apply_world(scene, params) -> None:
+    """Write world 0 of ``params`` into ``scene.model`` through ``sim.world_fields`` (the engines' path)."""
+    from dexfactory.sim import world_fields  # noqa: PLC0415
+
+    m = scene.model
+    for name, values in world_fields(scene, params).items():
+        getattr(m, name)[:] = values[0]
+    # derived constants (subtree masses, inverse weights) follow the new masses, as the cpu engine's set_const
+    d = mujoco.MjData(m)
+    mujoco.mj_setConst(m, d)
+
+
 class OffscreenRenderer:
     """Headless RGB rendering through an EGL (then OSMesa) context created here.
 
@@ -98,29 +130,27 @@ class _Clock:
 
 
 class SimRig:
-    """One simulated station: hand (mocap-rooted) + object on a table, stepped on the CPU."""
+    """One simulated station: hand (mocap-rooted) + object on a table (or in a fixture), stepped on the CPU."""
 
     def __init__(self, hand, obj, profile: HardwareProfile, reality: RealityProfile, *, scale: float = 1.0,
-                 cameras: bool = True, tactile: bool = True, tactile_config=None, timestep: float = 0.004):
+                 cameras: bool = True, tactile: bool = True, tactile_config=None, timestep: float = 0.004,
+                 table: bool = True):
         from dexfactory.scene.assemble import PhysicsOptions, assemble  # noqa: PLC0415
 
         self.hand, self.obj, self.scale = hand, obj, scale
         self.profile, self.reality = profile, reality
         base = PhysicsOptions()
-        physics = PhysicsOptions(timestep=timestep, gravity=GRAVITY,
-                                 friction=(base.friction[0] * reality.friction_scale, base.friction[1], base.friction[2]),
-                                 )
+        physics = PhysicsOptions(timestep=timestep, gravity=GRAVITY)
         # the hand models' servo gains follow the DexGraspBench 0.1 kg-object convention, so the
         # twin's objects weigh the protocol mass (x the reality scale), not their catalogue mass
-        self.scene = assemble(hand, obj, scale=scale, table=True, physics=physics,
-                              object_mass=base.object_mass * reality.object_mass_scale)
+        self.scene = assemble(hand, obj, scale=scale, table=table, physics=physics, object_mass=base.object_mass)
         m = self.model = self.scene.model
-        # reality: weaker position servos, more joint damping than nominal
-        act = self.scene.actuator_ids
-        m.actuator_gainprm[act, 0] *= reality.actuator_gain_scale
-        m.actuator_biasprm[act, 1] *= reality.actuator_gain_scale
-        m.dof_damping[self.scene.hand_dof_adr] *= reality.joint_damping_scale
+        # the reality profile reaches the model the way a randomised world reaches an engine's batch
+        self.world = reality_world_params(reality, base)
+        apply_world(self.scene, self.world)
         self.data = mujoco.MjData(m)
+        root = m.body(hand.config.root_body).id
+        self._hand_bodies = np.flatnonzero(m.body_rootid == m.body_rootid[root])
         self.rng = np.random.default_rng(reality.seed)
         self.limits = SafetyLimits.from_profile(profile, hand.lower, hand.upper)
         self._finger_of_body = {}
@@ -130,7 +160,9 @@ class SimRig:
         self.fingers = tuple(hand.fingers)
         self._object_geoms = set(int(g) for g in self.scene.object_geoms)
         lo, hi = obj.bounds(scale)
-        self.object_rest = np.array([0.0, 0.0, -lo[2] + 1e-3])
+        # on the table the object rests on it; without one a fixture holds it at the workspace centre
+        self.object_rest = (np.array([0.0, 0.0, -lo[2] + 1e-3]) if table
+                            else np.asarray(profile.workspace.center, float).copy())
         self.tactile_config = tactile_config
         self.cameras = {c.name: SimCamera(self, c.name, c.width, c.height, c.fps) for c in profile.cameras} if cameras else {}
         fingers_with_pad = [s.finger for s in hand.tactile_sensors]
@@ -160,6 +192,8 @@ class SimRig:
             sensor.reset()
         self._tactile_t = None
         self.fail_after = None
+        self._support = False
+        self._apply_loads()
 
     def place_root(self, pos, quat) -> None:
         """Put the hand root (and its mocap target) at a pose instantly, before an episode starts."""
@@ -171,6 +205,29 @@ class SimRig:
         self.data.mocap_pos[self.scene.mocap_id] = pos
         self.data.mocap_quat[self.scene.mocap_id] = quat
         mujoco.mj_forward(self.model, self.data)
+
+    def set_gravity(self, direction) -> None:
+        """Gravity along ``direction`` (world frame): the station turned so that the object's weight pulls that way."""
+        d = np.asarray(direction, float)
+        self.model.opt.gravity[:] = np.linalg.norm(GRAVITY) * d / np.linalg.norm(d)
+        self._apply_loads()
+
+    def support_object(self, on: bool) -> None:
+        """A fixture carries the object's weight (``on``) or lets go; reset() lets go too."""
+        self._support = bool(on)
+        self._apply_loads()
+
+    def _apply_loads(self) -> None:
+        # the arm (and the servos' gravity feed-forward) carry the hand's weight; without it the
+        # mocap weld sags under the hand and a grasp closes off its target (a sim artefact, not a gap)
+        m, d = self.model, self.data
+        g = m.opt.gravity
+        d.xfrc_applied[self._hand_bodies, :3] = -self.reality.hand_weight_carried * m.body_mass[self._hand_bodies, None] * g
+        body = self.scene.object_body
+        d.xfrc_applied[body, :3] = -m.body_mass[body] * g if self._support else 0.0
+
+    def object_quat(self) -> np.ndarray:
+        return self.data.xquat[self.scene.object_body].copy()
 
     def set_root_pose(self, pos, quat) -> np.ndarray:
         """Place the hand root (the arm's flange), clamped into the workspace box; returns the used position."""
