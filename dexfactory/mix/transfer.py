@@ -194,6 +194,7 @@ def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_h
     p0, q0 = rig.object_pos(), rig.object_quat()
     disp = rot = 0.0
     held = True
+    last, settled = None, 0
     try:
         for k in range(n_ticks + 1):
             t = k / control_hz
@@ -202,10 +203,18 @@ def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_h
             if k == release_k:
                 rig.support_object(False)
             if k > release_k and (k - release_k) % every == 0:
-                disp = float(np.linalg.norm(rig.object_pos() - p0))
-                rot = _rot_deg(q0, rig.object_quat())
+                pos, quat = rig.object_pos(), rig.object_quat()
+                disp, rot = float(np.linalg.norm(pos - p0)), _rot_deg(q0, quat)
                 if disp > protocol.max_translation or rot > protocol.max_rotation_deg:
                     held = False
+                elif protocol.settle_stop and last is not None:
+                    # the protocol's settle stop: an object at rest under constant load stays at rest
+                    still = (np.linalg.norm(pos - last[0]) < protocol.settle_speed * t_check
+                             and _rot_deg(last[1], quat) < protocol.settle_spin_deg * t_check)
+                    settled = settled + 1 if still else 0
+                    if settled >= protocol.settle_checks:
+                        break
+                last = (pos, quat)
             action = safe.send_targets(_targets(g, t, t_close, t_squeeze))
             if log is not None and states:
                 c = rig.finger_contacts()
@@ -231,6 +240,8 @@ def _write_episode(path: Path, log: dict, g: TrialGrasp, rig, meta: dict, bounds
         timestamps=t, joint_positions=np.clip(np.asarray(log["q"]), bounds.lower, bounds.upper),
         joint_torques=np.asarray(log["tau"]),
         actions=np.clip(np.asarray(log["action"]), bounds.lower, bounds.upper), metadata=meta,
+        # a replay has no operator (NaN hand pose) and no retargeting: targets are the grasp's joints
+        human_keypoints=np.full((len(t), 25, 3), np.nan, np.float32), residual_mm=np.zeros(len(t)),
         extras={"phase": np.array([PHASES.index(p) for p in log["phase"]], np.int8),
                 "finger_contact": np.asarray(log["contacts"], np.uint8),
                 "object_pos": np.asarray(log["object_pos"], np.float32)})
@@ -283,7 +294,8 @@ class Station:
         for i, d in enumerate(DIRECTIONS):
             this_log = {k: [] for k in ("t", "q", "tau", "action", "contacts", "object_pos", "phase")} \
                 if (episodes_dir is not None and i == EPISODE_DIRECTION) else None
-            r = run_direction(rig, g, d, self.protocol, self.profile.control_hz, this_log)
+            proto = self.protocol if this_log is None else self.protocol.model_copy(update={"settle_stop": False})
+            r = run_direction(rig, g, d, proto, self.profile.control_hz, this_log)
             disp.append(r["disp"]), rot.append(r["rot_deg"])
             diverged |= r["diverged"]
             if this_log is not None:

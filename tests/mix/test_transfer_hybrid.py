@@ -1,0 +1,140 @@
+"""Transfer trials on the real stand-in (real MuJoCo, real HDF5) and the hybrid builder's inputs checks."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dexfactory.data import open_grasps, write_shard
+from dexfactory.errors import ConfigError, DataError
+from dexfactory.mix.config import Recipe
+from dexfactory.mix.hybrid import HybridSampler, build_hybrid
+from dexfactory.mix.transfer import read_trials, run_transfer, sample_grasps
+
+CATEGORY = {"tennis_ball": "ball", "baseball": "ball", "cube_5cm": "box"}
+
+
+def _shard_from_examples(path: Path, hand: str, picks, grasp_type: int = 31) -> Path:
+    """A one-shard 'job' holding bundled example grasps with their expected labels."""
+    from dexfactory.data.shards import GRASP_COLUMNS
+    from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
+
+    entries = [e for g in load_grasp_file(resolve_grasp_file("examples")) if g.hand == hand for e in g.entries]
+    entries = [entries[i] for i in picks]
+    n = len(entries)
+    cols = {"hand": np.array([e.hand for e in entries]), "object_id": np.array([e.object for e in entries]),
+            "object_category": np.array([CATEGORY[e.object] for e in entries]),
+            "object_scale": np.array([e.object_scale for e in entries]), "grasp_type": np.full(n, grasp_type),
+            "success": np.array([bool(e.expected_success) for e in entries]),
+            "soft_success": np.array([float(e.expected_success) for e in entries])}
+    for c in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q"):
+        cols[c] = np.array([getattr(e, c) for e in entries], float)
+    for c, (dtype, rank) in GRASP_COLUMNS.items():
+        if c not in cols:
+            cols[c] = (np.array(["x"] * n) if dtype == "str" else np.zeros((n,) + (1,) * rank, dtype))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_shard(path, cols)
+    return path
+
+
+@pytest.fixture(scope="module")
+def replay(tmp_path_factory):
+    """Three allegro example grasps (two validated, one not) replayed under the ideal profile."""
+    tmp = tmp_path_factory.mktemp("transfer")
+    job = _shard_from_examples(tmp / "job" / "grasps-00000.h5", "allegro", [0, 3, 7])
+    out = tmp / "ideal"
+    rows = run_transfer(job, out, per_type=10, hardware="sim_allegro", reality="ideal")
+    return {"job": job, "out": out, "rows": rows, "tmp": tmp}
+
+
+def test_ideal_profile_replays_grasps_as_sim_labelled_them(replay):
+    rows = replay["rows"]
+    assert len(rows) == 3 and sum(r["sim_success"] for r in rows) == 2
+    assert [r["real_success"] for r in rows] == [r["sim_success"] for r in rows]
+    held = [r for r in rows if r["real_success"]]
+    assert all(max(r["disp"]) < 0.05 for r in held)
+    # each trial's gravity-down run is an episode in the common format that the real module's QA read
+    for r in rows:
+        assert Path(r["episode"]).exists() and isinstance(r["qa_accepted"], bool)
+    assert all(r["qa_accepted"] for r in held)
+    assert (replay["out"] / "trials.parquet").exists()
+
+
+def test_transfer_resumes_without_rerunning_trials(replay):
+    before = (replay["out"] / "trials.jsonl").read_text()
+    rows = run_transfer(replay["job"], replay["out"], per_type=10, hardware="sim_allegro", reality="ideal")
+    assert len(rows) == 3 and (replay["out"] / "trials.jsonl").read_text() == before
+    with pytest.raises(DataError, match="another job/profile"):
+        run_transfer(replay["job"], replay["out"], per_type=10, hardware="sim_allegro", reality="default")
+
+
+def test_sample_is_stratified_and_excludes_tried_rows(replay):
+    picks = sample_grasps(replay["job"], 2, seed=1)
+    assert len(picks) == 2 and len({p.trial_id for p in picks}) == 2
+    left = sample_grasps(replay["job"], 5, exclude={int(p.source.rpartition("#")[2]) for p in picks})
+    assert len(left) == 1 and left[0].trial_id not in {p.trial_id for p in picks}
+
+
+def test_hybrid_weights_provenance_and_realised_sampling(replay, tmp_path):
+    job = replay["job"]
+    recipe = Recipe(base_real_weight=0.3, gap_gain=1.0)
+    m = build_hybrid([job], [replay["out"]], recipe, tmp_path / "h", gaps={31: 0.25})
+    w = m["weights"]["31"]
+    assert w["real"] == pytest.approx(0.55) and w["n_sim"] == 2 and w["n_real"] == 3
+    assert (tmp_path / "h" / "normalization.json").exists()
+    s = HybridSampler.open(tmp_path / "h")
+    assert {r["tactile"] for r in s.rows if r["source"] == "sim"} == {"mask"}
+    assert all(json.loads(r["provenance"]) for r in s.rows)
+    draws = s.sample(20000, split=None, seed=0)
+    real_share = np.mean([d["source"] == "real" for d in draws])
+    assert real_share == pytest.approx(0.55, abs=0.015)
+    sample = s.load(next(r for r in s.rows if r["source"] == "sim"))
+    assert sample["joint_positions"].shape == (3, 16) and sample["tactile"] is None
+    # the same job twice: its grasps are de-duplicated
+    m2 = build_hybrid([job, job], [replay["out"]], recipe, tmp_path / "h2")
+    assert m2["duplicates_dropped"]["sim"] == 2 and m2["n_samples"] == m["n_samples"]
+
+
+def test_inconsistent_inputs_get_one_clear_error_each(replay, tmp_path):
+    job, real = replay["job"], replay["out"]
+    leap = _shard_from_examples(tmp_path / "leap" / "grasps-00000.h5", "leap", [0])
+    with pytest.raises(DataError, match="different hands"):
+        build_hybrid([job, leap], [real], Recipe(), tmp_path / "a")
+    with pytest.raises(ConfigError, match="field 'types'.*'not_a_grasp'"):
+        build_hybrid([job], [real], Recipe(types=("not_a_grasp",)), tmp_path / "b")
+    bad = tmp_path / "no_norm"
+    shutil.copytree(real / "episodes", bad)
+    (bad / "normalization.json").unlink()
+    with pytest.raises(DataError, match="missing normalisation"):
+        build_hybrid([job], [bad], Recipe(), tmp_path / "c")
+    swapped = tmp_path / "swapped"
+    shutil.copytree(real / "episodes", swapped)
+    side = json.loads((swapped / "normalization.json").read_text())
+    side["joint_names"] = side["joint_names"][::-1]
+    (swapped / "normalization.json").write_text(json.dumps(side))
+    with pytest.raises(DataError, match="joint order"):
+        build_hybrid([job], [swapped], Recipe(), tmp_path / "d")
+    clash = tmp_path / "clash"
+    shutil.copytree(real / "episodes", clash)
+    import h5py
+
+    victim = sorted(clash.glob("*.h5"))[0]
+    with h5py.File(victim, "r+") as f:
+        f["actions"][0, 0] += 0.5
+    with pytest.raises(DataError, match="episode id .* in both"):
+        build_hybrid([job], [real, clash], Recipe(), tmp_path / "e")
+    assert not (tmp_path / "e" / "hybrid.json").exists()
+
+
+def test_collection_directories_count_as_trials(tmp_path):
+    d = tmp_path / "session"
+    d.mkdir()
+    (d / "qa_report.json").write_text(json.dumps({"episodes": [
+        {"episode_id": "ep-1", "accepted": True, "success": True, "grasp_type": 33, "object_category": "small"},
+        {"episode_id": "ep-2", "accepted": False, "success": True, "grasp_type": 33, "object_category": "small"}]}))
+    rows = read_trials(d)
+    assert len(rows) == 1 and rows[0]["kind"] == "demo" and rows[0]["real_success"] and rows[0]["sim_success"] is None
