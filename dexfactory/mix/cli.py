@@ -130,6 +130,7 @@ def allocate_cmd(
 ) -> None:
     """Allocate a real-demo budget ∝ gap × uncertainty; write session plans `dexfactory real collect --plan` runs."""
     from dexfactory.mix.allocate import allocate, write_sessions  # noqa: PLC0415
+    from dexfactory.mix.report import print_report  # noqa: PLC0415
     from dexfactory.mix.config import load_allocation  # noqa: PLC0415
     rows, _ = _load_rows(dirs, policy)
     cfg = load_allocation(config, budget=budget, demos_per_hour=demos_per_hour, floor=floor, cap=cap, by=by)

@@ -4,6 +4,7 @@ composition, as rich tables (terminal), a PNG and markdown."""
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 
 from dexfactory.mix.gaps import ALL, GapRow
@@ -15,6 +16,10 @@ def _pct(x) -> str:
 
 def _ci(lo, hi) -> str:
     return "-" if lo is None else f"[{100 * lo:.0f}, {100 * hi:.0f}]"
+
+
+def _signed(x) -> str:
+    return "-" if x is None else f"{100 * x:+.0f}"
 
 
 def _gap(r: GapRow) -> str:
@@ -44,7 +49,8 @@ def print_report(rows: list[GapRow], cells=None, hybrid: dict | None = None, con
     from rich.console import Console  # noqa: PLC0415
     from rich.table import Table  # noqa: PLC0415
 
-    console = console or Console()
+    # off a terminal rich would wrap the tables at 80 columns; logs read better whole
+    console = console or Console(width=None if sys.stdout.isatty() else 160)
     if rows:
         head, body = gap_lines(rows)
         t = Table(title="Transfer gaps (sim - real)")
@@ -58,7 +64,7 @@ def print_report(rows: list[GapRow], cells=None, hybrid: dict | None = None, con
         for h in ("type", "category", "gap", "score", "demos", "hours", "why"):
             a.add_column(h)
         for c in cells:
-            a.add_row(f"{c.grasp_type} {c.grasp_name}", c.category, "-" if c.gap is None else f"{100 * c.gap:+.0f}",
+            a.add_row(f"{c.grasp_type} {c.grasp_name}", c.category, _signed(c.gap),
                       f"{c.score:.3f}", str(c.demos), f"{c.hours:.1f}", c.reason)
         console.print(a)
     if hybrid:
@@ -66,8 +72,7 @@ def print_report(rows: list[GapRow], cells=None, hybrid: dict | None = None, con
         for col in ("type", "sim", "real", "real weight", "gap"):
             h.add_column(col)
         for w in hybrid["weights"].values():
-            h.add_row(w["grasp_name"], str(w["n_sim"]), str(w["n_real"]), f"{w['real']:.2f}",
-                      "-" if w["gap"] is None else f"{100 * w['gap']:+.0f}")
+            h.add_row(w["grasp_name"], str(w["n_sim"]), str(w["n_real"]), f"{w['real']:.2f}", _signed(w["gap"]))
         console.print(h)
 
 
@@ -81,13 +86,13 @@ def markdown(rows: list[GapRow], cells=None, hybrid: dict | None = None, png: st
     md += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + ["| " + " | ".join(b) + " |" for b in body]
     if cells:
         md += ["", "## Allocation", "", "| type | category | gap | score | demos | hours | why |", "|---|---|---|---|---|---|---|"]
-        md += [f"| {c.grasp_type} {c.grasp_name} | {c.category} | {'-' if c.gap is None else f'{100 * c.gap:+.0f}'} | "
+        md += [f"| {c.grasp_type} {c.grasp_name} | {c.category} | {_signed(c.gap)} | "
                f"{c.score:.3f} | {c.demos} | {c.hours:.1f} | {c.reason} |" for c in cells]
     if hybrid:
         md += ["", f"## Hybrid composition ({hybrid['n_samples']} samples, sim tactile {hybrid['modality']['sim_tactile']})",
                "", "| type | sim | real | real weight | gap |", "|---|---|---|---|---|"]
-        md += [f"| {w['grasp_name']} | {w['n_sim']} | {w['n_real']} | {w['real']:.2f} | "
-               f"{'-' if w['gap'] is None else f'{100 * w['gap']:+.0f}'} |" for w in hybrid["weights"].values()]
+        md += [f"| {w['grasp_name']} | {w['n_sim']} | {w['n_real']} | {w['real']:.2f} | {_signed(w['gap'])} |"
+               for w in hybrid["weights"].values()]
     return "\n".join(md) + "\n"
 
 

@@ -7,6 +7,7 @@ actuator_gain_scale: 0.8      # servo stiffness lower than the model's kp
 joint_damping_scale: 1.5
 object_mass_scale: 1.3
 command_latency_s: 0.03       # targets reach the motors this late
+hand_weight_carried: 1.0      # the arm and the servos' gravity feed-forward carry the hand (1 = all of it)
 joint_noise_std: 0.004        # rad, encoder noise on reported joint positions
 torque_noise_std: 0.01        # N·m
 camera_noise_std: 4.0         # uint8 units of pixel noise

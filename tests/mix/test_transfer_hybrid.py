@@ -138,3 +138,16 @@ def test_collection_directories_count_as_trials(tmp_path):
         {"episode_id": "ep-2", "accepted": False, "success": True, "grasp_type": 33, "object_category": "small"}]}))
     rows = read_trials(d)
     assert len(rows) == 1 and rows[0]["kind"] == "demo" and rows[0]["real_success"] and rows[0]["sim_success"] is None
+
+
+def test_selection_policies_rank_by_sim_or_by_the_real_trials(replay):
+    from dexfactory.mix.select import rank
+
+    rows = np.arange(3)
+    sim = rank(replay["job"], rows, "sim")
+    hybrid = rank(replay["job"], rows, "hybrid", replay["rows"])
+    real = np.array([r["real_success"] for r in replay["rows"]])
+    assert np.argmin(sim) == 1                       # the example grasp sim labelled a failure
+    assert hybrid[real].min() > hybrid[~real].max()  # grasps that held on the station rank first
+    with pytest.raises(DataError, match="no real trials"):
+        rank(replay["job"], rows, "hybrid", [])
