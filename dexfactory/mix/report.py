@@ -115,14 +115,14 @@ def plot(rows: list[GapRow], path: str | Path, title: str = "sim vs real success
         ax.errorbar(x + off, val, yerr=[val - lo, hi - val], fmt="none", ecolor="black", capsize=3, lw=1)
     for i, r in enumerate(types):
         if r.priority:
-            ax.annotate("priority", (i, 1.02), ha="center", color="red", fontsize=8)
+            ax.annotate("priority", (i, 1.04), ha="center", color="red", fontsize=8)
         elif r.flag != "ok":
-            ax.annotate("few trials", (i, 1.02), ha="center", color="gray", fontsize=8)
+            ax.annotate("few trials", (i, 1.04), ha="center", color="gray", fontsize=8)
     ax.set_xticks(x, [f"{r.grasp_type}\n{r.grasp_name}" for r in types], fontsize=7)
-    ax.set_ylim(0, 1.1)
+    ax.set_ylim(0, 1.25)
     ax.set_ylabel("success")
     ax.set_title(title)
-    ax.legend(loc="lower left", fontsize=8)
+    ax.legend(loc="upper right", ncol=2, fontsize=8)
     fig.tight_layout()
     path = Path(path)
     tmp = path.with_name(path.stem + ".partial.png")

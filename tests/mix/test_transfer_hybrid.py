@@ -151,3 +151,28 @@ def test_selection_policies_rank_by_sim_or_by_the_real_trials(replay):
     assert hybrid[real].min() > hybrid[~real].max()  # grasps that held on the station rank first
     with pytest.raises(DataError, match="no real trials"):
         rank(replay["job"], rows, "hybrid", [])
+
+
+def test_reality_profile_reaches_the_model_as_world_params(allegro, tennis_ball):
+    from dexfactory.real.profiles import load_hardware, load_reality
+    from dexfactory.real.sim import SimRig
+    from dexfactory.sim import world_fields
+
+    reality = load_reality("default")
+    rig = SimRig(allegro, tennis_ball, load_hardware("sim_allegro"), reality, cameras=False, tactile=False)
+    m, s = rig.model, rig.scene
+    assert np.allclose(m.pair_friction[s.hand_pairs, 0], 0.6 * reality.friction_scale)
+    assert np.allclose(m.actuator_gainprm[s.actuator_ids, 0], s.nominal_kp[s.actuator_ids] * reality.actuator_gain_scale)
+    assert m.body_mass[s.object_body] == pytest.approx(0.1 * reality.object_mass_scale)
+    # exactly the arrays the engines apply to a nominal model for the same one-world WorldParams
+    nominal = SimRig(allegro, tennis_ball, load_hardware("sim_allegro"), load_reality("ideal"), cameras=False,
+                     tactile=False)
+    for name, values in world_fields(nominal.scene, rig.world).items():
+        assert np.allclose(getattr(m, name), values[0]), name
+    # the arm carries the hand: its weight is cancelled at every hand body, the object's is not
+    rig.set_gravity((1.0, 0.0, 0.0))
+    f = rig.data.xfrc_applied
+    assert np.allclose(f[rig._hand_bodies, 0], -m.body_mass[rig._hand_bodies] * 9.81)
+    assert f[s.object_body, 0] == 0.0
+    rig.support_object(True)
+    assert f[s.object_body, 0] == pytest.approx(-m.body_mass[s.object_body] * 9.81)
