@@ -99,8 +99,12 @@ def test_reality_profile_makes_a_measurable_gap(leap):
         rig = SimRig(leap, obj, load_hardware("sim"), load_reality(name), cameras=False, tactile=False)
         target = 0.5 * (leap.safe_lower + leap.safe_upper)
         rig.command(target)
-        rig.advance_to(0.15)
-        errors[name] = float(np.abs(rig.data.qpos[rig.scene.hand_qpos_adr] - target).mean())
+        # tracking error integrated over the move: at a single instant a stiff servo may be mid-overshoot
+        err = []
+        for t in np.arange(0.01, 0.151, 0.01):
+            rig.advance_to(t)
+            err.append(float(np.abs(rig.data.qpos[rig.scene.hand_qpos_adr] - target).mean()))
+        errors[name] = float(np.mean(err))
     assert errors["default"] > errors["ideal"] * 1.05
 
 
