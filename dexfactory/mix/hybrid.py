@@ -111,7 +111,7 @@ def _real_rows(dirs, types):
             raise DataError(f"{ep_dir}: missing normalisation (normalization.json): {exc}; re-record the "
                             f"directory or write the sidecar with dexfactory.data.episodes.write_sidecar") from None
         bounds.append((ep_dir, b))
-        qa = _qa_accepted(ep_dir)
+        qa = _qa_accepted(ep_dir) or _qa_accepted_trials(d)
         for p in files:
             digest = _episode_digest(p)
             eid = p.stem
@@ -141,6 +141,15 @@ def _qa_accepted(directory: Path) -> dict | None:
     if not p.exists():
         return None
     return {r["episode_id"]: bool(r["accepted"]) for r in json.loads(p.read_text())["episodes"]}
+
+
+def _qa_accepted_trials(directory: Path) -> dict | None:
+    """QA verdicts a transfer directory's trials recorded for their episodes."""
+    p = directory / "trials.jsonl"
+    if not p.exists():
+        return None
+    rows = [json.loads(line) for line in p.read_text().splitlines() if line.strip()]
+    return {Path(r["episode"]).stem: bool(r.get("qa_accepted")) for r in rows if r.get("episode")}
 
 
 def _metadata(path: Path) -> dict:
