@@ -1,0 +1,40 @@
+"""Record one closed loop of the mixing layer (transfer -> gaps -> allocate -> collect -> hybrid ->
+re-select) as a JSON result: the per-type gap tables each `dexfactory gaps` report wrote.
+
+Usage: python benchmarks/mix_loop.py --name mix-loop-cpu STAGE=REPORT_DIR ... (each REPORT_DIR
+holds a gaps.json from `dexfactory gaps`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from device_info import cpu_cores, cpu_model  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--name", default="mix-loop-cpu")
+    ap.add_argument("--note", default="")
+    ap.add_argument("stages", nargs="+", help="stage=report_dir")
+    args = ap.parse_args()
+    out = {"benchmark": "mix_loop", "device": {"cpu": cpu_model(), "cores": cpu_cores()}, "note": args.note,
+           "stages": {}}
+    for item in args.stages:
+        stage, _, d = item.partition("=")
+        g = json.loads((Path(d) / "gaps.json").read_text())
+        out["stages"][stage] = {"inputs": g["inputs"], "policy": g["policy"],
+                                "rows": [{k: r[k] for k in ("grasp_type", "grasp_name", "category", "n_sim", "n_real",
+                                                             "sim_success", "real_success", "gap", "gap_lo", "gap_hi",
+                                                             "flag", "priority")} for r in g["rows"] if r["category"] == "*"]}
+    path = Path(__file__).resolve().parent / "results" / f"{args.name}.json"
+    path.write_text(json.dumps(out, indent=1))
+    print(path)
+
+
+if __name__ == "__main__":
+    main()
