@@ -218,8 +218,8 @@ class SimRig:
         self._apply_loads()
 
     def _apply_loads(self) -> None:
-        # the arm (and the servos' gravity feed-forward) carry the hand's weight; without it the
-        # mocap weld sags under the hand and a grasp closes off its target (a sim artefact, not a gap)
+        # the arm and the servos' gravity feed-forward carry the hand's weight; without it the fingers
+        # sag on their soft position servos and validated grasps closed off target under gravity
         m, d = self.model, self.data
         g = m.opt.gravity
         d.xfrc_applied[self._hand_bodies, :3] = -self.reality.hand_weight_carried * m.body_mass[self._hand_bodies, None] * g
