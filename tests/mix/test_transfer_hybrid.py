@@ -84,7 +84,9 @@ def test_hybrid_weights_provenance_and_realised_sampling(replay, tmp_path):
     recipe = Recipe(base_real_weight=0.3, gap_gain=1.0)
     m = build_hybrid([job], [replay["out"]], recipe, tmp_path / "h", gaps={31: 0.25})
     w = m["weights"]["31"]
-    assert w["real"] == pytest.approx(0.55) and w["n_sim"] == 2 and w["n_real"] == 3
+    # real samples: the trial episodes that passed the real module's QA (a dropped grasp does not)
+    assert w["real"] == pytest.approx(0.55) and w["n_sim"] == 2
+    assert w["n_real"] == sum(r["qa_accepted"] for r in replay["rows"]) == 2
     assert (tmp_path / "h" / "normalization.json").exists()
     s = HybridSampler.open(tmp_path / "h")
     assert {r["tactile"] for r in s.rows if r["source"] == "sim"} == {"mask"}
