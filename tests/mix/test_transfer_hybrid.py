@@ -178,3 +178,17 @@ def test_reality_profile_reaches_the_model_as_world_params(allegro, tennis_ball)
     assert f[s.object_body, 0] == 0.0
     rig.support_object(True)
     assert f[s.object_body, 0] == pytest.approx(-m.body_mass[s.object_body] * 9.81)
+
+
+def test_cli_names_the_recipe_field_and_exits_2(replay, tmp_path):
+    import subprocess
+    import sys
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\ntypes: [tip_pinch, not_a_grasp]\n")
+    r = subprocess.run([sys.executable, "-m", "dexfactory.cli", "mix", "--sim", str(replay["job"]), "--real",
+                        str(replay["out"]), "--recipe", str(bad), "--out", str(tmp_path / "h")],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "bad.yaml" in r.stderr and "field 'types'" in r.stderr and "not_a_grasp" in r.stderr
+    assert not (tmp_path / "h" / "hybrid.json").exists()
