@@ -240,6 +240,13 @@ def _add_stage_apps() -> None:
     app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
     app.add_typer(real_app, name="real", help="Real-robot collection")
     register_mix(app)
+    from dexfactory.data import cli as data_cli
+    from dexfactory.episodes.cli import episodes
+
+    app.command("episodes")(episodes)
+    app.command("check-episodes")(data_cli.check_episodes)
+    app.command("split")(data_cli.split)
+    app.command("datasheet")(data_cli.datasheet)
 
 
 def main() -> None:
