@@ -6,7 +6,8 @@ a type, sim samples share the sim weight and real samples the real weight equall
 their natural share of the data. The first seed's modality policy: sim feeds the
 vision-proprioception pathway, real data alone the tactile pathway, so every sim sample's
 tactile is ``masked`` (or a ``proxy``, by recipe). Every sample names where it came from (job,
-shard row, seed, template, generation; or episode file, session, operator, trial). The
+shard row, seed, template, generation; or episode file, session, operator, trial); splits are
+stratified by (type, category, source, operator) with ``data.splits.stratified_split``. The
 manifest is ``hybrid.json`` + ``samples.parquet``; :class:`HybridSampler` draws from it with
 those weights.
 """
@@ -184,7 +185,7 @@ def build_hybrid(sim: list, real: list, recipe: Recipe, out: str | Path, *, gaps
       The manifest (also ``out/hybrid.json``).
     """
     from dexfactory.data.episodes import NormBounds, write_sidecar  # noqa: PLC0415
-    from dexfactory.real.sessions import split_of  # noqa: PLC0415
+    from dexfactory.data.splits import stratified_split  # noqa: PLC0415
     from dexfactory.scene.hands import load_hand  # noqa: PLC0415
     from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
 
@@ -218,11 +219,17 @@ def build_hybrid(sim: list, real: list, recipe: Recipe, out: str | Path, *, gaps
         weights[g] = {"grasp_name": grasp_type(g).name, "type_share": n_type[g] / total, "real": share_real,
                       "sim": 1.0 - share_real, "recipe_real": w_real, "gap": (gaps or {}).get(g),
                       "n_sim": n_by[(g, "sim")], "n_real": n_by[(g, "real")]}
-    for r in rows:
+    names = ("train", "val", "test")
+    total_t = sum(recipe.split_targets[n] for n in names)
+    # stratified by (type, category, source, operator): every split sees each stratum (data/splits.py)
+    keys = [(r["grasp_type"], r["object_category"], r["source"], json.loads(r["provenance"]).get("operator_id"))
+            for r in rows]
+    splits = stratified_split(keys, [recipe.split_targets[n] / total_t for n in names], seed=recipe.seed, names=names)
+    for r, split in zip(rows, splits):
         w = weights[r["grasp_type"]]
         part = w["real"] if r["source"] == "real" else w["sim"]
         r["weight"] = w["type_share"] * part / n_by[(r["grasp_type"], r["source"])]
-        r["split"] = split_of(r["sample_id"], recipe.split_targets)
+        r["split"] = str(split)
         r["vision_proprio"] = recipe.vision_proprio == "sim+real" or recipe.vision_proprio == r["source"]
         r["tactile"] = "real" if r["source"] == "real" else recipe.tactile
     out = Path(out)
