@@ -232,6 +232,7 @@ def build_warp_kernels_cmd(
 def _add_stage_apps() -> None:
     """Wire the stage sub-commands; each lives in its stage's package and imports lazily."""
     from dexfactory.data.export.cli import app as export_app
+    from dexfactory.mix.cli import register as register_mix
     from dexfactory.real.cli import app as real_app
     from dexfactory.synth.cli import app as synth_app
     from dexfactory.tactile.cli import app as tactile_app
@@ -242,6 +243,7 @@ def _add_stage_apps() -> None:
     app.add_typer(real_app, name="real", help="Real-robot collection")
     app.add_typer(export_app, name="export", help="Export episodes to LeRobot / RLDS / robomimic")
     app.add_typer(viz_app, name="viz", help="Episode videos and grasp pictures")
+    register_mix(app)
     from dexfactory.data import cli as data_cli
     from dexfactory.episodes.cli import episodes
 
