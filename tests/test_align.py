@@ -6,6 +6,8 @@ import pytest
 from dexfactory.errors import ConfigError
 from dexfactory.scene.hands import load_hand
 from dexfactory.scene.objects import ObjectAsset, Part
+from dexfactory.scene.frames import axis_angle, mat_to_quat, quat_to_mat, rotation_between
+from dexfactory.scene.geometry import PaddedObjects
 from dexfactory.synth import align as A
 from dexfactory.synth.templates import load_templates, template_arrays
 
@@ -61,7 +63,7 @@ def test_root_pose_inverts_object_pose(result):
     res, _ = result
     kept = res.subset(res.accepted)
     root_pos, root_quat = kept.root_pose_in_object()
-    R_root = A.quat_to_mat(root_quat)
+    R_root = quat_to_mat(root_quat)
     # hand-frame surface points -> object frame via the root pose == contact_points_object()
     via_root = np.einsum("nij,nkj->nki", R_root, kept.surface_points) + root_pos[:, None, :]
     np.testing.assert_allclose(via_root, kept.contact_points_object(), atol=1e-6)
@@ -95,7 +97,7 @@ def test_pairs_too_small_for_the_contacts_are_skipped(allegro, pinch_and_power):
 def test_batched_equals_per_candidate(allegro, pinch_and_power):
     arrays = template_arrays(allegro, pinch_and_power)
     objs = [sphere(t.reference_object.size[0], f"ball_{t.feix_id}") for t in pinch_and_power]
-    oa = A.ObjectArrays.from_objects(objs)
+    oa = PaddedObjects.from_objects(objs)
     rng = np.random.default_rng(3)
     pairs = np.array([[0, 0], [1, 1]], np.int64)
     R0, t0 = A.make_seeds(arrays, objs, pairs, 3, lambda t, o: rng, 1.0, 3)
@@ -115,18 +117,18 @@ def test_fps_keeps_k_distinct_poses():
     assert len(set(idx)) == 5
     assert sorted(set(idx // 20)) == [0, 1, 2, 3, 4]  # one per cluster
     assert len(A.farthest_point_indices(feats[:3], 5)) == 3
-    q = A.mat_to_quat(A._axis_angle(rng.normal(size=(6, 3)), rng.uniform(0, 3, 6)))
+    q = mat_to_quat(axis_angle(rng.normal(size=(6, 3)), rng.uniform(0, 3, 6)))
     f = A.pose_features(rng.normal(size=(6, 3)), q, np.ones(6), np.ones(6))
     assert len(set(A.farthest_point_indices(f, 4))) == 4
 
 
 def test_rotation_helpers_round_trip():
     rng = np.random.default_rng(1)
-    R = A._axis_angle(rng.normal(size=(20, 3)), rng.uniform(-3, 3, 20))
-    np.testing.assert_allclose(A.quat_to_mat(A.mat_to_quat(R)), R, atol=1e-9)
+    R = axis_angle(rng.normal(size=(20, 3)), rng.uniform(-3, 3, 20))
+    np.testing.assert_allclose(quat_to_mat(mat_to_quat(R)), R, atol=1e-9)
     u, v = rng.normal(size=(20, 3)), rng.normal(size=(20, 3))
     v[0] = -u[0]  # antiparallel case
-    Rb = A._rotation_between(u, v)
+    Rb = rotation_between(u, v)
     np.testing.assert_allclose(np.einsum("nij,nj->ni", Rb, u / np.linalg.norm(u, axis=1, keepdims=True)),
                                v / np.linalg.norm(v, axis=1, keepdims=True), atol=1e-9)
 
@@ -193,7 +195,7 @@ def test_padded_batches_compile_one_size(allegro, pinch_and_power):
     gives what the unpadded calls give."""
     arrays = template_arrays(allegro, pinch_and_power)
     objs = [sphere(t.reference_object.size[0], f"ball_{t.feix_id}") for t in pinch_and_power]
-    oa = A.ObjectArrays.from_objects(objs)
+    oa = PaddedObjects.from_objects(objs)
     pairs = np.array([[0, 0], [1, 1]], np.int64)
     R0, t0 = A.make_seeds(arrays, objs, pairs, 3, lambda t, o: np.random.default_rng(3), 1.0, 3)
     tidx = oidx = np.repeat([0, 1], 3)

@@ -14,6 +14,7 @@ import numpy as np
 import pydantic
 
 from dexfactory.errors import ConfigError
+from dexfactory.protocol import PhysicsOptions
 from dexfactory.resources import resolve
 from dexfactory.yamlconfig import load_model
 
@@ -83,8 +84,21 @@ def load_preset(name_or_path: str | Path = "default") -> RandomizationPreset:
     return load_model(path, RandomizationPreset)
 
 
-def nominal(n_worlds: int, *, friction: float = 0.6, object_mass: float = 0.1) -> WorldParams:
-    """Every world at the protocol's nominal physics."""
+_PROTOCOL = PhysicsOptions()
+
+
+def nominal(n_worlds: int, *, friction: float = _PROTOCOL.friction[0],
+            object_mass: float = _PROTOCOL.object_mass) -> WorldParams:
+    """Every world at the protocol's nominal physics.
+
+    Args:
+      n_worlds: W, the number of worlds.
+      friction: sliding friction of the hand-object pairs (default: the protocol's).
+      object_mass: object mass, kg (default: the protocol's).
+
+    Returns:
+      :class:`WorldParams` with W rows, every multiplier 1 and every offset 0.
+    """
     ones = np.ones(n_worlds)
     zeros = np.zeros(n_worlds)
     return WorldParams(
@@ -105,13 +119,20 @@ def draw(
     n_worlds: int,
     seed: int | np.random.Generator = 0,
     *,
-    friction: float = 0.6,
-    object_mass: float = 0.1,
+    friction: float = _PROTOCOL.friction[0],
+    object_mass: float = _PROTOCOL.object_mass,
 ) -> WorldParams:
     """Draw one value per world for every range in ``preset`` (uniform); nominal elsewhere.
 
-    ``friction`` and ``object_mass`` are the nominal values used where the preset has no range
-    (the validation protocol's 0.6 and 0.1 kg by default). Same seed, same draw.
+    Args:
+      preset: the ranges.
+      n_worlds: W, the number of worlds.
+      seed: an int seed or a generator (same seed, same draw).
+      friction: nominal sliding friction where the preset has no range (default: the protocol's).
+      object_mass: nominal object mass (kg) where the preset has no range (default: the protocol's).
+
+    Returns:
+      :class:`WorldParams` with W rows.
     """
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     base = nominal(n_worlds, friction=friction, object_mass=object_mass).as_dict()

@@ -13,17 +13,11 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 
-from dexfactory.scene.frames import quat_to_mat
+from dexfactory.scene.frames import axis_angle_jax, quat_to_mat
 
 from dexfactory.errors import AssetError
 
 _HINGE, _SLIDE = int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)
-
-
-def _axis_angle(axis: np.ndarray, angle):
-    """Rotation matrix about a fixed unit ``axis`` by a traced ``angle`` (Rodrigues)."""
-    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-    return jnp.eye(3) + jnp.sin(angle) * k + (1 - jnp.cos(angle)) * (k @ k)
 
 
 class JaxKinematics:
@@ -90,7 +84,7 @@ class JaxKinematics:
                 angle = (q[qi] if qi is not None else q0) - q0
                 if jtype == _HINGE:
                     xanchor = pos + mat @ anchor
-                    mat = mat @ _axis_angle(axis, angle)
+                    mat = mat @ axis_angle_jax(axis, angle)
                     pos = xanchor - mat @ anchor
                 else:
                     pos = pos + mat @ (axis * angle)

@@ -20,35 +20,10 @@ import numpy as np
 import pydantic
 
 from dexfactory.errors import SimulationError
+from dexfactory.protocol import PhysicsOptions  # noqa: F401  (the protocol's physics; re-exported)
 
 COLLIDER_GROUP = 3
 TABLE_HALF_SIZE = (0.4, 0.4, 0.02)
-
-
-class PhysicsOptions(pydantic.BaseModel):
-    """Physics of the validation protocol (DESIGN.md; Dexonomy / DexGraspBench referee)."""
-
-    model_config = pydantic.ConfigDict(extra="forbid")
-    timestep: float = 0.004
-    gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    integrator: Literal["implicitfast", "euler", "rk4", "implicit"] = "implicitfast"
-    cone: Literal["elliptic", "pyramidal"] = "elliptic"
-    impratio: float = 10.0
-    solver: Literal["newton", "cg"] = "newton"
-    # Newton stops early once converged; fewer than ~100 iterations leaves elliptic cones with
-    # impratio 10 unconverged and ejects grasped objects (seen at 20/10: objects leaving at 400 m/s).
-    iterations: int = 100
-    ls_iterations: int = 50
-    condim: int = 4
-    friction: tuple[float, float, float] = (0.6, 0.02, 0.0001)  # sliding, torsional, rolling
-    # Contact softness of hand-object pairs, as Dexonomy's hand (solref time constant raised to
-    # 2*dt, the value MuJoCo would clamp 0.005 to at dt = 4 ms).
-    solref: tuple[float, float] = (0.008, 1.0)
-    solimp: tuple[float, float, float, float, float] = (0.5, 0.99, 0.0001, 0.5, 2.0)
-    object_mass: float = 0.1
-    # The weld that roots the hand on its mocap body: as stiff as the time step allows.
-    root_solref: tuple[float, float] = (0.008, 1.0)
-    root_solimp: tuple[float, float, float, float, float] = (0.99, 0.999, 0.0001, 0.5, 2.0)
 
 
 _INTEGRATORS = {

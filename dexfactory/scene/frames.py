@@ -1,7 +1,9 @@
-"""Rigid-frame arithmetic on numpy arrays (wxyz quaternions, as MuJoCo), batched over leading axes.
+"""Rigid-frame arithmetic (wxyz quaternions, as MuJoCo), batched over leading axes: every rotation
+helper of the package lives here, numpy first and the JAX twins (``*_jax``) at the end.
 
-Written out rather than taken from scipy because scipy's ``Rotation`` is xyzw and not batched
-over arbitrary leading axes; these are the few formulas every stage needs.
+Written out rather than taken from scipy because scipy's ``Rotation`` is xyzw, not batched over
+arbitrary leading axes and not traceable by JAX; these are the few formulas every stage needs.
+The JAX functions import JAX lazily, so ``scene/`` loads without it.
 """
 
 from __future__ import annotations
@@ -79,3 +81,141 @@ def quat_angle_deg(quat: np.ndarray) -> np.ndarray:
 def angle_between_deg(quat_a: np.ndarray, quat_b: np.ndarray) -> np.ndarray:
     """Angle (deg) of the rotation taking orientations ``quat_a`` to ``quat_b`` (..., 4)."""
     return quat_angle_deg(quat_mul(quat_conj(quat_a), quat_b))
+
+
+def mat_to_quat(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions of rotation matrices (Shepperd's branches), sign fixed to w >= 0.
+
+    Args:
+      R: (..., 3, 3) rotation matrices.
+
+    Returns:
+      (..., 4) wxyz quaternions.
+    """
+    R = np.asarray(R, dtype=np.float64)
+    flat = R.reshape(-1, 3, 3)
+    out = np.empty((flat.shape[0], 4))
+    for i, m in enumerate(flat):
+        tr = np.trace(m)
+        if tr > 0:
+            s = np.sqrt(tr + 1.0) * 2
+            q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
+        elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+            s = np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
+            q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
+        elif m[1, 1] > m[2, 2]:
+            s = np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
+            q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
+        else:
+            s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
+            q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
+        q = np.asarray(q)
+        out[i] = q / np.linalg.norm(q) * (1 if q[0] >= 0 else -1)
+    return out.reshape(*R.shape[:-2], 4)
+
+
+def axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Rotation matrices about axes by angles (Rodrigues).
+
+    Args:
+      axis: (..., 3) axes (normalised here).
+      angle: (...,) angles, rad.
+
+    Returns:
+      (..., 3, 3) rotation matrices.
+    """
+    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
+    K = np.zeros(axis.shape[:-1] + (3, 3))
+    K[..., 0, 1], K[..., 0, 2] = -axis[..., 2], axis[..., 1]
+    K[..., 1, 0], K[..., 1, 2] = axis[..., 2], -axis[..., 0]
+    K[..., 2, 0], K[..., 2, 1] = -axis[..., 1], axis[..., 0]
+    s, c = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+
+
+def rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Shortest-arc rotation matrices taking directions ``u`` onto ``v`` (batched :func:`quat_between`).
+
+    Args:
+      u: (N, 3) directions.
+      v: (N, 3) directions.
+
+    Returns:
+      (N, 3, 3) rotations; antiparallel pairs turn half a turn about an axis orthogonal to u.
+    """
+    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
+    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
+    c = np.sum(u * v, axis=-1)
+    axis = np.cross(u, v)
+    helper = np.where(np.abs(u[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    ortho = np.cross(u, helper)
+    ortho /= np.linalg.norm(ortho, axis=-1, keepdims=True)
+    s = np.linalg.norm(axis, axis=-1)
+    axis = np.where(s[:, None] > 1e-9, axis / np.maximum(s, 1e-12)[:, None], ortho)
+    angle = np.arctan2(s, c)
+    return axis_angle(axis, angle)
+
+
+# ---------------------------------------------------------------------------------------------
+# JAX twins (traceable; float32 under jit)
+# ---------------------------------------------------------------------------------------------
+
+
+def quat_to_mat_jax(q):
+    """JAX :func:`quat_to_mat`.
+
+    Args:
+      q: (..., 4) wxyz quaternions (normalised here).
+
+    Returns:
+      (..., 3, 3) rotation matrices.
+    """
+    import jax.numpy as jnp
+
+    q = q / jnp.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return jnp.stack(
+        [
+            jnp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            jnp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            jnp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
+
+
+def rotvec_to_mat_jax(w):
+    """Rotation matrix of a rotation vector (Rodrigues), finite and differentiable at w = 0.
+
+    Args:
+      w: (3,) rotation vector (axis x angle, rad).
+
+    Returns:
+      (3, 3) rotation matrix (series expansion below |w|^2 = 1e-8, double-where for the gradient).
+    """
+    import jax.numpy as jnp
+
+    theta2 = jnp.sum(w * w)
+    small = theta2 < 1e-8
+    safe2 = jnp.where(small, 1.0, theta2)
+    theta = jnp.sqrt(safe2)
+    a = jnp.where(small, 1.0 - theta2 / 6.0, jnp.sin(theta) / theta)
+    b = jnp.where(small, 0.5 - theta2 / 24.0, (1.0 - jnp.cos(theta)) / safe2)
+    K = jnp.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    return jnp.eye(3) + a * K + b * (K @ K)
+
+
+def axis_angle_jax(axis: np.ndarray, angle):
+    """Rotation matrix about a fixed unit axis by a traced angle (Rodrigues).
+
+    Args:
+      axis: (3,) unit axis (numpy, fixed).
+      angle: scalar angle (rad), may be traced.
+
+    Returns:
+      (3, 3) rotation matrix.
+    """
+    import jax.numpy as jnp
+
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return jnp.eye(3) + jnp.sin(angle) * k + (1 - jnp.cos(angle)) * (k @ k)

@@ -17,7 +17,8 @@ import trimesh
 from scipy.spatial import ConvexHull, QhullError
 
 from dexfactory.errors import AssetError
-from dexfactory.scene.objects import MAX_HULL_VERTICES, ObjectAsset, Part
+from dexfactory.scene.geometry import MAX_HULL_VERTICES
+from dexfactory.scene.objects import ObjectAsset, Part
 
 SUPPORTED_SUFFIXES = (".obj", ".stl", ".glb", ".gltf", ".ply", ".off")
 _MIN_VOLUME = 1e-12  # m^3 (a 0.1 mm cube): below this a hull is degenerate

@@ -44,10 +44,10 @@ from scipy.spatial import ConvexHull, QhullError
 
 from dexfactory import resources
 from dexfactory.scene.frames import quat_to_mat
+from dexfactory.scene.geometry import KIND_CODES, MAX_HULL_VERTICES, hull_data, local_signed_distance, pad_parts
 from dexfactory.errors import AssetError, ConfigError, UnknownNameError
 from dexfactory.yamlconfig import format_validation_error, read_yaml
 
-MAX_HULL_VERTICES = 64
 # Hull sizes: MJX-JAX collides convex pairs with a separating-axis test whose cost grows with
 # vertices and faces (< 32 vertices advised convex-vs-convex, and MJX treats boxes as meshes),
 # and it subsamples hull faces of more than 20 vertices (mjx/_src/mesh.py
@@ -57,7 +57,6 @@ DEFAULT_CYLINDER_SEGMENTS = 16
 ELLIPSOID_SEGMENTS = 8
 ELLIPSOID_RINGS = 5
 
-KIND_CODES = {"sphere": 0, "box": 1, "capsule": 2, "mesh": 3}
 COLLIDER_GROUP = 3
 
 CATEGORY_RGBA = {
@@ -106,32 +105,6 @@ def ellipsoid_vertices(radii, segments: int = ELLIPSOID_SEGMENTS, rings: int = E
     ring_pts = np.stack([st * np.cos(phi), st * np.sin(phi), np.broadcast_to(ct, phi.shape)], -1).reshape(-1, 3)
     unit = np.concatenate([[[0.0, 0.0, 1.0]], ring_pts, [[0.0, 0.0, -1.0]]])
     return unit * radii
-
-
-def _hull(vertices: np.ndarray) -> ConvexHull:
-    return ConvexHull(np.asarray(vertices, dtype=float))
-
-
-@functools.lru_cache(maxsize=4096)
-def _hull_cached(key: bytes, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
-    """(planes (F, 4) deduplicated, triangles (T, 3, 3), triangle normals (T, 3), area, volume)."""
-    verts = np.frombuffer(key, dtype=float).reshape(n, 3)
-    hull = _hull(verts)
-    eq = hull.equations  # (T, 4): n . x + offset <= 0 inside, n outward unit
-    planes = np.column_stack([eq[:, :3], -eq[:, 3]])  # n . x - d <= 0 inside
-    # qhull triangulates facets; coplanar triangles give the same plane, keep one of each.
-    _, keep = np.unique(np.round(planes, 9), axis=0, return_index=True)
-    planes = planes[np.sort(keep)]
-    tris, normals = verts[hull.simplices], eq[:, :3].copy()
-    for arr in (planes, tris, normals):  # cached and shared: keep callers from editing them
-        arr.flags.writeable = False
-    return planes, tris, normals, float(hull.area), float(hull.volume)
-
-
-def hull_data(vertices: np.ndarray):
-    """Planes, triangles, outward triangle normals, area and volume of a convex vertex set."""
-    v = np.ascontiguousarray(vertices, dtype=float)
-    return _hull_cached(v.tobytes(), v.shape[0])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -198,22 +171,16 @@ class Part:
         return hull_data(self.vertices)[3]
 
     def local_signed_distance(self, p: np.ndarray) -> np.ndarray:
-        """Signed distance of points (N, 3) given in the part frame (> 0 outside)."""
-        if self.kind == "sphere":
-            return np.linalg.norm(p, axis=-1) - self.size[0]
-        if self.kind == "box":
-            q = np.abs(p) - self.size[:3]
-            outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-            return outside + np.minimum(q.max(axis=-1), 0.0)
-        if self.kind == "capsule":
-            r, h = self.size[:2]
-            q = p.copy()
-            q[:, 2] -= np.clip(p[:, 2], -h, h)
-            return np.linalg.norm(q, axis=-1) - r
-        # Convex hull: max over face planes. Exact inside and straight out of a face; a lower
-        # bound of the true distance outside near edges/corners (cheap and JAX-friendly).
-        planes = hull_data(self.vertices)[0]
-        return (p @ planes[:, :3].T - planes[:, 3]).max(axis=-1)
+        """Signed distance of points (N, 3) given in the part frame (> 0 outside).
+
+        Args:
+          p: (N, 3) part-frame points.
+
+        Returns:
+          (N,) distances, :func:`dexfactory.scene.geometry.local_signed_distance`.
+        """
+        planes = hull_data(self.vertices)[0] if self.kind == "mesh" else None
+        return local_signed_distance(self.kind, self.size, p, planes)
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """Signed distance of object-frame points (N, 3) to this (unscaled) part."""
@@ -428,60 +395,18 @@ class ObjectAsset:
         return np.min([p.signed_distance(pts) for p in self.parts], axis=0) * scale
 
     def parts_arrays(self, scale: float = 1.0, max_parts: int | None = None, max_planes: int | None = None) -> dict[str, np.ndarray]:
-        """Fixed-shape padded arrays of the scaled parts, for JAX ports of the distance.
+        """Fixed-shape padded arrays of the scaled parts (the kernel's layout, for JAX ports).
 
-        Layout (P = ``max_parts`` or the part count, F = ``max_planes`` or the largest plane
-        count, V = 64):
+        Args:
+          scale: uniform object scale.
+          max_parts: P, pad to this many parts (default: the part count).
+          max_planes: F, pad to this many planes (default: the largest plane count).
 
-        - ``kind`` (P,) int32: 0 sphere, 1 box, 2 capsule, 3 mesh, -1 padding
-        - ``valid`` (P,) bool: False for padding parts
-        - ``size`` (P, 3): sphere (r, 0, 0), box half-extents, capsule (r, half_length, 0), mesh 0
-        - ``pos`` (P, 3), ``quat`` (P, 4) wxyz: part frame in the object frame (padding identity)
-        - ``planes`` (P, F, 4): mesh face planes (nx, ny, nz, d) in the part frame, inside where
-          n . x - d <= 0; padding rows are (0, 0, 0, 1e9) so they never win a max
-        - ``vertices`` (P, V, 3): mesh vertices in the part frame, padded by repeating the first
-          vertex (support-function safe); zeros for non-mesh parts
-        - ``n_vertices`` (P,) int32
-
-        Distance of a part-frame point x: sphere |x| - r; box the usual box SDF; capsule
-        |x - (0, 0, clip(x_z, -h, h))| - r; mesh max_f (n_f . x - d_f). Object distance: min
-        over valid parts.
+        Returns:
+          :func:`dexfactory.scene.geometry.pad_parts` of the parts (its docstring gives the
+          layout and the distance it encodes).
         """
-        scale = _check_scale(scale)
-        n_parts = len(self.parts)
-        P = n_parts if max_parts is None else int(max_parts)
-        if P < n_parts:
-            raise ValueError(f"object '{self.id}' has {n_parts} parts, more than max_parts={P}")
-        planes_list = [hull_data(p.vertices)[0] if p.kind == "mesh" else np.zeros((0, 4)) for p in self.parts]
-        F_needed = max([len(pl) for pl in planes_list] + [1])
-        F = F_needed if max_planes is None else int(max_planes)
-        if F < F_needed:
-            raise ValueError(f"object '{self.id}' has a part with {F_needed} planes, more than max_planes={F}")
-        out = {
-            "kind": np.full(P, -1, np.int32),
-            "valid": np.zeros(P, bool),
-            "size": np.zeros((P, 3)),
-            "pos": np.zeros((P, 3)),
-            "quat": np.tile([1.0, 0.0, 0.0, 0.0], (P, 1)),
-            "planes": np.tile([0.0, 0.0, 0.0, 1e9], (P, F, 1)),
-            "vertices": np.zeros((P, MAX_HULL_VERTICES, 3)),
-            "n_vertices": np.zeros(P, np.int32),
-        }
-        for i, (part, planes) in enumerate(zip(self.parts, planes_list)):
-            out["kind"][i] = KIND_CODES[part.kind]
-            out["valid"][i] = True
-            out["pos"][i] = part.pos * scale
-            out["quat"][i] = part.quat
-            if part.kind == "mesh":
-                out["planes"][i, : len(planes), :3] = planes[:, :3]
-                out["planes"][i, : len(planes), 3] = planes[:, 3] * scale
-                v = part.vertices * scale
-                out["vertices"][i] = v[0]
-                out["vertices"][i, : len(v)] = v
-                out["n_vertices"][i] = len(v)
-            else:
-                out["size"][i, : len(part.size)] = np.asarray(part.size) * scale
-        return out
+        return pad_parts(self.parts, _check_scale(scale), max_parts, max_planes, name=self.id)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -575,7 +500,7 @@ def _build_part(cfg: PartConfig, base_dir: Path, where: str, field: str) -> Part
         except AssetError as exc:
             raise AssetError(f"{where}: field '{field}.file': {exc}") from exc
     try:
-        hull = _hull(verts)
+        hull = ConvexHull(np.asarray(verts, dtype=float))
     except (QhullError, ValueError) as exc:
         raise ConfigError(f"{where}: field '{field}': the mesh vertices span no volume (flat or too few points); fix the part") from exc
     verts = verts[hull.vertices]  # keep hull vertices only, so the part is exactly what MuJoCo collides

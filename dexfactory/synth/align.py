@@ -15,8 +15,8 @@ L-BFGS (zoom line search; Adam is an option) for ``steps`` iterations:
 
 with ``d_j`` the signed distance of contact j to the scaled object, ``g_j`` the object's outward
 normal (SDF gradient) there, and ``d_h`` the signed distance of hand collider sample points. The
-signed distance is a JAX port of :meth:`ObjectAsset.parts_arrays`' distance (sphere / box /
-capsule analytic, convex mesh = max over face planes), differentiated for normals.
+signed distance is the geometry kernel's JAX twin (:func:`dexfactory.scene.geometry.object_sdf_jax`:
+sphere / box / capsule analytic, convex mesh = max over face planes), differentiated for normals.
 
 Why L-BFGS and not Dexonomy's Adam: the loss is a small smooth least-squares problem; Adam with
 100-150 steps left ~1 mm contact residuals (the rejection threshold), L-BFGS reaches 1e-6 m in
@@ -70,11 +70,13 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from dexfactory.scene.frames import invert_pose, quat_to_mat  # noqa: F401  (re-exported)
 import optax
 import pydantic
 
 from dexfactory.errors import ConfigError
+from dexfactory.protocol import ValidationProtocol
+from dexfactory.scene.frames import axis_angle, invert_pose, mat_to_quat, quat_to_mat, rotation_between, rotvec_to_mat_jax
+from dexfactory.scene.geometry import PaddedObjects, object_sdf_jax, sdf_and_normal_jax
 from dexfactory.validate import metrics
 
 
@@ -96,8 +98,6 @@ class AlignConfig(pydantic.BaseModel):
     max_normal_error: float = pydantic.Field(0.3, gt=0, description="worst ||n_obj + n_hand|| (0 = opposite normals)")
     max_penetration: float = pydantic.Field(3e-3, ge=0, description="m, deepest hand collider sample inside the object")
     max_qp_residual: float = pydantic.Field(0.05, gt=0, description="six-push friction-cone QP residual threshold")
-    qp_friction: float = pydantic.Field(0.6, gt=0, description="friction coefficient of the stage-1 QP")
-    qp_torsional: float = pydantic.Field(0.02, ge=0, description="m, torsional friction of the stage-1 QP (protocol: condim 4, 0.02)")
     qp_iters: int = pydantic.Field(200, ge=1, description="FISTA iterations of the stage-1 QP")
     keep_per_pair: int = pydantic.Field(16, ge=1, description="FPS survivors per (template, object)")
     resample_seeds: int = pydantic.Field(0, ge=0, description="second pass: seeds per (template, object) that had an accepted pose, drawn around its accepted poses")
@@ -131,143 +131,13 @@ class TemplateArrays:
     approach: np.ndarray         # (T, 3) unit, from the palm towards the object
 
 
-@dataclass(frozen=True)
-class ObjectArrays:
-    """``ObjectAsset.parts_arrays(1.0)`` of O objects, padded to common P parts and F planes."""
-
-    kind: np.ndarray      # (O, P) int32, -1 padding
-    size: np.ndarray      # (O, P, 3)
-    pos: np.ndarray       # (O, P, 3)
-    quat: np.ndarray      # (O, P, 4)
-    planes: np.ndarray    # (O, P, F, 4)
-    extent: np.ndarray    # (O,) largest bounding-box edge, m (unit scale)
-    centre: np.ndarray    # (O, 3) bounding-box centre, object frame (unit scale)
-
-    @classmethod
-    def from_objects(cls, objects: Sequence, max_parts: int | None = None, max_planes: int | None = None) -> "ObjectArrays":
-        P = max_parts or max(len(o.parts) for o in objects)
-        F = max_planes or max(o.parts_arrays(1.0)["planes"].shape[1] for o in objects)
-        arrs = [o.parts_arrays(1.0, max_parts=P, max_planes=F) for o in objects]
-        return cls(
-            kind=np.stack([a["kind"] for a in arrs]),
-            size=np.stack([a["size"] for a in arrs]),
-            pos=np.stack([a["pos"] for a in arrs]),
-            quat=np.stack([a["quat"] for a in arrs]),
-            planes=np.stack([a["planes"] for a in arrs]),
-            extent=np.array([o.extent(1.0) for o in objects]),
-            centre=np.array([o.bounds(1.0).mean(axis=0) for o in objects]),
-        )
-
-
-# ------------------------------------------------------------------------------------------
-# Rotation helpers
-# ------------------------------------------------------------------------------------------
-
-
-def _rotvec_to_mat(w):
-    """Rodrigues' formula, safe (and differentiable) at w = 0 (double-where trick)."""
-    theta2 = jnp.sum(w * w)
-    small = theta2 < 1e-8
-    safe2 = jnp.where(small, 1.0, theta2)
-    theta = jnp.sqrt(safe2)
-    a = jnp.where(small, 1.0 - theta2 / 6.0, jnp.sin(theta) / theta)
-    b = jnp.where(small, 0.5 - theta2 / 24.0, (1.0 - jnp.cos(theta)) / safe2)
-    K = jnp.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-    return jnp.eye(3) + a * K + b * (K @ K)
-
-
-def mat_to_quat(R: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) -> unit quaternions (..., 4) wxyz, w >= 0."""
-    R = np.asarray(R, dtype=np.float64)
-    flat = R.reshape(-1, 3, 3)
-    out = np.empty((flat.shape[0], 4))
-    for i, m in enumerate(flat):
-        tr = np.trace(m)
-        if tr > 0:
-            s = np.sqrt(tr + 1.0) * 2
-            q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-        elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-            s = np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-            q = [(m[2, 1] - m[1, 2]) / s, 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s]
-        elif m[1, 1] > m[2, 2]:
-            s = np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-            q = [(m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s]
-        else:
-            s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-            q = [(m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s]
-        q = np.asarray(q)
-        out[i] = q / np.linalg.norm(q) * (1 if q[0] >= 0 else -1)
-    return out.reshape(*R.shape[:-2], 4)
-
-
-def _rotation_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotation matrices (N, 3, 3) taking unit vectors u (N, 3) onto v (N, 3)."""
-    u = u / np.linalg.norm(u, axis=-1, keepdims=True)
-    v = v / np.linalg.norm(v, axis=-1, keepdims=True)
-    c = np.sum(u * v, axis=-1)
-    axis = np.cross(u, v)
-    # Antiparallel: any axis orthogonal to u.
-    helper = np.where(np.abs(u[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
-    ortho = np.cross(u, helper)
-    ortho /= np.linalg.norm(ortho, axis=-1, keepdims=True)
-    s = np.linalg.norm(axis, axis=-1)
-    axis = np.where(s[:, None] > 1e-9, axis / np.maximum(s, 1e-12)[:, None], ortho)
-    angle = np.arctan2(s, c)
-    return _axis_angle(axis, angle)
-
-
-def _axis_angle(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    axis = axis / np.linalg.norm(axis, axis=-1, keepdims=True)
-    K = np.zeros(axis.shape[:-1] + (3, 3))
-    K[..., 0, 1], K[..., 0, 2] = -axis[..., 2], axis[..., 1]
-    K[..., 1, 0], K[..., 1, 2] = axis[..., 2], -axis[..., 0]
-    K[..., 2, 0], K[..., 2, 1] = -axis[..., 1], axis[..., 0]
-    s, c = np.sin(angle)[..., None, None], np.cos(angle)[..., None, None]
-    return np.eye(3) + s * K + (1 - c) * (K @ K)
-
-
-# ------------------------------------------------------------------------------------------
-# Signed distance in JAX (port of ObjectAsset.parts_arrays' documented distance)
-# ------------------------------------------------------------------------------------------
-
-
-def _safe_norm(v):
-    """|v| with a finite gradient at v = 0 (jnp.linalg.norm's is NaN there)."""
-    return jnp.sqrt(jnp.sum(v * v) + 1e-18)
-
-
-def _part_sdf(kind, size, pos, R, planes, x):
-    """Signed distance of object-frame point x (3,) to one part (unit scale); R = part rotation."""
-    p = R.T @ (x - pos)
-    d_sphere = _safe_norm(p) - size[0]
-    q = jnp.abs(p) - size
-    d_box = _safe_norm(jnp.maximum(q, 0.0)) + jnp.minimum(jnp.max(q), 0.0)
-    axis_pt = jnp.array([0.0, 0.0, 1.0]) * jnp.clip(p[2], -size[1], size[1])
-    d_capsule = _safe_norm(p - axis_pt) - size[0]
-    d_mesh = jnp.max(planes[:, :3] @ p - planes[:, 3])
-    d = jnp.select([kind == 0, kind == 1, kind == 2, kind == 3], [d_sphere, d_box, d_capsule, d_mesh], 1e3)
-    return d
-
-
-def object_sdf(obj: dict, x):
-    """Signed distance (> 0 outside) of object-frame point x (3,) at unit scale: min over parts."""
-    d = jax.vmap(_part_sdf, in_axes=(0, 0, 0, 0, 0, None))(
-        obj["kind"], obj["size"], obj["pos"], obj["R"], obj["planes"], x)
-    return jnp.min(d)
-
-
-def _sdf_and_normal(obj, x):
-    d, g = jax.value_and_grad(lambda y: object_sdf(obj, y))(x)
-    return d, g / (jnp.linalg.norm(g) + 1e-12)
-
-
 # ------------------------------------------------------------------------------------------
 # The optimisation
 # ------------------------------------------------------------------------------------------
 
 
 def _pose(params, R0, t0, lo, hi, unit):
-    R = _rotvec_to_mat(params["w"]) @ R0
+    R = rotvec_to_mat_jax(params["w"]) @ R0
     t = t0 + unit * params["t"]
     s = lo + (hi - lo) * jax.nn.sigmoid(params["u"])
     return R, t, s
@@ -279,12 +149,12 @@ def _terms(params, R0, t0, lo, hi, tpl, obj, unit, points_key="loss_points"):
 
     def contact(c):
         x = R.T @ (c - t) / s
-        d, g = _sdf_and_normal(obj, x)
+        d, g = sdf_and_normal_jax(obj, x)
         return d * s, R @ g
 
     d, g_hand = jax.vmap(contact)(tpl["contacts"])
     n_err2 = jnp.sum(jnp.square(g_hand + tpl["normals"]), axis=-1)  # squared: finite gradient at 0
-    d_h = jax.vmap(lambda h: object_sdf(obj, R.T @ (h - t) / s) * s)(tpl[points_key])
+    d_h = jax.vmap(lambda h: object_sdf_jax(obj, R.T @ (h - t) / s) * s)(tpl[points_key])
     return d, n_err2, d_h, g_hand
 
 
@@ -468,9 +338,9 @@ def make_seeds(template_arrays: TemplateArrays, objects: Sequence, pairs: np.nda
         a = template_arrays.approach[ti]
         m = template_arrays.mask[ti]
         target = grasp_centre(template_arrays.contacts[ti][m], template_arrays.normals[ti][m])
-        R_face = _rotation_between(nrm, np.tile(-a, (n_pts, 1)))           # (n_pts, 3, 3)
+        R_face = rotation_between(nrm, np.tile(-a, (n_pts, 1)))           # (n_pts, 3, 3)
         angles = 2 * np.pi * (np.arange(n_rot) / n_rot) + gen.uniform(0, 2 * np.pi / n_rot)
-        R_spin = _axis_angle(np.tile(a, (n_rot, 1)), angles)                 # (n_rot, 3, 3)
+        R_spin = axis_angle(np.tile(a, (n_rot, 1)), angles)                 # (n_rot, 3, 3)
         R0 = np.einsum("rij,pjk->prik", R_spin, R_face).reshape(-1, 3, 3)[:n_seeds]
         centre = objects[oi].bounds(1.0).mean(axis=0) * scale
         R0s.append(R0)
@@ -478,7 +348,7 @@ def make_seeds(template_arrays: TemplateArrays, objects: Sequence, pairs: np.nda
     return np.concatenate(R0s), np.concatenate(t0s)
 
 
-def _tree(template_arrays: TemplateArrays, object_arrays: ObjectArrays, loss_points: int = 96):
+def _tree(template_arrays: TemplateArrays, object_arrays: PaddedObjects, loss_points: int = 96):
     H = template_arrays.collider_points.shape[1]
     stride = max(1, -(-H // loss_points))
     tpls = {
@@ -488,17 +358,10 @@ def _tree(template_arrays: TemplateArrays, object_arrays: ObjectArrays, loss_poi
         "mask": jnp.asarray(template_arrays.mask),
         "collider_points": jnp.asarray(template_arrays.collider_points, jnp.float32),
     }
-    objs = {
-        "kind": jnp.asarray(object_arrays.kind),
-        "size": jnp.asarray(object_arrays.size, jnp.float32),
-        "pos": jnp.asarray(object_arrays.pos, jnp.float32),
-        "R": jnp.asarray(quat_to_mat(object_arrays.quat), jnp.float32),  # once, not per evaluation
-        "planes": jnp.asarray(object_arrays.planes, jnp.float32),
-    }
-    return tpls, objs
+    return tpls, object_arrays.jax_tree()
 
 
-def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectArrays, template_index,
+def optimise_candidates(template_arrays: TemplateArrays, object_arrays: PaddedObjects, template_index,
                         object_index, R0, t0, scale_lo, scale_hi, config: AlignConfig = AlignConfig()):
     """Run the stage-1 optimiser on explicit candidates; numpy dict of per-candidate outputs.
 
@@ -562,7 +425,7 @@ def _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, 
         if len(rows) == 0:
             continue
         local = {g: k for k, g in enumerate(members)}
-        arrays = ObjectArrays.from_objects([objects[i] for i in members], max_parts=P, max_planes=F)
+        arrays = PaddedObjects.from_objects([objects[i] for i in members], max_parts=P, max_planes=F)
         part = optimise_candidates(template_arrays, arrays, tidx[rows], np.array([local[o] for o in oidx[rows]]),
                                    R0[rows], t0[rows], lo, hi, config)
         if out is None:
@@ -572,11 +435,13 @@ def _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, 
     return out
 
 
-def _accept(out: dict, mask: np.ndarray, config: AlignConfig) -> tuple[np.ndarray, np.ndarray]:
-    """The stage-1 filters: contact error, normal error, penetration, friction-cone QP residual."""
+def _accept(out: dict, mask: np.ndarray, config: AlignConfig, friction: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """The stage-1 filters: contact error, normal error, penetration, friction-cone QP residual
+    (``friction`` = the protocol's ``(mu, torsional)``)."""
     centre = out["t"]  # object origin in the hand frame: the validation pushes act there
-    qp = metrics.qp_residual(out["surface_points"], out["surface_normals"], mu=config.qp_friction,
-                             torsional=config.qp_torsional, mask=mask, centre=centre, iters=config.qp_iters)
+    mu, torsional = friction
+    qp = metrics.qp_residual(out["surface_points"], out["surface_normals"], mu=mu,
+                             torsional=torsional, mask=mask, centre=centre, iters=config.qp_iters)
     accepted = ((out["contact_error"] <= config.max_contact_error)
                 & (out["normal_error"] <= config.max_normal_error)
                 & (out["penetration"] <= config.max_penetration)
@@ -591,7 +456,7 @@ def _perturbed_poses(out: dict, pick: np.ndarray, config: AlignConfig, rng: np.r
     axis = rng.normal(size=(k, 3))
     axis /= np.linalg.norm(axis, axis=1, keepdims=True)
     angle = np.radians(config.resample_rotation_deg) * rng.normal(size=k)
-    R0 = np.einsum("nij,njk->nik", _axis_angle(axis, angle), out["R"][pick])
+    R0 = np.einsum("nij,njk->nik", axis_angle(axis, angle), out["R"][pick])
     return R0, out["t"][pick] + rng.normal(scale=config.resample_translation, size=(k, 3))
 
 
@@ -672,12 +537,12 @@ def _near_miss_seeds(out: dict, qp: np.ndarray, accepted: np.ndarray, tidx: np.n
     return np.concatenate(R0s), np.concatenate(t0s), np.concatenate(ts), np.concatenate(os_)
 
 
-def _extra_pass(previous, template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config):
+def _extra_pass(previous, template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config, friction):
     """Optimise and filter more candidates; ``previous`` and the result are
     ``(out, tidx, oidx, accepted, qp)`` with the new rows appended."""
     out, t_prev, o_prev, acc_prev, qp_prev = previous
     new = _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config)
-    acc, qp = _accept(new, template_arrays.mask[tidx], config)
+    acc, qp = _accept(new, template_arrays.mask[tidx], config, friction)
     return ({k: np.concatenate([out[k], new[k]]) for k in out}, np.concatenate([t_prev, tidx]),
             np.concatenate([o_prev, oidx]), np.concatenate([acc_prev, acc]), np.concatenate([qp_prev, qp]))
 
@@ -708,12 +573,15 @@ def compatible_pairs(template_arrays: TemplateArrays, objects: Sequence, scale_h
 
 
 def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8, 1.2),
-          config: AlignConfig = AlignConfig(), template_arrays: TemplateArrays | None = None) -> AlignResult:
+          config: AlignConfig = AlignConfig(), template_arrays: TemplateArrays | None = None,
+          protocol: ValidationProtocol | None = None) -> AlignResult:
     """Stage 1 for every (template, object) pair with ``n_seeds`` seeds each; see module docstring.
 
     ``templates``: :class:`dexfactory.synth.templates.Template` list for ``hand``; ``objects``:
     ``ObjectAsset`` list. ``scale_range`` = (lo, hi) bounds the object scale (lo == hi fixes it).
+    ``protocol`` (default: the standard one) gives the friction of the stage-1 QP.
     """
+    friction = (protocol or ValidationProtocol()).physics.qp_friction()
     lo, hi = float(scale_range[0]), float(scale_range[1])
     if not (0 < lo <= hi):
         raise ConfigError(f"align: scale_range must satisfy 0 < lo <= hi, got {scale_range}")
@@ -734,7 +602,7 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     oidx = np.repeat(pairs[:, 1], n_seeds)
     out = _optimise_by_shape_bucket(template_arrays, objects, tidx, oidx, R0, t0, lo, hi, config)
     extent = np.array([o.extent(1.0) for o in objects])
-    accepted, qp = _accept(out, template_arrays.mask[tidx], config)
+    accepted, qp = _accept(out, template_arrays.mask[tidx], config, friction)
     retry = _retry_pairs(out, accepted, tidx, oidx, config)
     if len(retry):
         # A template with few seeds per pair can miss its basins everywhere (one surface point per
@@ -743,7 +611,7 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
                               config.in_plane_rotations)
         tb, ob = np.repeat(retry[:, 0], config.retry_seeds), np.repeat(retry[:, 1], config.retry_seeds)
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
-                                                    tb, ob, R0b, t0b, lo, hi, config)
+                                                    tb, ob, R0b, t0b, lo, hi, config, friction)
     near = (_near_miss_seeds(out, qp, accepted, tidx, oidx, config, partial(rng, "near_miss"))
             if config.near_miss_seeds else None)
     if near is not None:
@@ -751,13 +619,13 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
         # whose seeds all faced its cap) is in the right basin: seed around those poses.
         R0b, t0b, tb, ob = near
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
-                                                    tb, ob, R0b, t0b, lo, hi, config)
+                                                    tb, ob, R0b, t0b, lo, hi, config, friction)
     if config.resample_seeds and accepted.any():
         # Second pass: a pair that aligned once tends to align again near that pose, while most
         # pairs never align at all; spend the extra seeds where the first pass found a basin.
         R0b, t0b, tb, ob = _resample_seeds(out, accepted, tidx, oidx, config, partial(rng, "resample"))
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
-                                                    tb, ob, R0b, t0b, lo, hi, config)
+                                                    tb, ob, R0b, t0b, lo, hi, config, friction)
     mask = template_arrays.mask[tidx]
     quat = mat_to_quat(out["R"])
     selected = np.zeros(len(tidx), bool)

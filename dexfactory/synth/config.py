@@ -14,6 +14,7 @@ from typing import Literal
 import pydantic
 
 from dexfactory.errors import ConfigError
+from dexfactory.protocol import ValidationProtocol
 from dexfactory.synth.align import AlignConfig
 from dexfactory.yamlconfig import format_validation_error, load_model
 
@@ -45,7 +46,6 @@ class RefineConfig(_Strict):
     qp_retry_iters: int = pydantic.Field(
         0, ge=0, description="QP iterations for a second solve of candidates over max_qp_residual after the first "
         "400 (0 = no second solve)")
-    friction: float = pydantic.Field(0.6, gt=0, description="friction coefficient of the refinement QP")
     squeeze_normal_force: float = pydantic.Field(2.0, gt=0, description="N: the strongest QP contact force at squeeze")
     pregrasp_clearance: float = pydantic.Field(0.04, gt=0, description="m: fingers opened until this clear")
     pregrasp_iterations: int = pydantic.Field(10, ge=1, description="opening steps (J^T n) at most")
@@ -140,6 +140,9 @@ class SynthConfig(_Strict):
     align: AlignConfig = AlignConfig(**QUICKSTART_ALIGN)
     refine: RefineConfig = RefineConfig()
     growth: GrowthConfig = GrowthConfig()
+    protocol: ValidationProtocol = pydantic.Field(
+        ValidationProtocol(), description="validation protocol: the physics of every stage's worlds and QPs, "
+        "and the disturbance test (part of the job's hash)")
 
     @pydantic.model_validator(mode="before")
     @classmethod

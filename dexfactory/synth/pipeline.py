@@ -126,7 +126,8 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
     parts = []
     lo, hi = scale_range(ctx)
     res = align(ctx.hand, templates, ctx.objects, n_seeds=cfg.align_seeds,
-                seed=_seed(cfg.seed, round_index, "align") % (2**31), scale_range=(lo, hi), config=cfg.align)
+                seed=_seed(cfg.seed, round_index, "align") % (2**31), scale_range=(lo, hi), config=cfg.align,
+                protocol=cfg.protocol)
     aligned = len(res)
     accepted = int(res.accepted.sum())
     kept = res.subset(res.selected)
@@ -279,7 +280,8 @@ def _refine_scene(ctx: JobContext, obj, scale: float):
 
     key = (obj.id, round(scale, 6))
     if key not in ctx.refine_scenes:
-        ctx.refine_scenes[key] = assemble(ctx.hand, obj, scale=scale, object_joint="fixed")
+        ctx.refine_scenes[key] = assemble(ctx.hand, obj, scale=scale, object_joint="fixed",
+                                          physics=ctx.config.protocol.physics)
     return ctx.refine_scenes[key]
 
 
@@ -434,7 +436,7 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set
                         object_scale=np.full(len(acc), scale))
         val = disturbance_test(ctx.hand, obj, grasps, engine=ctx.backend, replicas=cfg.replicas,
                                randomization=ctx.preset, seed=_seed(cfg.seed, plan.round, chunk_index, "validate") % (2**31),
-                               scene_cache=ctx.validate_scenes)
+                               scene_cache=ctx.validate_scenes, protocol=cfg.protocol)
         val_steps = val.steps
     else:
         val, val_steps = None, 0

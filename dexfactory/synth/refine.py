@@ -29,10 +29,14 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
+from dexfactory.protocol import PhysicsOptions
+from dexfactory.scene.frames import quat_to_mat
 from dexfactory.sim import Phase, Schedule, State
 from dexfactory.sim.schedule import padded_batches
 from dexfactory.synth.hostpool import HostPool
 from dexfactory.validate.metrics import balanced_contact_forces, q1_epsilon_later, qp_residual
+
+_PROTOCOL_FRICTION = PhysicsOptions().qp_friction()
 
 # Reasons a candidate is rejected (stored per candidate for the report).
 ACCEPTED, DIVERGED, JOINT_LIMITS, PENETRATION, MISSING_CONTACT, QP_RESIDUAL = range(6)
@@ -101,18 +105,6 @@ class RefineResult:
 
 # ----------------------------------------------------------------------------------------------
 # small geometry helpers (numpy, batched)
-
-
-def quat_to_mat(q: np.ndarray) -> np.ndarray:
-    """(..., 4) wxyz -> (..., 3, 3)."""
-    q = np.asarray(q, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
 
 
 def object_normals(obj, points: np.ndarray, scale: float, eps: float = 1e-4) -> np.ndarray:
@@ -401,6 +393,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     m = scene.model
     info = info or scene_info(scene)
     pool = pool or HostPool(0)
+    friction = scene.physics.qp_friction()  # the QPs see the contact pairs' own friction
     n, dof = grasp_q.shape
     reason = np.where(diverged, DIVERGED, ACCEPTED)
     tol = np.radians(0.5)  # MuJoCo joint limits are soft: a joint resting on one may sit a hair beyond it
@@ -430,7 +423,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     q1 = np.zeros(n)
     live = np.flatnonzero((reason == ACCEPTED) & (mask.sum(axis=1) > 0))
     if len(live):
-        qp[live] = qp_residuals(pts[live], -normals_out[live], mask[live], config)
+        qp[live] = qp_residuals(pts[live], -normals_out[live], mask[live], config, friction)
     reason[(reason == ACCEPTED) & (qp > config.max_qp_residual)] = QP_RESIDUAL
     acc = np.flatnonzero(reason == ACCEPTED)
 
@@ -440,8 +433,8 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     q1_pending = None
     if len(acc):
         # Started first: the hulls run on threads while the squeeze and pregrasp run in the pool.
-        q1_pending = (acc, q1_epsilon_later(pts[acc], -normals_out[acc], mu=config.friction, mask=mask[acc]))
-        forces = _padded_forces(pts[acc], -normals_out[acc], mask[acc], mu=config.friction)
+        q1_pending = (acc, q1_epsilon_later(pts[acc], -normals_out[acc], mu=friction[0], mask=mask[acc]))
+        forces = _padded_forces(pts[acc], -normals_out[acc], mask[acc], friction)
         squeeze_q[acc], pregrasp_q[acc], clearance[acc] = pool.map_rows(
             _squeeze_pregrasp_rows, scene,
             (inputs.root_pos[acc], inputs.root_quat[acc], grasp_q[acc], hand_pts[rows[acc], order[acc]],
@@ -468,8 +461,17 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     return result if defer_q1 else result.finish()
 
 
-def qp_residuals(points, normals, mask, config) -> np.ndarray:
+def qp_residuals(points, normals, mask, config, friction: tuple[float, float] = _PROTOCOL_FRICTION) -> np.ndarray:
     """Friction-cone QP residual of each contact set (rows; normals into the object).
+
+    Args:
+      points: (N, k, 3) contact points; normals: (N, k, 3) unit normals into the object.
+      mask: (N, k) bool, real contacts.
+      config: :class:`~dexfactory.synth.config.RefineConfig` (threshold, retry iterations).
+      friction: ``(mu, torsional)``, default the protocol's (``PhysicsOptions.qp_friction``).
+
+    Returns:
+      (N,) residuals.
 
     The QP runs a fixed number of FISTA iterations in float32, and 400 do not always converge:
     residuals of 1e-4..1e-3 on stored quick-start grasps fell to ~0 at 3,000, and some 3-contact
@@ -478,7 +480,7 @@ def qp_residuals(points, normals, mask, config) -> np.ndarray:
     count as rejected.
     """
     def solve(rows, **iters):
-        return _padded(qp_residual, points[rows], normals[rows], mask[rows], mu=config.friction, torsional=0.02, **iters)
+        return _padded(qp_residual, points[rows], normals[rows], mask[rows], mu=friction[0], torsional=friction[1], **iters)
 
     qp = solve(slice(None))
     if config.qp_retry_iters:
@@ -510,12 +512,12 @@ def _padded(fn, points, normals, mask, **kw):
                            for i, keep in padded_batches(len(points), _MIN_QP_BATCH, _MAX_QP_BATCH)])
 
 
-def _padded_forces(points, normals, mask, mu):
+def _padded_forces(points, normals, mask, friction: tuple[float, float]):
     """Balanced squeeze forces (N, k, 3) for the unpadded contacts, in the QP's padded batches."""
     def forces(p, n, mask, **kw):
         return balanced_contact_forces(p, n, mask=mask, **kw)[0]
 
-    return _padded(forces, points, normals, mask, mu=mu, torsional=0.02)[:, :points.shape[1]]
+    return _padded(forces, points, normals, mask, mu=friction[0], torsional=friction[1])[:, :points.shape[1]]
 
 
 def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, config) -> np.ndarray:

@@ -43,6 +43,8 @@ import yaml
 
 from dexfactory import resources, taxonomy
 from dexfactory.errors import ConfigError, DexfactoryError, UnknownNameError
+from dexfactory.scene.frames import quat_to_mat
+from dexfactory.scene.geometry import local_signed_distance
 from dexfactory.yamlconfig import format_validation_error, read_yaml
 
 CONTACT_TOLERANCE = 3e-3   # m: a contact point must lie this close to its body's collider surface
@@ -52,22 +54,7 @@ COLLIDER_GROUP = 3
 
 _PRIMITIVE_NAMES = {int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere", int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
                     int(mujoco.mjtGeom.mjGEOM_BOX): "box"}
-
-
-def primitive_distance(kind: str, size, local: np.ndarray) -> np.ndarray | None:
-    """Signed distance (> 0 outside) of points (N, 3) in a primitive's own frame to a ``sphere``,
-    ``capsule`` or ``box`` of MuJoCo ``size``; None for any other kind."""
-    size = np.asarray(size, dtype=np.float64)
-    if kind == "sphere":
-        return np.linalg.norm(local, axis=-1) - size[0]
-    if kind == "capsule":
-        axis = np.zeros_like(local)
-        axis[:, 2] = np.clip(local[:, 2], -size[1], size[1])
-        return np.linalg.norm(local - axis, axis=-1) - size[0]
-    if kind == "box":
-        q = np.abs(local) - size
-        return np.linalg.norm(np.maximum(q, 0.0), axis=-1) + np.minimum(q.max(axis=-1), 0.0)
-    return None
+_PRIMITIVES = ("sphere", "capsule", "box")
 
 
 class Contact(pydantic.BaseModel):
@@ -99,13 +86,10 @@ class ReferenceObject(pydantic.BaseModel):
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """Signed distance (> 0 outside) of hand-root-frame points (N, 3) to the primitive."""
-        from dexfactory.scene.frames import quat_to_mat
-
+        if self.kind not in _PRIMITIVES:
+            raise ConfigError(f"reference_object.kind {self.kind!r}: use sphere, capsule or box")
         local = (np.asarray(points, dtype=np.float64) - self.pos) @ quat_to_mat(np.asarray(self.quat))
-        dist = primitive_distance(self.kind, self.size, local)
-        if dist is not None:
-            return dist
-        raise ConfigError(f"reference_object.kind {self.kind!r}: use sphere, capsule or box")
+        return local_signed_distance(self.kind, np.asarray(self.size, dtype=np.float64), local)
 
 
 class Template(pydantic.BaseModel):
@@ -189,11 +173,10 @@ class HandGeometry:
         m, d = self.model, self.data
         local = (np.asarray(points) - d.geom_xpos[geom]) @ d.geom_xmat[geom].reshape(3, 3)
         kind = m.geom_type[geom]
-        dist = primitive_distance(_PRIMITIVE_NAMES.get(int(kind), ""), m.geom_size[geom], local)
-        if dist is not None:
-            return dist
-        raise ConfigError(f"hand {self.hand.name!r}: collider geom {geom} has type {kind}; "
-                          "templates support sphere/capsule/box colliders")
+        if int(kind) not in _PRIMITIVE_NAMES:
+            raise ConfigError(f"hand {self.hand.name!r}: collider geom {geom} has type {kind}; "
+                              "templates support sphere/capsule/box colliders")
+        return local_signed_distance(_PRIMITIVE_NAMES[int(kind)], m.geom_size[geom], local)
 
     def body_distance(self, body: str, points: np.ndarray) -> np.ndarray:
         geoms = self.body_geoms(body)
@@ -354,7 +337,7 @@ def template_arrays(hand, templates: Sequence[Template], per_geom: int = 26):
 
     The approach axis is the hand's palm-frame +z (out of the palm) in the root frame.
     """
-    from dexfactory.synth.align import TemplateArrays, quat_to_mat
+    from dexfactory.synth.align import TemplateArrays
 
     if not templates:
         raise DexfactoryError(f"hand {hand.name!r}: no templates selected; check the 'types' filter")

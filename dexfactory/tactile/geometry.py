@@ -1,7 +1,9 @@
-"""Object geometry as fixed-shape arrays for the tactile renderer.
+"""Object geometry as fixed-shape arrays for the tactile renderer: the kernel's parts, grouped by kind.
 
-The renderer needs, per object, its convex parts in a layout that JAX can trace once:
-parts grouped by kind, each group a padded array with a validity mask.
+The renderer intersects taxel lines with each part (a line interval per kind, not a distance),
+so it wants the parts grouped by kind, each group a padded array with a validity mask, traced
+once by JAX. The parts and their mesh hull planes are the geometry kernel's
+(:mod:`dexfactory.scene.geometry`); this module only regroups them.
 
 - ``ellip``: spheres and ellipsoids, part pose + radii (3,) (a sphere has equal radii);
 - ``box``: part pose + half-extents (3,);
@@ -21,10 +23,11 @@ from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from dexfactory.scene.frames import quat_to_mat  # noqa: F401  (re-exported for the tactile modules)
-from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial import QhullError
 
 from dexfactory.errors import AssetError
+from dexfactory.scene.frames import quat_to_mat  # noqa: F401  (re-exported for the tactile modules)
+from dexfactory.scene.geometry import hull_planes, transform_planes
 
 #: Plane that every point satisfies (0 . p <= 1): pads mesh groups to a common face count.
 PAD_PLANE = np.array([0.0, 0.0, 0.0, 1.0])
@@ -65,30 +68,20 @@ class ObjectArrays(NamedTuple):
         return np.ndim(self.ellip_valid) == 2
 
 
-def hull_planes(vertices: np.ndarray, *, part: str = "mesh part") -> np.ndarray:
-    """Half-spaces (F, 4) ``n . p <= d`` (unit n) of the convex hull of ``vertices``.
-
-    Uses Qhull (scipy) rather than a hand-written hull; coplanar facets are merged so a cube
-    gives 6 planes, not 12.
-    """
+def _mesh_planes(vertices: np.ndarray, pos: np.ndarray, quat: np.ndarray, scale: float, where: str) -> np.ndarray:
+    """Object-frame half-spaces (F, 4) ``n . p <= d`` of a scaled mesh part: the kernel's hull
+    planes (:func:`dexfactory.scene.geometry.hull_planes`) moved out of the part frame."""
     vertices = np.asarray(vertices, dtype=np.float64)
     if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 4:
-        raise AssetError(f"{part}: vertices must be a (V>=4, 3) array, got shape {vertices.shape}")
+        raise AssetError(f"{where}: vertices must be a (V>=4, 3) array, got shape {vertices.shape}")
     try:
-        hull = ConvexHull(vertices)
+        planes = hull_planes(vertices)
     except QhullError as exc:
         raise AssetError(
-            f"{part}: vertices do not span a 3-D convex hull (flat or degenerate mesh); "
+            f"{where}: vertices do not span a 3-D convex hull (flat or degenerate mesh); "
             "give the part some thickness or use a box"
         ) from exc
-    normals = hull.equations[:, :3]
-    offsets = -hull.equations[:, 3]
-    planes = np.concatenate([normals, offsets[:, None]], axis=1)
-    # Merge coplanar triangles: same plane up to rounding.
-    scale = max(float(np.ptp(vertices, axis=0).max()), 1e-9)
-    keys = np.round(planes / np.array([1e-6, 1e-6, 1e-6, 1e-6 * scale]))
-    _, first = np.unique(keys, axis=0, return_index=True)
-    return planes[np.sort(first)]
+    return transform_planes(planes, pos, quat, scale)
 
 
 def _part_fields(part) -> tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
@@ -116,7 +109,7 @@ def object_arrays(obj, scale: float = 1.0, *, min_counts: dict[str, int] | None 
     for index, part in enumerate(parts):
         kind, size, pos, quat, vertices = _part_fields(part)
         where = f"{name} part {index} ({kind})"
-        pos = pos * scale
+        unscaled_pos, pos = pos, pos * scale
         if kind == "sphere":
             groups["ellip"].append((pos, quat, np.full(3, size[0] * scale)))
         elif kind == "ellipsoid":
@@ -128,9 +121,7 @@ def object_arrays(obj, scale: float = 1.0, *, min_counts: dict[str, int] | None 
         elif kind == "mesh":
             if vertices is None:
                 raise AssetError(f"{where}: a mesh part needs vertices (V, 3) in the part frame")
-            rot = quat_to_mat(quat)
-            world_vertices = (vertices * scale) @ rot.T + pos
-            groups["mesh"].append(hull_planes(world_vertices, part=where))
+            groups["mesh"].append(_mesh_planes(vertices, unscaled_pos, quat, scale, where))
         else:
             raise AssetError(
                 f"{where}: unknown part kind {kind!r}; the tactile renderer supports "

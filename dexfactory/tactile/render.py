@@ -30,6 +30,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from dexfactory.errors import AssetError, DexfactoryError
+from dexfactory.scene.frames import quat_to_mat_jax
 from dexfactory.tactile.config import TactileConfig
 from dexfactory.tactile.geometry import ObjectArrays
 
@@ -60,19 +61,6 @@ class TactileFrame(NamedTuple):
 # ---------------------------------------------------------------------------------------------
 # Small JAX geometry helpers
 # ---------------------------------------------------------------------------------------------
-
-
-def _quat_to_mat(q: jax.Array) -> jax.Array:
-    q = q / jnp.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return jnp.stack(
-        [
-            jnp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            jnp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            jnp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
 
 
 def _safe_inv(v: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -125,7 +113,7 @@ def _to_part(line: _Line, pos: jax.Array, quat: jax.Array):
     the per-coordinate maps are plain broadcast sums: everything downstream is elementwise, so
     XLA fuses a part's intersection into one pass with no per-taxel 3-vectors in memory.
     """
-    rot = _quat_to_mat(quat)  # (P,3,3), part -> object
+    rot = quat_to_mat_jax(quat)  # (P,3,3), part -> object
     o0 = _dot("sk,pkj->spj", line.o0, rot) - _dot("pk,pkj->pj", pos, rot)[None]
     ax = _dot("sk,pkj->spj", line.ax, rot)
     ay = _dot("sk,pkj->spj", line.ay, rot)
@@ -246,8 +234,8 @@ def depth_world(pad_pos, pad_quat, pad_size, thickness, obj_pos, obj_quat, array
 
     ``surface_offset`` (m) moves the undeformed gel surface out along the pad normal.
     """
-    pad_rot = _quat_to_mat(pad_quat)  # (S,3,3) pad -> world
-    obj_rot = _quat_to_mat(obj_quat)  # (3,3) object -> world
+    pad_rot = quat_to_mat_jax(pad_quat)  # (S,3,3) pad -> world
+    obj_rot = quat_to_mat_jax(obj_quat)  # (3,3) object -> world
     axes = _dot("kj,skc->sjc", obj_rot, pad_rot)  # pad axes (columns) in the object frame
     ax, ay, u = axes[..., 0], axes[..., 1], axes[..., 2]
     o0 = _dot("sk,kj->sj", pad_pos - obj_pos, obj_rot) + surface_offset * u  # (S,3) gel surface centre

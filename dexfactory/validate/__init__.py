@@ -1,9 +1,9 @@
 """Physical validation: the six-direction disturbance test, the tabletop lift test, metrics."""
 
+from dexfactory.protocol import ValidationProtocol
 from dexfactory.validate.disturbance import (
     DIRECTION_NAMES,
     Grasps,
-    ValidationProtocol,
     ValidationResult,
     disturbance_test,
 )

@@ -22,56 +22,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pydantic
 
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
-from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
+from dexfactory.protocol import ValidationProtocol
+from dexfactory.scene.assemble import Scene, assemble
 from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
 from dexfactory.sim import Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
 DIRECTION_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
-
-
-class ValidationProtocol(pydantic.BaseModel):
-    """Numbers of the disturbance test (defaults: DESIGN.md, after DexGraspBench)."""
-
-    model_config = pydantic.ConfigDict(extra="forbid")
-    physics: PhysicsOptions = PhysicsOptions()
-    grasp_steps: int = 100  # pregrasp -> grasp, 0.4 s at dt = 4 ms
-    squeeze_steps: int = 100  # grasp -> squeeze, 0.4 s
-    # Push = object mass x this acceleration (DexGraspBench's 10 m): 1 N on the 0.1 kg protocol
-    # object, and proportionally more on a heavier (randomised) one.
-    push_accel: float = 10.0
-    push_steps: int = 500  # 2 s
-    check_every: int = 50  # 0.2 s
-    max_translation: float = 0.05  # m
-    max_rotation_deg: float = 15.0
-    hard: bool = False  # halves sliding friction, torsional x0.1 (Dexonomy's hard mode)
-    # Stop a push world once it failed (engines with cheap_resize); in a randomised replica,
-    # whose label alone is kept, stop its other five pushes too.
-    early_stop: bool = True
-    # ...and once it has settled (with early_stop). The pushes hold every input constant, so an
-    # object at rest stays at rest; held grasps mostly creep at a fraction of a mm/s instead.
-    # A world stops as passed after ``settle_checks`` checks in a row at which, over the last
-    # check interval, its object moved slower than ``settle_speed`` and turned slower than
-    # ``settle_spin_deg`` (and does so at that instant), moved no faster than in the interval
-    # before (creep that speeds up is a slip on its way), and its hand joints are still, and
-    # when creeping at those rates to the end of the push would keep it within the limits.
-    # Against the full 2 s on 1,434 quick-start grasps (3 worlds each): 1 of 4,302 labels
-    # differed and the test ran 55% of the steps (docs/architecture.md).
-    settle_stop: bool = True
-    settle_speed: float = 0.0003  # m/s
-    settle_spin_deg: float = 0.3  # deg/s
-    settle_joint_speed: float = 0.01  # rad/s, every hand joint (a closing finger changes the grip)
-    settle_checks: int = 2  # consecutive settled checks before a world stops
-
-    def effective_physics(self) -> PhysicsOptions:
-        if not self.hard:
-            return self.physics
-        f = self.physics.friction
-        return self.physics.model_copy(update={"friction": (f[0] * 0.5, f[1] * 0.1, f[2])})
 
 
 @dataclass

@@ -19,7 +19,8 @@ from dexfactory.randomize import WorldParams, nominal
 from dexfactory.scene.assemble import assemble
 from dexfactory.scene.frames import angle_between_deg, quat_between, quat_mul, rotate
 from dexfactory.sim import Phase, Schedule, State, make_backend
-from dexfactory.validate.disturbance import Grasps, ValidationProtocol
+from dexfactory.protocol import ValidationProtocol
+from dexfactory.validate.disturbance import Grasps
 
 
 @dataclass
