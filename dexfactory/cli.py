@@ -219,7 +219,7 @@ def build_warp_kernels_cmd(
 
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import load_object_set
-    from dexfactory.sim.warp_kernels import build_warp_kernels
+    from dexfactory.warp_kernels import build_warp_kernels
 
     with Progress(console=console, transient=True) as progress:
         task = progress.add_task("running each object's scenes on the CPU, then compiling modules", total=None)

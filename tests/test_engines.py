@@ -159,7 +159,7 @@ def test_warp_kernels_build_for_a_gpu_on_this_cpu(tmp_path):
         pytest.skip("warp-lang is not installed")
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
-    from dexfactory.sim.warp_kernels import build_warp_kernels
+    from dexfactory.warp_kernels import build_warp_kernels
 
     done = []
     built = build_warp_kernels(load_hand("allegro"), [get_object("tennis_ball")], arch=90, cache_dir=tmp_path,

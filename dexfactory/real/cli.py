@@ -126,6 +126,6 @@ def dashboard(
         from dexfactory.errors import DexfactoryError  # noqa: PLC0415
 
         raise DexfactoryError("the dashboard needs streamlit: pip install 'dexfactory[dashboard]'") from None
-    script = Path(__file__).resolve().parent.parent / "viz" / "dashboard.py"
+    script = Path(__file__).resolve().parent / "dashboard.py"
     raise typer.Exit(subprocess.call([sys.executable, "-m", "streamlit", "run", str(script), "--server.port", str(port),
                                       "--server.address", address, "--server.headless", "true", "--", str(directory)]))

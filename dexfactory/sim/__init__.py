@@ -1,24 +1,10 @@
-"""Simulation engines. One schedule format, two engines: ``cpu`` (mujoco.batch) and ``mjx``."""
+"""Simulation engines. One schedule format, one contract (:class:`Backend`), engines by name
+from a registry: ``cpu`` (mujoco.batch) and ``mjx`` (JAX; impl jax | warp)."""
 
 from __future__ import annotations
 
-from dexfactory.errors import DexfactoryError
+from dexfactory.sim.backend import Backend, backend_names, make_backend, register_backend
 from dexfactory.sim.schedule import Phase, Rollout, Schedule, State, world_fields
 
-ENGINES = ("cpu", "mjx")
-
-
-def make_backend(engine: str = "cpu", impl: str | None = None, **kwargs):
-    """An engine by name: ``cpu`` (``nthread=``) or ``mjx`` (``impl="jax"|"warp"``)."""
-    if engine == "cpu":
-        from dexfactory.sim.cpu import CpuBackend
-
-        return CpuBackend(**kwargs)
-    if engine == "mjx":
-        from dexfactory.sim.mjx import MjxBackend
-
-        return MjxBackend(impl=impl, **kwargs)
-    raise DexfactoryError(f"unknown engine {engine!r}; use one of {', '.join(ENGINES)}")
-
-
-__all__ = ["ENGINES", "Phase", "Rollout", "Schedule", "State", "make_backend", "world_fields"]
+__all__ = ["Backend", "Phase", "Rollout", "Schedule", "State", "backend_names", "make_backend", "register_backend",
+           "world_fields"]

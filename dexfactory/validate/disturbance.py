@@ -28,7 +28,7 @@ from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_pr
 from dexfactory.protocol import ValidationProtocol
 from dexfactory.scene.assemble import Scene, assemble
 from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
-from dexfactory.sim import Phase, Schedule, State, make_backend
+from dexfactory.sim import Backend, Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
 DIRECTION_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
@@ -141,7 +141,7 @@ def run_disturbance(
     scene: Scene,
     grasps: Grasps,
     params: WorldParams,
-    backend,
+    backend: Backend,
     protocol: ValidationProtocol,
     label_only: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
@@ -188,7 +188,7 @@ def run_disturbance(
         current = pushed.take(running)
         live = np.ones(running.size, dtype=bool)
         stop_with_sibling = np.zeros(w, dtype=bool) if label_only is None else np.asarray(label_only, bool)
-        compact_below = getattr(backend, "compact_below", 1.0)
+        compact_below = backend.compact_below
         settle = _SettleWatch(scene, pushed, protocol) if protocol.settle_stop else None
         for check in range(n_checks):
             if not live.any():
@@ -238,7 +238,7 @@ def disturbance_test(
     obj,
     grasps: Grasps,
     *,
-    engine="cpu",
+    engine: str | Backend = "cpu",
     replicas: int = 4,
     randomization="none",
     protocol: ValidationProtocol | None = None,
@@ -303,8 +303,8 @@ def disturbance_test(
         rot_deg=rot,
         replica_success=rep_success,
         params=params_out,
-        engine=getattr(backend, "name", str(engine)),
+        engine=backend.name,
         steps=steps,
         seconds=time.perf_counter() - t0,
-        info={"impl": getattr(backend, "impl", None), "replicas": k},
+        info={"impl": backend.impl, "replicas": k},
     )

@@ -73,10 +73,10 @@ def test_dashboard_in_headless_chromium(session_dir, tmp_path):
     from selenium.webdriver.support import expected_conditions as EC
     from selenium.webdriver.support.ui import WebDriverWait
 
-    from dexfactory.viz.dashboard import dashboard_tables
+    from dexfactory.real.dashboard import dashboard_tables
 
     port = _free_port()
-    script = ROOT / "dexfactory" / "viz" / "dashboard.py"
+    script = ROOT / "dexfactory" / "real" / "dashboard.py"
     env = dict(os.environ, STREAMLIT_BROWSER_GATHER_USAGE_STATS="false")
     server = subprocess.Popen([sys.executable, "-m", "streamlit", "run", str(script), "--server.port", str(port),
                                "--server.address", "127.0.0.1", "--server.headless", "true", "--", str(session_dir)],

@@ -2,7 +2,7 @@
 
 Shows demos per (grasp_type, object_category) against the train/val/test targets, success by
 grasp type, tactile sensor health, recording integrity and the flagged (rejected) episodes
-with their reasons. Run: ``streamlit run dexfactory/viz/dashboard.py -- <episodes_dir>``
+with their reasons. Run: ``streamlit run dexfactory/real/dashboard.py -- <episodes_dir>``
 (or ``dexfactory real dashboard <episodes_dir>``). The tables come from
 :func:`dashboard_tables`, which tests compare with the episode files.
 """

@@ -1,10 +1,11 @@
-"""MJX-Warp's CUDA kernels built ahead of time, on any machine (no GPU needed).
+"""MJX-Warp's CUDA kernels built ahead of time, on any machine (no GPU needed): the build tool
+behind ``dexfactory build-warp-kernels`` (and ``benchmarks/remote/pack.sh``), kept beside the CLI
+because no stage imports it.
 
 A fresh GPU machine spends its first synthesis chunk having Warp compile MJX-Warp's CUDA
-kernels: 161 s for a 5-candidate first chunk on an H100. Warp compiles a module for a given
+kernels (minutes; docs/architecture.md gives the figures). Warp compiles a module for a given
 architecture without a GPU (``wp.compile_aot_module``; NVRTC ships inside warp-lang) into the
-kernel cache a GPU run loads from. With a cache built this way on a 2-core CPU (79 modules,
-5 minutes), 39 of an H100 job's 43 modules loaded from it and the first chunk took 39 s.
+kernel cache a GPU run loads from.
 
 Which modules a job needs depends on the models, since MJX-Warp makes some kernels per model
 (collision pairs, solver sizes). So each object's scenes are first run for a couple of steps on
