@@ -167,3 +167,31 @@ def test_warp_kernels_build_for_a_gpu_on_this_cpu(tmp_path):
     assert done and all(name.endswith("_src.support") for name in done)
     assert built and all(p.suffix == ".cubin" and ".sm90" in p.name and p.exists() for p in built)
     assert all(p.parent.parent == tmp_path and list(p.parent.glob("*.meta")) for p in built)
+
+
+def test_engines_come_from_the_registry_and_meet_the_backend_contract(scene):
+    """make_backend finds registered engines by name; an unknown name lists the known ones."""
+    from dexfactory.errors import UnknownNameError
+    from dexfactory.sim import Backend, backend_names, register_backend
+    from dexfactory.sim import backend as registry
+    from dexfactory.sim.cpu import CpuBackend
+
+    cpu = make_backend("cpu", nthread=1)
+    assert isinstance(cpu, Backend) and cpu.name == "cpu" and cpu.cheap_resize and cpu.compact_below == 1.0
+    assert {"cpu", "mjx"} <= set(backend_names())
+
+    class Slow(CpuBackend):  # an engine that cannot resize cheaply: the disturbance test runs whole pushes
+        name = "slow-cpu"
+        cheap_resize = False
+
+    register_backend("slow-cpu", lambda **kw: Slow(**kw))
+    try:
+        slow = make_backend("slow-cpu", nthread=1)
+        assert isinstance(slow, Backend) and slow.name == "slow-cpu"
+        state = State.initial(scene.model, scene.initial_qpos(np.zeros((2, 16))), ctrl=np.zeros(16))
+        sched = Schedule((Phase("hold", 5),))
+        np.testing.assert_array_equal(slow.run(scene, sched, state).final.qpos, cpu.run(scene, sched, state).final.qpos)
+    finally:
+        registry._REGISTRY.pop("slow-cpu")
+    with pytest.raises(UnknownNameError, match="unknown engine 'gpu'.*cpu, mjx"):
+        make_backend("gpu")

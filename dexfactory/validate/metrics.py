@@ -45,6 +45,11 @@ import jax.numpy as jnp
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from dexfactory.protocol import PhysicsOptions
+
+#: Default sliding friction of the metrics: the protocol's.
+PROTOCOL_MU = PhysicsOptions().friction[0]
+
 SIX_PUSHES = np.array(
     [[1, 0, 0, 0, 0, 0], [-1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, -1, 0, 0, 0, 0],
      [0, 0, 1, 0, 0, 0], [0, 0, -1, 0, 0, 0]],
@@ -186,7 +191,7 @@ def _flat_batch(points, normals, mask, centre, length_scale):
     return batch_shape, k, p, normals.reshape(-1, k, 3), msk, ls
 
 
-def qp_residual(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None,
+def qp_residual(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, centre=None,
                 length_scale=None, pushes=SIX_PUSHES, iters=400, per_push=False):
     """Worst-case friction-cone QP residual against unit pushes; batched over leading axes.
 
@@ -213,7 +218,7 @@ def _balanced_batch(points, normals, mask, mu, torsional, floor, length_scale, s
     return jax.vmap(one)(points, normals, mask, length_scale)
 
 
-def balanced_contact_forces(points, normals, *, mu=0.6, torsional=0.0, normal_floor=1.0, mask=None,
+def balanced_contact_forces(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, normal_floor=1.0, mask=None,
                             centre=None, length_scale=None, iters=400):
     """BODex-style squeeze forces: min ||G f|| with every normal force >= ``normal_floor``.
 
@@ -250,14 +255,14 @@ def primitive_wrenches(points, normals, *, mu, torsional=0.0, n_edges=8, length_
     return w.reshape(-1, 6)
 
 
-def q1_epsilon(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None, n_edges=8,
+def q1_epsilon(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, centre=None, n_edges=8,
                length_scale=None):
     """Ferrari–Canny Q1 for a batch of grasps ``(..., k, 3)``; returns ``(...)`` float >= 0."""
     return q1_epsilon_later(points, normals, mu=mu, torsional=torsional, mask=mask, centre=centre,
                             n_edges=n_edges, length_scale=length_scale)()
 
 
-def q1_epsilon_later(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None, n_edges=8,
+def q1_epsilon_later(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, centre=None, n_edges=8,
                      length_scale=None) -> Callable[[], np.ndarray]:
     """``q1_epsilon`` started on the hull threads; call the result for the values.
 

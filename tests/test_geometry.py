@@ -1,0 +1,76 @@
+"""The geometry kernel (dexfactory.scene.geometry): the numpy signed distance and its JAX twin agree,
+and every consumer's hull planes are the kernel's."""
+
+import jax
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from dexfactory.scene.frames import quat_to_mat
+from dexfactory.scene.geometry import (KIND_CODES, PaddedObjects, hull_planes, object_sdf_jax, pad_parts,
+                                       padded_signed_distance, transform_planes)
+from dexfactory.scene.objects import Part, get_object
+
+F_MAX = 32  # 10 random vertices have at most 16 hull faces
+
+
+def _random_part(kind: str, data) -> Part:
+    floats = st.floats(0.005, 0.05)
+    pos = np.array(data.draw(st.lists(st.floats(-0.03, 0.03), min_size=3, max_size=3)))
+    quat = np.array(data.draw(st.lists(st.floats(-1, 1), min_size=4, max_size=4)))
+    if np.linalg.norm(quat) < 1e-3:
+        quat = np.array([1.0, 0.0, 0.0, 0.0])
+    quat = quat / np.linalg.norm(quat)
+    if kind == "mesh":
+        seed = data.draw(st.integers(0, 2**31 - 1))
+        verts = np.random.default_rng(seed).normal(size=(10, 3)) * data.draw(floats)
+        return Part("mesh", np.zeros(0), pos, quat, verts)
+    n = {"sphere": 1, "box": 3, "capsule": 2}[kind]
+    size = np.array(data.draw(st.lists(floats, min_size=n, max_size=n)))
+    return Part(kind, size, pos, quat)
+
+
+@jax.jit
+def _jax_distances(tree, points):
+    return jax.vmap(lambda x: object_sdf_jax(tree, x))(points)
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data(), kinds=st.lists(st.sampled_from(sorted(KIND_CODES)), min_size=1, max_size=3))
+def test_numpy_and_jax_signed_distances_agree(data, kinds):
+    parts = [_random_part(k, data) for k in kinds]
+    arrays = pad_parts(parts, scale=1.0, max_parts=3, max_planes=F_MAX)
+    seed = data.draw(st.integers(0, 2**31 - 1))
+    points = np.random.default_rng(seed).normal(size=(64, 3)) * 0.05
+    expected = padded_signed_distance(arrays, points)
+    # the per-part numpy distance (what Part.signed_distance uses) is the kernel's too
+    direct = np.min([p.signed_distance(points) for p in parts], axis=0)
+    np.testing.assert_allclose(expected, direct, atol=1e-12)
+    tree = {"kind": arrays["kind"], "size": arrays["size"].astype(np.float32), "pos": arrays["pos"].astype(np.float32),
+            "R": quat_to_mat(arrays["quat"]).astype(np.float32), "planes": arrays["planes"].astype(np.float32)}
+    got = np.asarray(_jax_distances(tree, points.astype(np.float32)))
+    np.testing.assert_allclose(got, expected, atol=2e-6)
+
+
+def test_padded_objects_tree_matches_each_objects_layout():
+    objs = [get_object("tennis_ball"), get_object("soda_can"), get_object("mug")]
+    padded = PaddedObjects.from_objects(objs)
+    tree = padded.jax_tree()
+    pts = np.random.default_rng(0).normal(size=(32, 3)).astype(np.float32) * 0.06
+    for i, obj in enumerate(objs):
+        one = jax.tree.map(lambda a, i=i: a[i], tree)
+        np.testing.assert_allclose(np.asarray(_jax_distances(one, pts)), obj.signed_distance(pts), atol=2e-6)
+
+
+@pytest.mark.parametrize("object_id", ["soda_can", "mug"])
+def test_tactile_mesh_planes_are_the_kernels(object_id):
+    from dexfactory.tactile import object_arrays
+
+    obj = get_object(object_id)
+    arrays = object_arrays(obj, 1.1)
+    meshes = [p for p in obj.parts if p.kind == "mesh"]
+    assert len(meshes) == int(arrays.mesh_valid.sum()) > 0
+    for planes, part in zip(arrays.mesh_planes, meshes):
+        want = transform_planes(hull_planes(part.vertices), part.pos, part.quat, 1.1)
+        np.testing.assert_allclose(planes[: len(want)], want, atol=1e-6)
