@@ -67,6 +67,14 @@ class Scene:
         return int(self.hand_qpos_adr.shape[0])
 
     def body_id(self, name: str) -> int:
+        """The id of a body of the scene.
+
+        Args:
+          name: a body name of the compiled model.
+
+        Returns:
+          Its body id.
+        """
         i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
         if i < 0:
             raise KeyError(f"body {name!r} not in the assembled scene")
@@ -86,6 +94,16 @@ class Scene:
         Poses broadcast against the N rows. The hand root defaults to the world origin, where
         the mocap body starts; a root placed elsewhere needs the same mocap pose
         (``State.initial(..., mocap_pos=root_pos, mocap_quat=root_quat)``).
+
+        Args:
+          hand_q: (N, dof) hand joint positions, ``hand.yaml`` order.
+          object_pos: (3,) or (N, 3) object position (free object only).
+          object_quat: (4,) or (N, 4) wxyz object orientation.
+          root_pos: (3,) or (N, 3) hand root position.
+          root_quat: (4,) or (N, 4) wxyz hand root orientation.
+
+        Returns:
+          (N, nq) qpos rows.
         """
         hand_q = np.atleast_2d(np.asarray(hand_q, dtype=float))
         qpos = np.tile(self.model.qpos0, (hand_q.shape[0], 1))
@@ -127,7 +145,22 @@ def assemble(
     """Build one model: mocap-rooted ``hand``, ``obj`` (scaled by ``scale``), optional table.
 
     ``object_joint="fixed"`` welds the object to the world (stage-2 refinement holds it still).
-    ``object_mass`` defaults to the protocol's 0.1 kg; pass ``obj.mass`` for real masses.
+    ``object_mass`` defaults to the protocol's; pass ``obj.mass`` for real masses.
+
+    Args:
+      hand: a ``dexfactory.scene.hands.Hand``.
+      obj: an ``ObjectAsset``.
+      scale: uniform object scale.
+      table: add the table box (top at z = 0) and object-table pairs.
+      object_joint: ``"free"`` (a free joint) or ``"fixed"`` (welded to the world).
+      physics: the protocol's :class:`PhysicsOptions` (default: ``dexfactory.protocol``'s).
+      object_mass: object mass, kg (default ``physics.object_mass``).
+
+    Returns:
+      A :class:`Scene`: the compiled model and the indices engines and tests use.
+
+    Raises:
+      SimulationError: the hand has no colliders, or the model does not compile.
     """
     physics = physics or PhysicsOptions()
     spec = hand.spec()

@@ -12,7 +12,14 @@ import numpy as np
 
 
 def quat_to_mat(quat: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) of quaternions (..., 4) wxyz (normalised first)."""
+    """Rotation matrices (..., 3, 3) of quaternions (..., 4) wxyz (normalised first).
+
+    Args:
+      quat: (..., 4) wxyz quaternions.
+
+    Returns:
+      (..., 3, 3) float64 rotation matrices.
+    """
     q = np.asarray(quat, dtype=np.float64)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     w, x, y, z = np.moveaxis(q, -1, 0)
@@ -27,12 +34,27 @@ def quat_to_mat(quat: np.ndarray) -> np.ndarray:
 
 
 def quat_conj(quat: np.ndarray) -> np.ndarray:
-    """Conjugate (the inverse of a unit quaternion), (..., 4)."""
+    """Conjugate (the inverse of a unit quaternion), (..., 4).
+
+    Args:
+      quat: (..., 4) wxyz quaternions.
+
+    Returns:
+      (..., 4) conjugates.
+    """
     return np.asarray(quat, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
 
 
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product a * b, (..., 4) wxyz."""
+    """Hamilton product a * b, (..., 4) wxyz.
+
+    Args:
+      a: (..., 4) wxyz quaternions.
+      b: (..., 4) wxyz quaternions.
+
+    Returns:
+      (..., 4) products.
+    """
     aw, ax, ay, az = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
     bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
     return np.stack(
@@ -47,12 +69,28 @@ def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def rotate(quat: np.ndarray, vec: np.ndarray) -> np.ndarray:
-    """Vectors (..., 3) rotated by quaternions (..., 4)."""
+    """Vectors (..., 3) rotated by quaternions (..., 4).
+
+    Args:
+      quat: (..., 4) wxyz quaternions.
+      vec: (..., 3) vectors.
+
+    Returns:
+      (..., 3) rotated vectors.
+    """
     return np.einsum("...ij,...j->...i", quat_to_mat(quat), np.asarray(vec, dtype=np.float64))
 
 
 def quat_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Shortest-arc rotation (4,) taking direction ``a`` (3,) onto direction ``b`` (3,)."""
+    """Shortest-arc rotation (4,) taking direction ``a`` (3,) onto direction ``b`` (3,).
+
+    Args:
+      a: (3,) direction.
+      b: (3,) direction.
+
+    Returns:
+      (4,) unit wxyz quaternion; half a turn about a perpendicular axis when opposite.
+    """
     a = np.asarray(a, dtype=np.float64) / np.linalg.norm(a)
     b = np.asarray(b, dtype=np.float64) / np.linalg.norm(b)
     c = float(np.dot(a, b))
@@ -66,20 +104,43 @@ def quat_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def invert_pose(pos: np.ndarray, quat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Inverse of rigid poses (..., 3) + (..., 4): ``(-R^T p, conj(q))``."""
+    """Inverse of rigid poses (..., 3) + (..., 4): ``(-R^T p, conj(q))``.
+
+    Args:
+      pos: (..., 3) positions.
+      quat: (..., 4) wxyz orientations.
+
+    Returns:
+      ``(pos, quat)`` of the inverse poses.
+    """
     inv_quat = quat_conj(quat)
     return -rotate(inv_quat, pos), inv_quat
 
 
 def quat_angle_deg(quat: np.ndarray) -> np.ndarray:
-    """Rotation angle (deg) of quaternions (..., 4) from the identity."""
+    """Rotation angle (deg) of quaternions (..., 4) from the identity.
+
+    Args:
+      quat: (..., 4) quaternions (any norm).
+
+    Returns:
+      (...,) angles in [0, 180] deg.
+    """
     q = np.asarray(quat, dtype=np.float64)
     w = np.clip(np.abs(q[..., 0]) / np.maximum(np.linalg.norm(q, axis=-1), 1e-12), 0.0, 1.0)
     return np.degrees(2.0 * np.arccos(w))
 
 
 def angle_between_deg(quat_a: np.ndarray, quat_b: np.ndarray) -> np.ndarray:
-    """Angle (deg) of the rotation taking orientations ``quat_a`` to ``quat_b`` (..., 4)."""
+    """Angle (deg) of the rotation taking orientations ``quat_a`` to ``quat_b`` (..., 4).
+
+    Args:
+      quat_a: (..., 4) wxyz orientations.
+      quat_b: (..., 4) wxyz orientations.
+
+    Returns:
+      (...,) angles in [0, 180] deg.
+    """
     return quat_angle_deg(quat_mul(quat_conj(quat_a), quat_b))
 
 

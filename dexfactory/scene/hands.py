@@ -171,7 +171,11 @@ class Hand:
     apply_actuator_gains: bool = field(default=True, repr=False)
 
     def spec(self) -> mujoco.MjSpec:
-        """A fresh, editable spec of the hand, with the ``hand.yaml`` actuator gains applied."""
+        """A fresh, editable spec of the hand, with the ``hand.yaml`` actuator gains applied.
+
+        Returns:
+          A new ``mujoco.MjSpec``.
+        """
         spec = mujoco.MjSpec.from_file(str(self.mjcf_path))
         if self.apply_actuator_gains:
             act = self.config.actuator
@@ -182,11 +186,19 @@ class Hand:
         return spec
 
     def model(self) -> mujoco.MjModel:
-        """The compiled hand alone (root body fixed to the world)."""
+        """The compiled hand alone (root body fixed to the world).
+
+        Returns:
+          A compiled ``mujoco.MjModel``.
+        """
         return self.spec().compile()
 
     def contact_groups(self) -> dict[str, list[str]]:
-        """Each finger's contact bodies, plus ``"palm"``: the groups a grasp's contacts must hit."""
+        """Each finger's contact bodies, plus ``"palm"``: the groups a grasp's contacts must hit.
+
+        Returns:
+          dict group name -> body names.
+        """
         groups = {finger: list(cfg.contact_bodies) for finger, cfg in self.config.fingers.items()}
         groups["palm"] = list(self.config.palm_contact_bodies)
         return groups
@@ -196,12 +208,26 @@ class Hand:
         return tuple(self.config.fingers)
 
     def normalize(self, q: np.ndarray) -> np.ndarray:
-        """Joint positions ``(..., dof)`` -> [-1, 1] from the normalisation bounds."""
+        """Joint positions ``(..., dof)`` -> [-1, 1] from the normalisation bounds.
+
+        Args:
+          q: (..., dof) joint positions, ``hand.yaml`` order.
+
+        Returns:
+          (..., dof) values, -1 and 1 at the bounds.
+        """
         q = self._check_last_dim(q, "q")
         return 2.0 * (q - self.norm_lower) / (self.norm_upper - self.norm_lower) - 1.0
 
     def denormalize(self, x: np.ndarray) -> np.ndarray:
-        """Inverse of :meth:`normalize`."""
+        """Inverse of :meth:`normalize`.
+
+        Args:
+          x: (..., dof) normalised values.
+
+        Returns:
+          (..., dof) joint positions.
+        """
         x = self._check_last_dim(x, "x")
         return self.norm_lower + (x + 1.0) * 0.5 * (self.norm_upper - self.norm_lower)
 
@@ -216,13 +242,27 @@ class Hand:
 
 
 def list_hands() -> list[str]:
-    """Names of the hands shipped in ``scenes/hands/`` (directories holding a ``hand.yaml``)."""
+    """Names of the hands shipped in ``scenes/hands/`` (directories holding a ``hand.yaml``).
+
+    Returns:
+      Sorted hand names.
+    """
     base = tree("scenes") / "hands"
     return sorted(p.name for p in base.iterdir() if (p / HAND_YAML).is_file()) if base.is_dir() else []
 
 
 def load_hand(name_or_path: str | Path) -> Hand:
-    """Load a hand by name (``"allegro"``), directory or ``hand.yaml`` path, or ``"menagerie:<name>"``."""
+    """Load a hand by name (``"allegro"``), directory or ``hand.yaml`` path, or ``"menagerie:<name>"``.
+
+    Args:
+      name_or_path: a shipped hand's name, a directory or ``hand.yaml`` path, or ``"menagerie:<name>"``.
+
+    Returns:
+      The :class:`Hand` (cached per file).
+
+    Raises:
+      UnknownNameError: no such hand; ConfigError: ``hand.yaml`` is invalid (file and field named).
+    """
     if isinstance(name_or_path, str) and name_or_path.startswith(MENAGERIE_PREFIX):
         return _load_menagerie(name_or_path[len(MENAGERIE_PREFIX):])
     try:

@@ -33,6 +33,13 @@ def reduce_hull_vertices(points: np.ndarray, max_vertices: int = MAX_HULL_VERTIC
     picked point is a hull vertex, so the result is inscribed in the true hull. Why not a
     library: trimesh has no vertex-limited hull simplification, and qhull's own cap (``TA``,
     what MuJoCo's ``maxhullvert`` does) kept 85% of a sphere's volume against 91% here.
+
+    Args:
+      points: (N, 3) points.
+      max_vertices: the most vertices kept.
+
+    Returns:
+      (V, 3) hull vertices, V <= ``max_vertices``.
     """
     if max_vertices < 4:
         raise ValueError(f"max_vertices must be at least 4, got {max_vertices}")
@@ -50,7 +57,18 @@ def reduce_hull_vertices(points: np.ndarray, max_vertices: int = MAX_HULL_VERTIC
 
 
 def load_mesh(path: str | Path, require_watertight: bool = True) -> trimesh.Trimesh:
-    """Read a mesh file as one triangle mesh; :class:`AssetError` naming the file if unusable."""
+    """Read a mesh file as one triangle mesh; :class:`AssetError` naming the file if unusable.
+
+    Args:
+      path: a mesh file trimesh reads (OBJ, STL, PLY, GLB ...).
+      require_watertight: reject meshes with holes.
+
+    Returns:
+      A ``trimesh.Trimesh``.
+
+    Raises:
+      AssetError: unreadable, empty, or not watertight when required.
+    """
     path = Path(path).expanduser()
     if not path.is_file():
         raise AssetError(f"{path}: mesh file not found; check the path")
@@ -86,7 +104,18 @@ def _convex_part(points: np.ndarray, max_vertices: int, source: Path) -> Part:
 
 
 def hull_vertices_from_file(path: str | Path, max_vertices: int = MAX_HULL_VERTICES) -> np.ndarray:
-    """Convex-hull vertices (<= ``max_vertices``) of a mesh file, for ``kind: mesh`` YAML parts."""
+    """Convex-hull vertices (<= ``max_vertices``) of a mesh file, for ``kind: mesh`` YAML parts.
+
+    Args:
+      path: the mesh file.
+      max_vertices: the most vertices kept.
+
+    Returns:
+      (V, 3) vertices in the file's frame and units.
+
+    Raises:
+      AssetError: the file is unusable or its hull is flat.
+    """
     mesh = load_mesh(path, require_watertight=False)
     return _convex_part(mesh.vertices, max_vertices, Path(path)).vertices
 
@@ -128,6 +157,25 @@ def import_mesh(
     ``scale`` converts the file's units to metres (0.001 for millimetres). With ``center`` the
     object frame is put at the centre of the mesh's bounding box. ``coacd_threshold`` is CoACD's
     concavity tolerance (smaller: more, tighter pieces); ``max_parts`` caps the piece count.
+
+    Args:
+      path: the mesh file.
+      method: ``"hull"`` (one convex part) or ``"coacd"`` (convex decomposition).
+      object_id: the object's id (default: the file stem).
+      category: the object category.
+      mass: kg.
+      max_hull_vertices: the most vertices per part.
+      scale: file units to metres.
+      center: put the object frame at the bounding-box centre.
+      require_watertight: reject meshes with holes.
+      coacd_threshold: CoACD's concavity tolerance.
+      max_parts: the most CoACD pieces (None: no cap).
+
+    Returns:
+      The :class:`ObjectAsset`.
+
+    Raises:
+      AssetError: unknown method, unusable file, or no usable pieces.
     """
     source = Path(path).expanduser()
     if method not in ("hull", "coacd"):

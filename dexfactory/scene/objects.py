@@ -80,7 +80,16 @@ DEFAULT_RGBA = (0.6, 0.6, 0.6, 1.0)
 
 
 def cylinder_vertices(radius: float, half_height: float, segments: int = DEFAULT_CYLINDER_SEGMENTS) -> np.ndarray:
-    """Vertices (2*segments, 3) of a prism inscribed in a z-axis cylinder (first at +x)."""
+    """Vertices (2*segments, 3) of a prism inscribed in a z-axis cylinder (first at +x).
+
+    Args:
+      radius: m.
+      half_height: m.
+      segments: vertices per ring.
+
+    Returns:
+      (2 * segments, 3) vertices.
+    """
     phi = 2 * np.pi * np.arange(segments) / segments
     ring = np.stack([radius * np.cos(phi), radius * np.sin(phi)], -1)
     return np.concatenate(
@@ -95,6 +104,14 @@ def ellipsoid_vertices(radii, segments: int = ELLIPSOID_SEGMENTS, rings: int = E
     the middle ring is the (unturned) equator, so with ``segments`` divisible by 4 it and the
     poles touch the ellipsoid's bounding box. The polytope is inscribed: 8 x 5 keeps 86% of
     the volume (the mass is still exact, densities follow the hull volume).
+
+    Args:
+      radii: (3,) semi-axes, m.
+      segments: vertices per ring.
+      rings: latitude rings.
+
+    Returns:
+      (segments * rings + 2, 3) vertices.
     """
     radii = np.asarray(radii, dtype=float)
     theta = np.pi * np.arange(1, rings + 1) / (rings + 1)
@@ -148,7 +165,11 @@ class Part:
         return quat_to_mat(self.quat)
 
     def volume(self) -> float:
-        """Volume of the unscaled part (m^3), as MuJoCo computes it for the geom."""
+        """Volume of the unscaled part (m^3), as MuJoCo computes it for the geom.
+
+        Returns:
+          Volume, m^3.
+        """
         if self.kind == "sphere":
             return 4.0 / 3.0 * np.pi * self.size[0] ** 3
         if self.kind == "box":
@@ -159,7 +180,11 @@ class Part:
         return hull_data(self.vertices)[4]
 
     def area(self) -> float:
-        """Surface area of the unscaled part (m^2)."""
+        """Surface area of the unscaled part (m^2).
+
+        Returns:
+          Area, m^2.
+        """
         if self.kind == "sphere":
             return 4.0 * np.pi * self.size[0] ** 2
         if self.kind == "box":
@@ -183,12 +208,27 @@ class Part:
         return local_signed_distance(self.kind, self.size, p, planes)
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distance of object-frame points (N, 3) to this (unscaled) part."""
+        """Signed distance of object-frame points (N, 3) to this (unscaled) part.
+
+        Args:
+          points: (N, 3) object-frame points.
+
+        Returns:
+          (N,) distances (> 0 outside), from the geometry kernel.
+        """
         local = (np.asarray(points, dtype=float) - self.pos) @ self.rotation
         return self.local_signed_distance(local)
 
     def sample_local(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """``n`` area-uniform points on the part surface and their outward normals (part frame)."""
+        """``n`` area-uniform points on the part surface and their outward normals (part frame).
+
+        Args:
+          n: number of samples.
+          rng: the generator.
+
+        Returns:
+          ``(points (n, 3), normals (n, 3))`` in the part frame.
+        """
         if self.kind == "sphere":
             nrm = rng.normal(size=(n, 3))
             nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
@@ -227,7 +267,11 @@ class Part:
         return pts, tri_n[idx]
 
     def local_trimesh(self) -> _trimesh.Trimesh:
-        """A triangle mesh of the part in its own frame (spheres/capsules tessellated)."""
+        """A triangle mesh of the part in its own frame (spheres/capsules tessellated).
+
+        Returns:
+          A ``trimesh.Trimesh`` in the part frame.
+        """
         if self.kind == "sphere":
             return _trimesh.creation.icosphere(subdivisions=3, radius=self.size[0])
         if self.kind == "box":
@@ -269,6 +313,16 @@ class ObjectAsset:
         Geoms are named ``<prefix>_geom<i>`` (meshes ``<prefix>_mesh<i>``), sit in group 3 with
         ``contype=0 conaffinity=0`` (the assembly declares explicit pairs), and share one
         density chosen so the body's mass equals ``mass`` (default: the asset's mass).
+
+        Args:
+          spec: the ``mujoco.MjSpec`` being built.
+          body: the ``MjsBody`` the geoms go on.
+          scale: uniform scale.
+          name_prefix: geom and mesh name prefix.
+          mass: body mass, kg (default: the asset's).
+
+        Returns:
+          The added ``MjsGeom`` list, in part order.
         """
         scale = _check_scale(scale)
         target = self.mass if mass is None else float(mass)
@@ -310,7 +364,14 @@ class ObjectAsset:
     # -- meshes and samples ------------------------------------------------------------------
 
     def trimesh(self, scale: float = 1.0) -> _trimesh.Trimesh:
-        """All parts as one triangle mesh (parts concatenated, overlaps not removed)."""
+        """All parts as one triangle mesh (parts concatenated, overlaps not removed).
+
+        Args:
+          scale: uniform scale.
+
+        Returns:
+          A ``trimesh.Trimesh`` in the object frame.
+        """
         scale = _check_scale(scale)
         meshes = []
         for part in self.parts:
@@ -325,7 +386,14 @@ class ObjectAsset:
         return mesh
 
     def bounds(self, scale: float = 1.0) -> np.ndarray:
-        """Axis-aligned bounds (2, 3) of the exact collider geometry in the object frame."""
+        """Axis-aligned bounds (2, 3) of the exact collider geometry in the object frame.
+
+        Args:
+          scale: uniform scale.
+
+        Returns:
+          (2, 3) ``[min, max]`` corners, m.
+        """
         lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
         for part in self.parts:
             rot = part.rotation
@@ -344,7 +412,14 @@ class ObjectAsset:
         return np.stack([lo, hi]) * _check_scale(scale)
 
     def extent(self, scale: float = 1.0) -> float:
-        """Largest edge of the collider bounding box (compare with ``nominal_size``)."""
+        """Largest edge of the collider bounding box (compare with ``nominal_size``).
+
+        Args:
+          scale: uniform scale.
+
+        Returns:
+          The edge length, m.
+        """
         b = self.bounds(scale)
         return float((b[1] - b[0]).max())
 
@@ -353,6 +428,17 @@ class ObjectAsset:
 
         Each part is sampled in proportion to its area; samples lying inside another part
         (hidden surface of the union) are dropped and resampled.
+
+        Args:
+          n: number of samples.
+          rng: the generator.
+          scale: uniform scale.
+
+        Returns:
+          ``(points (n, 3), normals (n, 3))`` in the object frame.
+
+        Raises:
+          AssetError: the outer surface cannot be sampled (every part hidden inside others).
         """
         scale = _check_scale(scale)
         if n <= 0:
@@ -389,6 +475,13 @@ class ObjectAsset:
 
         Minimum over parts of each part's distance: analytic for sphere/box/capsule, the
         half-space maximum for convex meshes.
+
+        Args:
+          points: (N, 3) object-frame points (scaled frame).
+          scale: uniform scale.
+
+        Returns:
+          (N,) distances, m (:func:`dexfactory.scene.geometry.local_signed_distance` per part).
         """
         scale = _check_scale(scale)
         pts = np.asarray(points, dtype=float).reshape(-1, 3) / scale
@@ -535,7 +628,17 @@ def _load_cached(path: Path, mtime_ns: int) -> tuple[ObjectAsset, ...]:
 
 
 def load_object_set(name_or_path: str | Path = "household") -> list[ObjectAsset]:
-    """Load an object set by name (``scenes/objects/<name>.yaml``) or from a YAML path."""
+    """Load an object set by name (``scenes/objects/<name>.yaml``) or from a YAML path.
+
+    Args:
+      name_or_path: a shipped set's name or a YAML path.
+
+    Returns:
+      The set's :class:`ObjectAsset` list (cached per file and mtime).
+
+    Raises:
+      UnknownNameError: no such set; ConfigError: invalid YAML (file, object and field named).
+    """
     path = resources.resolve("scenes", name_or_path, subdir="objects")
     if path.is_dir():
         raise ConfigError(f"{path}: is a directory; pass an object-set YAML file")
@@ -543,13 +646,28 @@ def load_object_set(name_or_path: str | Path = "household") -> list[ObjectAsset]
 
 
 def list_object_sets() -> list[str]:
-    """Names of the object sets shipped in ``scenes/objects/``."""
+    """Names of the object sets shipped in ``scenes/objects/``.
+
+    Returns:
+      Sorted set names.
+    """
     base = resources.tree("scenes") / "objects"
     return sorted(p.stem for p in base.glob("*.yaml"))
 
 
 def get_object(object_id: str, set: str | Path = "household") -> ObjectAsset:  # noqa: A002 (API name)
-    """One object of a set by id; :class:`UnknownNameError` lists the known ids."""
+    """One object of a set by id; :class:`UnknownNameError` lists the known ids.
+
+    Args:
+      object_id: the object's id.
+      set: the object set's name or path.
+
+    Returns:
+      The :class:`ObjectAsset`.
+
+    Raises:
+      UnknownNameError: no such id in the set.
+    """
     objects = load_object_set(set)
     for obj in objects:
         if obj.id == object_id:

@@ -39,6 +39,18 @@ class CpuBackend:
         params: WorldParams | None = None,
         record: tuple[str, ...] = ("qpos",),
     ) -> Rollout:
+        """Run ``schedule`` from ``state`` on ``mujoco.batch``, ``nthread`` threads.
+
+        Args:
+          scene: a ``dexfactory.scene.assemble.Scene``.
+          schedule: the phases to run.
+          state: the W worlds' initial state.
+          params: per-world physics (W rows); None = the model's own.
+          record: fields recorded at each phase's record points.
+
+        Returns:
+          A ``Rollout`` (the :class:`dexfactory.sim.Backend` contract).
+        """
         check_schedule(scene, schedule, state)
         m = scene.model
         w = state.n_worlds

@@ -81,7 +81,14 @@ def _leaf_model_types():
 
 
 def scale_arrays_as_leaves(mx):
-    """``mx`` (an MJX-Warp Model) with ``SCALE_ARRAYS`` as pytree leaves (see there)."""
+    """``mx`` (an MJX-Warp Model) with ``SCALE_ARRAYS`` as pytree leaves (see there).
+
+    Args:
+      mx: an MJX-Warp ``Model``.
+
+    Returns:
+      The same model as the leaf-annotated subclass.
+    """
     model_cls, impl_cls = _leaf_model_types()
 
     def fields(obj, lifted):
@@ -93,6 +100,11 @@ def scale_arrays_as_leaves(mx):
 
 
 def warp_available() -> bool:
+    """Whether MJX-Warp can run here.
+
+    Returns:
+      True when ``warp`` (warp-lang) imports.
+    """
     return importlib.util.find_spec("warp") is not None
 
 
@@ -103,6 +115,12 @@ def data_axes(d):
     ``_impl.cdof_tri_col``) once for all worlds; they must enter and leave ``vmap`` unbatched.
     Which ones is MJX-Warp's own table (``mjx.warp.types._BATCH_DIM``/``_NDIM``, read through
     its ``ffi._get_mapping_from_tree_path``: private, but the only place it is written down).
+
+    Args:
+      d: an ``mjx.Data`` (batched).
+
+    Returns:
+      A pytree like ``d`` of vmap axes (0 or None).
     """
     if getattr(d, "impl", None) is None or str(getattr(d.impl, "value", d.impl)).lower() != "warp":
         return jax.tree.map(lambda _: 0, d)
@@ -253,6 +271,16 @@ class MjxBackend:
         Worlds that overflowed MJX-Warp's tight contact or constraint buffers are run again
         with roomy ones (see ``_pool_sizes``); a world that overflows those too is reported
         diverged: its physics dropped contacts.
+
+        Args:
+          scene: a ``dexfactory.scene.assemble.Scene``.
+          schedule: the phases to run.
+          state: the W worlds' initial state.
+          params: per-world physics (W rows); None = the model's own.
+          record: fields recorded at each phase's record points.
+
+        Returns:
+          A ``Rollout`` (the :class:`dexfactory.sim.Backend` contract).
         """
         check_schedule(scene, schedule, state)
         out = self._run_padded(scene, schedule, state, params, record, roomy=False)

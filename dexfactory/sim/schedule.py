@@ -77,11 +77,25 @@ class State:
         return int(self.qpos.shape[0])
 
     def take(self, index) -> "State":
-        """Rows ``index`` (an index array), e.g. to keep surviving worlds."""
+        """Rows ``index`` (an index array), e.g. to keep surviving worlds.
+
+        Args:
+          index: (K,) world indices.
+
+        Returns:
+          A :class:`State` of K worlds.
+        """
         return State(**{f.name: getattr(self, f.name)[index] for f in fields(self)})
 
     def repeat(self, k: int) -> "State":
-        """Each world repeated k times consecutively: world i -> rows i*k .. i*k+k-1."""
+        """Each world repeated k times consecutively: world i -> rows i*k .. i*k+k-1.
+
+        Args:
+          k: copies per world.
+
+        Returns:
+          A :class:`State` of W * k worlds.
+        """
         return self.take(np.repeat(np.arange(self.n_worlds), k))
 
     @staticmethod
@@ -96,6 +110,16 @@ class State:
 
         A free body welded to a mocap body (the assembled hand's root) starts at its mocap
         pose, whatever ``qpos`` says, so the weld starts relaxed.
+
+        Args:
+          model: the compiled model.
+          qpos: (W, nq) positions.
+          ctrl: (W, nu) or (nu,) controls.
+          mocap_pos: (W, nmocap, 3) mocap positions (default: the model's).
+          mocap_quat: (W, nmocap, 4) mocap orientations (default: the model's).
+
+        Returns:
+          A :class:`State` with zero velocities.
         """
         qpos = np.atleast_2d(np.asarray(qpos, dtype=float)).copy()
         w = qpos.shape[0]
@@ -151,6 +175,13 @@ def world_fields(scene, params: WorldParams | None) -> dict[str, np.ndarray]:
     Both engines apply exactly these arrays, so a world's physics is the same on either.
     Object scale is geometry: the caller builds the scene at that scale (see
     ``dexfactory.validate``), so it is not a field here.
+
+    Args:
+      scene: the assembled scene.
+      params: per-world parameters (None: no fields).
+
+    Returns:
+      dict model field name -> (W, ...) values.
     """
     if params is None:
         return {}
@@ -196,7 +227,16 @@ def world_fields(scene, params: WorldParams | None) -> dict[str, np.ndarray]:
 
 
 def check_schedule(scene, schedule: Schedule, state: State) -> None:
-    """Shapes of every phase input against the model and the batch; ValueError if wrong."""
+    """Shapes of every phase input against the model and the batch; ValueError if wrong.
+
+    Args:
+      scene: the assembled scene.
+      schedule: the phases.
+      state: the batch's initial state.
+
+    Raises:
+      ValueError: a phase input's shape does not match (the phase and field are named).
+    """
     m, w = scene.model, state.n_worlds
     for p in schedule.phases:
         if p.ctrl is not None and p.ctrl.shape != (w, m.nu):
@@ -210,7 +250,16 @@ def check_schedule(scene, schedule: Schedule, state: State) -> None:
 
 
 def phase_xfrc(scene, phase: Phase, n_worlds: int) -> np.ndarray:
-    """The (W, nbody, 6) applied wrench a phase holds constant."""
+    """The (W, nbody, 6) applied wrench a phase holds constant.
+
+    Args:
+      scene: the assembled scene.
+      phase: the phase.
+      n_worlds: W.
+
+    Returns:
+      (W, nbody, 6) ``xfrc_applied``.
+    """
     xfrc = np.zeros((n_worlds, scene.model.nbody, 6)) if phase.xfrc is None else np.array(phase.xfrc, dtype=float)
     if phase.object_force is not None:
         xfrc[:, scene.object_body, :3] += phase.object_force
@@ -218,6 +267,15 @@ def phase_xfrc(scene, phase: Phase, n_worlds: int) -> np.ndarray:
 
 
 def with_ctrl(state: State, ctrl: np.ndarray) -> State:
+    """The same state with new controls.
+
+    Args:
+      state: a state.
+      ctrl: (W, nu) controls.
+
+    Returns:
+      A new :class:`State`.
+    """
     return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
 
 

@@ -51,5 +51,16 @@ class TactileConfig(pydantic.BaseModel):
 
     @classmethod
     def from_yaml(cls, path: str | Path, **overrides) -> "TactileConfig":
-        """Load a config YAML (any subset of the fields), with CLI-style overrides."""
+        """Load a config YAML (any subset of the fields), with CLI-style overrides.
+
+        Args:
+          path: the YAML file.
+          **overrides: field values that win over the file's (None: not given).
+
+        Returns:
+          The :class:`TactileConfig`.
+
+        Raises:
+          ConfigError: invalid YAML (file and field named).
+        """
         return load_model(path, cls, **overrides)

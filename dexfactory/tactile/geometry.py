@@ -99,6 +99,17 @@ def object_arrays(obj, scale: float = 1.0, *, min_counts: dict[str, int] | None 
     ``scale`` multiplies every length (part positions, sizes, vertices) as the object scale
     randomisation does. ``min_counts`` pads groups (``{"ellip": 2, "mesh": 3, "faces": 40}``)
     so objects of a batch share shapes; :func:`stack_object_arrays` does this for you.
+
+    Args:
+      obj: an ``ObjectAsset`` or a sequence of parts (``Part`` or :class:`Primitive`).
+      scale: uniform object scale.
+      min_counts: least rows per group and least faces.
+
+    Returns:
+      The :class:`ObjectArrays` of one object.
+
+    Raises:
+      AssetError: an unknown kind, a mesh without vertices or with a flat hull, no parts.
     """
     parts: Iterable = getattr(obj, "parts", obj)
     name = getattr(obj, "id", "object")
@@ -155,7 +166,14 @@ def object_arrays(obj, scale: float = 1.0, *, min_counts: dict[str, int] | None 
 
 
 def group_counts(arrays: ObjectArrays) -> dict[str, int]:
-    """Part counts per group and the face count: the shapes ``min_counts`` pads to."""
+    """Part counts per group and the face count: the shapes ``min_counts`` pads to.
+
+    Args:
+      arrays: one object's arrays.
+
+    Returns:
+      dict ``ellip``, ``box``, ``caps``, ``mesh``, ``faces`` -> count.
+    """
     return {
         "ellip": len(arrays.ellip_valid),
         "box": len(arrays.box_valid),
@@ -170,6 +188,13 @@ def stack_object_arrays(objects: Sequence, scales: Sequence[float] | None = None
 
     Use it when the worlds of a batch hold different objects or object scales (scale
     randomisation); groups are padded to the largest count of the batch.
+
+    Args:
+      objects: B objects (or part sequences).
+      scales: B scales (default 1).
+
+    Returns:
+      :class:`ObjectArrays` with a leading (B,) axis.
     """
     scales = [1.0] * len(objects) if scales is None else list(scales)
     if len(scales) != len(objects):

@@ -56,7 +56,11 @@ class SensorHealth:
     reasons: tuple[str, ...]  # why not healthy (empty when healthy)
 
     def as_dict(self) -> dict:
-        """JSON-friendly view (for QA reports and the coverage dashboard)."""
+        """JSON-friendly view (for QA reports and the coverage dashboard).
+
+        Returns:
+          dict of plain Python values.
+        """
         return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
 
 
@@ -111,6 +115,17 @@ def sensor_health(
     ``full_scale``: saturation level (default dtype max for integers, 1.0 for floats; pass the
     pad thickness for float depth maps in metres). ``zero_is_dropout``: count all-zero frames
     as dropouts (default: True for colour images, False for depth/contact maps).
+
+    Args:
+      frames: (T, H, W[, 3]) frames, or a list with ``None`` for missing ones.
+      timestamps: (T,) s (None: no gap check).
+      expected_rate_hz: the sensor's nominal rate.
+      thresholds: flat-line, saturation and dropout limits.
+      full_scale: the saturation level.
+      zero_is_dropout: count all-zero frames as dropouts.
+
+    Returns:
+      A :class:`SensorHealth`.
     """
     thresholds = thresholds or HealthThresholds()
     data, missing_entry = _stack(frames)

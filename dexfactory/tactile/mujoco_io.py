@@ -31,7 +31,14 @@ class SensorSpec:
 
 
 def sensor_specs(hand) -> tuple[SensorSpec, ...]:
-    """The pads of a hand (``Hand`` or ``HandConfig``), in ``hand.yaml`` order."""
+    """The pads of a hand (``Hand`` or ``HandConfig``), in ``hand.yaml`` order.
+
+    Args:
+      hand: a ``Hand`` or ``HandConfig``.
+
+    Returns:
+      One ``SensorSpec`` per pad.
+    """
     config = getattr(hand, "config", hand)
     sensors = getattr(config, "tactile_sensors", None)
     if not sensors:
@@ -64,7 +71,16 @@ def _body_id(model: mujoco.MjModel, name: str, what: str) -> int:
 
 
 def pad_poses(model: mujoco.MjModel, data: mujoco.MjData, sensors) -> tuple[np.ndarray, np.ndarray]:
-    """World pad frames (S,3), (S,4) wxyz of ``sensors`` from the current ``data``."""
+    """World pad frames (S,3), (S,4) wxyz of ``sensors`` from the current ``data``.
+
+    Args:
+      model: the compiled model.
+      data: its data, kinematics computed.
+      sensors: ``SensorSpec`` list.
+
+    Returns:
+      ``(pos (S, 3), quat (S, 4))``.
+    """
     pos = np.empty((len(sensors), 3))
     quat = np.empty((len(sensors), 4))
     for i, sensor in enumerate(sensors):
@@ -111,6 +127,18 @@ def render_from_mujoco(
     Reads the sensor bodies' and the object body's poses from ``data`` (call ``mj_forward``
     or ``mj_step`` first). Pad size and thickness come from ``hand.yaml``; grid, threshold and
     stiffness from ``config``. Results are numpy arrays.
+
+    Args:
+      model: the compiled model.
+      data: its data, kinematics computed.
+      hand: the ``Hand`` (its sensors).
+      obj: the ``ObjectAsset``.
+      scale: object scale.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      object_body: the object's body name.
+
+    Returns:
+      A numpy :class:`TactileFrame`.
     """
     config = config or TactileConfig()
     sensors = sensor_specs(hand)
@@ -156,6 +184,18 @@ def render_grasps(hand, obj, root_pos, root_quat, q, object_scale=1.0, config: T
     ``root_pos`` (N,3), ``root_quat`` (N,4): hand root pose in the object frame; ``q`` (N,dof)
     the joint vector to render at (the squeeze pose for a grasp record); ``object_scale``
     scalar or (N,). Kinematics on the CPU (MuJoCo), the rendering in one batched JAX call.
+
+    Args:
+      hand: the ``Hand``.
+      obj: the ``ObjectAsset``.
+      root_pos: (N, 3) hand root positions, object frame.
+      root_quat: (N, 4) wxyz.
+      q: (N, dof) joints to render at.
+      object_scale: scalar or (N,).
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+
+    Returns:
+      A numpy :class:`TactileFrame` with a leading (N,) axis.
     """
     config = config or TactileConfig()
     sensors = sensor_specs(hand)

@@ -51,7 +51,15 @@ class TactileNoise(pydantic.BaseModel):
 
 
 def load_noise_preset(name_or_path: str | Path = "none", **overrides) -> TactileNoise:
-    """A preset by name (``none``, ``digit``, ``worn_gel``) or a path to a YAML file."""
+    """A preset by name (``none``, ``digit``, ``worn_gel``) or a path to a YAML file.
+
+    Args:
+      name_or_path: a preset name or a YAML path.
+      **overrides: field values that win over the file's.
+
+    Returns:
+      The :class:`TactileNoise`.
+    """
     path = resolve("randomization", name_or_path, subdir="tactile")
     return load_model(path, TactileNoise, **overrides)
 
@@ -77,7 +85,16 @@ def _blur_axis(depth: jax.Array, kernel: np.ndarray, axis: int) -> jax.Array:
 
 
 def gel_blur(depth, sigma: float, pad_size=(0.020, 0.016)) -> jax.Array:
-    """Gaussian blur of depth maps (..., H, W); ``sigma`` in m, taxel pitch from ``pad_size``."""
+    """Gaussian blur of depth maps (..., H, W); ``sigma`` in m, taxel pitch from ``pad_size``.
+
+    Args:
+      depth: (..., H, W) depth maps, m.
+      sigma: blur width, m.
+      pad_size: (2,) pad extent, m.
+
+    Returns:
+      Blurred maps, same shape.
+    """
     depth = jnp.asarray(depth, jnp.float32)
     if sigma <= 0:
         return depth
@@ -93,6 +110,17 @@ def apply_noise(depth, preset: TactileNoise, key: jax.Array, config: TactileConf
     ``time_axis``: the axis of ``depth`` that is time (e.g. 0 for a (T, S, H, W) stream); the
     offset then drifts along it. Without it every frame is independent (offset only). Dead
     taxels are drawn once per sensor, i.e. shared along ``time_axis``.
+
+    Args:
+      depth: (..., H, W) depth maps, m.
+      preset: the noise model.
+      key: a JAX PRNG key.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      time_axis: the time axis of ``depth`` (None: independent frames).
+      pad_size: (2,) or (S, 2) pad extent, m (default the config's).
+
+    Returns:
+      The degraded maps.
     """
     config = config or TactileConfig()
     depth = jnp.asarray(depth, jnp.float32)
@@ -130,7 +158,19 @@ def apply_noise(depth, preset: TactileNoise, key: jax.Array, config: TactileConf
 
 def degrade_frame(frame: TactileFrame, preset: TactileNoise, key: jax.Array, config: TactileConfig | None = None, *,
                   time_axis: int | None = None, pad_size=None) -> TactileFrame:
-    """A frame whose depth went through :func:`apply_noise`, contact/force/centroid recomputed."""
+    """A frame whose depth went through :func:`apply_noise`, contact/force/centroid recomputed.
+
+    Args:
+      frame: the clean frame.
+      preset: the noise model.
+      key: a JAX PRNG key.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      time_axis: the time axis (see :func:`apply_noise`).
+      pad_size: pad extents (default the config's).
+
+    Returns:
+      A new :class:`TactileFrame`.
+    """
     config = config or TactileConfig()
     depth = apply_noise(frame.depth, preset, key, config, time_axis=time_axis, pad_size=pad_size)
     size = jnp.broadcast_to(jnp.asarray(config.pad_size if pad_size is None else pad_size, jnp.float32), depth.shape[:-2] + (2,))

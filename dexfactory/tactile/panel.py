@@ -18,6 +18,17 @@ def tactile_panel(frame: TactileFrame, finger_names: Sequence[str], path: str | 
 
     ``pad_size`` (S, 2) m gives the plotted extents (default the config's); images show the pad
     seen from outside, x to the right, y up, in mm.
+
+    Args:
+      frame: one world's frame.
+      finger_names: S row labels.
+      path: the PNG to write.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      pad_size: (S, 2) pad extents, m.
+      title: figure title.
+
+    Returns:
+      ``path``.
     """
     import matplotlib
 

@@ -21,6 +21,18 @@ def press_pose(pad_pos, pad_quat, obj, depth: float, *, scale: float = 1.0, obj_
 
     The pad normal line through the pad point ``offset`` (pad x, y) passes through the centre
     of the object's bounding box; ``depth < 0`` leaves a gap of ``-depth``.
+
+    Args:
+      pad_pos: (3,) pad centre, world frame.
+      pad_quat: (4,) wxyz pad orientation.
+      obj: the ``ObjectAsset``.
+      depth: m of indentation (negative: a gap).
+      scale: object scale.
+      obj_quat: (4,) object orientation relative to the pad.
+      offset: (2,) pad-frame point the press aims at, m.
+
+    Returns:
+      ``(pos (3,), quat (4,))`` of the object.
     """
     pad_rot = quat_to_mat(pad_quat)
     obj_quat = np.asarray(obj_quat, float) / np.linalg.norm(obj_quat)
@@ -44,6 +56,19 @@ def press_scene(hand, obj, finger: str, depth: float, *, q=None, scale: float = 
 
     ``q`` (dof,) hand joints (default: mid-range of the safe limits). Returns (scene, data)
     with kinematics computed (``mj_forward``); nothing is stepped.
+
+    Args:
+      hand: the ``Hand``.
+      obj: the ``ObjectAsset``.
+      finger: the finger whose pad is pressed.
+      depth: m of indentation (negative: a gap).
+      q: (dof,) hand joints.
+      scale: object scale.
+      obj_quat: object orientation relative to the pad.
+      offset: pad-frame aim point, m.
+
+    Returns:
+      ``(scene, data)``.
     """
     from dexfactory.scene.assemble import assemble  # local: scene is a sibling package
 

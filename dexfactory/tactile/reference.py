@@ -3,6 +3,12 @@
 It exists to test the jitted/vmapped path (``render.render_batch``): same model, written the
 straightforward way — loops over worlds, sensors and parts, each part's line interval computed
 in its own frame (meshes by clipping against each half-space in turn).
+
+Independent of the renderer on purpose: a test oracle that shared the renderer's code (or a
+kernel's line intersection) would check that code against itself. It shares only the inputs,
+:class:`~dexfactory.tactile.geometry.ObjectArrays`, whose parts and hull planes come from the
+geometry kernel (``dexfactory.scene.geometry``); ``tests/test_tactile_scene.py`` checks the
+renderer against the kernel's signed distance as well.
 """
 
 from __future__ import annotations
@@ -83,7 +89,14 @@ def _in_part_frame(o, u, pos, quat):
 
 def depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, config: TactileConfig | None = None,
                 *, pad_size=None, thickness=None) -> np.ndarray:
-    """Depth maps (B, S, H, W), float64, for the same inputs as ``render_batch``."""
+    """Depth maps (B, S, H, W), float64, for the same inputs as ``render_batch``.
+
+    Args:
+      pad_pos, pad_quat, obj_pos, obj_quat, arrays, config, pad_size, thickness: as ``render_batch``.
+
+    Returns:
+      (B, S, H, W) float64 depth maps.
+    """
     config = config or TactileConfig()
     pad_pos, pad_quat = np.asarray(pad_pos, float), np.asarray(pad_quat, float)
     n_worlds, n_sensors = pad_pos.shape[:2]
@@ -121,7 +134,14 @@ def depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, conf
 
 def render_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, config: TactileConfig | None = None,
                  *, pad_size=None, thickness=None) -> TactileFrame:
-    """The whole frame (depth, contact, force, centroid) in numpy float64."""
+    """The whole frame (depth, contact, force, centroid) in numpy float64.
+
+    Args:
+      pad_pos, pad_quat, obj_pos, obj_quat, arrays, config, pad_size, thickness: as ``render_batch``.
+
+    Returns:
+      A float64 :class:`TactileFrame`.
+    """
     config = config or TactileConfig()
     depth = depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays, config, pad_size=pad_size, thickness=thickness)
     n_sensors = depth.shape[1]
@@ -147,6 +167,14 @@ def entry_distance(arrays: ObjectArrays, origins, direction) -> np.ndarray:
 
     ``origins`` (N, 3), unit ``direction`` (3,); returns (N,) t of the first surface point
     along the line (may be negative), +inf where the line misses every part.
+
+    Args:
+      arrays: one object's :class:`ObjectArrays`.
+      origins: (N, 3) line origins, object frame.
+      direction: (3,) unit direction.
+
+    Returns:
+      (N,) entry parameters, +inf for misses.
     """
     o = np.atleast_2d(np.asarray(origins, float))
     u = np.asarray(direction, float)

@@ -54,7 +54,11 @@ class TactileFrame(NamedTuple):
     in_contact: jax.Array  # (..., S) bool, any taxel in contact
 
     def numpy(self) -> "TactileFrame":
-        """The same frame as numpy arrays (for storage, plotting)."""
+        """The same frame as numpy arrays (for storage, plotting).
+
+        Returns:
+          A :class:`TactileFrame` of numpy arrays.
+        """
         return TactileFrame(*(np.asarray(a) for a in self))
 
 
@@ -233,6 +237,21 @@ def depth_world(pad_pos, pad_quat, pad_size, thickness, obj_pos, obj_quat, array
     """Depth maps (S, H, W) of one world; see the module docstring for the model.
 
     ``surface_offset`` (m) moves the undeformed gel surface out along the pad normal.
+
+    Args:
+      pad_pos: (S, 3) pad centres, world frame.
+      pad_quat: (S, 4) wxyz.
+      pad_size: (S, 2) m.
+      thickness: (S,) gel thickness, m.
+      obj_pos: (3,) object position.
+      obj_quat: (4,) object orientation.
+      arrays: the object's :class:`ObjectArrays`.
+      width: W taxels.
+      height: H taxels.
+      surface_offset: m.
+
+    Returns:
+      (S, H, W) depth maps, m.
     """
     pad_rot = quat_to_mat_jax(pad_quat)  # (S,3,3) pad -> world
     obj_rot = quat_to_mat_jax(obj_quat)  # (3,3) object -> world
@@ -259,7 +278,17 @@ def depth_world(pad_pos, pad_quat, pad_size, thickness, obj_pos, obj_quat, array
 
 
 def summarize(depth, pad_size, contact_threshold, stiffness) -> TactileFrame:
-    """Contact map, force and centroid from depth maps (..., S, H, W) of pads sized (..., S, 2)."""
+    """Contact map, force and centroid from depth maps (..., S, H, W) of pads sized (..., S, 2).
+
+    Args:
+      depth: (..., S, H, W) m.
+      pad_size: (..., S, 2) m.
+      contact_threshold: m.
+      stiffness: N/m^3 (force per taxel area and depth).
+
+    Returns:
+      A :class:`TactileFrame`.
+    """
     depth = jnp.asarray(depth, jnp.float32)
     pad_size = jnp.asarray(pad_size, jnp.float32)
     height, width = depth.shape[-2:]
@@ -328,6 +357,22 @@ def render_batch(
     object body pose; ``object_arrays`` from :func:`geometry.object_arrays` (shared by all
     worlds) or :func:`geometry.stack_object_arrays` (one object per world). ``pad_size`` (S,2)
     and ``thickness`` (S,) default to the config's.
+
+    Args:
+      pad_pos: (B, S, 3).
+      pad_quat: (B, S, 4).
+      obj_pos: (B, 3).
+      obj_quat: (B, 4).
+      object_arrays: one object's or a (B,)-stacked :class:`ObjectArrays`.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      pad_size: (S, 2) m.
+      thickness: (S,) m.
+
+    Returns:
+      A :class:`TactileFrame` with a leading (B,) axis.
+
+    Raises:
+      AssetError: ``object_arrays`` is not an :class:`ObjectArrays`.
     """
     config = config or TactileConfig()
     pad_pos = jnp.asarray(pad_pos, jnp.float32)
@@ -373,7 +418,15 @@ def render_batch(
 
 
 def to_uint8(depth, config: TactileConfig | None = None) -> np.ndarray:
-    """Depth (..., H, W) in m -> uint8, 0 = no indentation, 255 = the full pad thickness."""
+    """Depth (..., H, W) in m -> uint8, 0 = no indentation, 255 = the full pad thickness.
+
+    Args:
+      depth: (..., H, W) m.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+
+    Returns:
+      (..., H, W) uint8.
+    """
     config = config or TactileConfig()
     scaled = np.asarray(depth, np.float64) / config.thickness * 255.0
     return np.clip(np.rint(np.nan_to_num(scaled, nan=0.0)), 0, 255).astype(np.uint8)
@@ -396,6 +449,14 @@ def to_rgb(depth, config: TactileConfig | None = None, *, pad_size=None) -> np.n
     (taxel pitch from ``pad_size``, default the config's). Each colour channel is lit by one
     grazing LED, so slopes facing an LED brighten that colour and the contact patch shows the
     rainbow rim of a GelSight image; indentation darkens slightly with depth.
+
+    Args:
+      depth: (..., H, W) m.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      pad_size: (2,) pad extent, m.
+
+    Returns:
+      (..., H, W, 3) uint8.
     """
     config = config or TactileConfig()
     depth = np.nan_to_num(np.asarray(depth, np.float64), nan=0.0)

@@ -61,6 +61,14 @@ class Grasps:
         return self.root_pos.shape[0]
 
     def take(self, index) -> "Grasps":
+        """Rows of every field.
+
+        Args:
+          index: row indices or a boolean mask.
+
+        Returns:
+          A :class:`Grasps` of those rows.
+        """
         return Grasps(*(getattr(self, k)[index] for k in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")))
 
 
@@ -152,6 +160,17 @@ def run_disturbance(
     ``label_only`` (W,) marks worlds of which only the pass/fail label is used (randomised
     replicas): with early stop, once one of their pushes fails the other five stop where they
     are, so their maxima are partial but their label is the full test's.
+
+    Args:
+      scene: the validation scene (free object, at the grasps' scale).
+      grasps: one row per world.
+      params: per-world physics (W rows).
+      backend: the engine (its declared ``cheap_resize`` / ``compact_below`` steer early stop).
+      protocol: the test's numbers.
+      label_only: (W,) bool, worlds whose label alone is kept.
+
+    Returns:
+      ``(max_translation (W, 6) m, max_rotation (W, 6) deg, physics steps)``.
     """
     w = len(grasps)
     qpos = scene.initial_qpos(grasps.pregrasp_q, root_pos=grasps.root_pos, root_quat=grasps.root_quat)
@@ -250,6 +269,20 @@ def disturbance_test(
     ``engine`` is ``"cpu"``, ``"mjx"`` or a backend from ``dexfactory.sim.make_backend``.
     ``randomization`` is a preset name/path/object; its ``object_scale`` range is ignored here
     (each grasp carries its own scale).
+
+    Args:
+      hand: the ``Hand``.
+      obj: the ``ObjectAsset``.
+      grasps: N grasps in the object frame.
+      engine: an engine name or a :class:`dexfactory.sim.Backend`.
+      replicas: K randomised worlds per grasp (0 when the preset varies nothing).
+      randomization: a preset name, path or ``RandomizationPreset``.
+      protocol: the test's numbers (default ``ValidationProtocol()``).
+      seed: seed of the randomised draws.
+      scene_cache: dict reused across calls for the assembled scenes.
+
+    Returns:
+      A :class:`ValidationResult`.
     """
     import time
 

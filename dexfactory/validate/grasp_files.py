@@ -58,7 +58,14 @@ class GraspGroup:
 
 
 def resolve_grasp_file(name_or_path: str | Path) -> Path:
-    """A path, or ``examples`` for the bundled ``scenes/grasps/examples.yaml``."""
+    """A path, or ``examples`` for the bundled ``scenes/grasps/examples.yaml``.
+
+    Args:
+      name_or_path: ``"examples"`` or a path.
+
+    Returns:
+      The file's path.
+    """
     if str(name_or_path) == EXAMPLES:
         return tree("scenes") / "grasps" / "examples.yaml"
     path = Path(name_or_path)
@@ -69,7 +76,14 @@ def resolve_grasp_file(name_or_path: str | Path) -> Path:
 
 
 def is_stored_grasps(path: Path) -> bool:
-    """A synthesis job directory or a shard file (else: a YAML grasp list)."""
+    """A synthesis job directory or a shard file (else: a YAML grasp list).
+
+    Args:
+      path: a path.
+
+    Returns:
+      True for a job directory or an ``.h5`` shard.
+    """
     return path.is_dir() or path.suffix == ".h5"
 
 
@@ -80,6 +94,15 @@ def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int
 
     ``sample`` draws that many rows at random (``seed``), stratified by grasp type so rare types
     are checked too; ``grasp_type`` filters first (Feix id, name, or a list of them).
+
+    Args:
+      path: a job directory or a shard file.
+      sample: how many rows to draw (None: all).
+      seed: seed of the draw.
+      grasp_type: a Feix id, name, or a list of them (None: all types).
+
+    Returns:
+      One ``GraspGroup`` per (hand, object set, object).
     """
     path = Path(path)
     job_dir = path if path.is_dir() else path.parent
@@ -136,7 +159,17 @@ def _grouped(entries: list[GraspEntry]) -> list[GraspGroup]:
 
 
 def load_grasp_file(path: str | Path) -> list[GraspGroup]:
-    """Parse and validate a YAML grasp list; one group per (hand, object set, object)."""
+    """Parse and validate a YAML grasp list; one group per (hand, object set, object).
+
+    Args:
+      path: the YAML file.
+
+    Returns:
+      The ``GraspGroup`` list.
+
+    Raises:
+      ConfigError: invalid YAML (file and field named).
+    """
     path = Path(path)
     try:
         parsed = GraspFile.model_validate(read_yaml(path))

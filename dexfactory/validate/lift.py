@@ -43,7 +43,22 @@ def lift_test(
     lift_steps: int = 250,
     hold_steps: int = 250,
 ) -> LiftResult:
-    """Run the lift test for every grasp (one world each, nominal physics unless ``params``)."""
+    """Run the lift test for every grasp (one world each, nominal physics unless ``params``).
+
+    Args:
+      hand: the ``Hand``.
+      obj: the ``ObjectAsset`` (at its own mass).
+      grasps: N grasps in the object frame.
+      engine: an engine name or a :class:`dexfactory.sim.Backend`.
+      params: per-world physics (N rows; default the protocol's nominal).
+      protocol: the protocol (its physics, gravity turned on).
+      lift: m the hand rises.
+      lift_steps: steps of the lift.
+      hold_steps: steps of the hold.
+
+    Returns:
+      A :class:`LiftResult`.
+    """
     protocol = protocol or ValidationProtocol()
     backend = make_backend(engine) if isinstance(engine, str) else engine
     physics = protocol.effective_physics().model_copy(update={"gravity": (0.0, 0.0, -9.81)})

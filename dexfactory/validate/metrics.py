@@ -198,6 +198,21 @@ def qp_residual(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, ce
     ``points, normals (..., k, 3)``; returns ``(...)`` float (``(..., 6)`` with ``per_push``).
     0 = every push in ``pushes`` (default the six validation directions) can be cancelled by
     contact forces inside the friction cones; 1 = some push is untouched by any contact force.
+
+    Args:
+      points: (..., k, 3) contact points.
+      normals: (..., k, 3) unit normals into the object.
+      mu: sliding friction (default the protocol's).
+      torsional: torsional friction, m (0: none).
+      mask: (..., k) real contacts.
+      centre: (..., 3) where the pushes act (default the contacts' centroid).
+      length_scale: m turning torques into forces (default from the contacts' spread).
+      pushes: (P, 6) unit wrenches.
+      iters: FISTA iterations.
+      per_push: return each push's residual.
+
+    Returns:
+      (...) worst residuals in [0, 1], or (..., P) with ``per_push``.
     """
     batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
     res = _qp_residual_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional), ls,
@@ -226,6 +241,20 @@ def balanced_contact_forces(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, n
     hand applies to the object at each contact (hand frame = the frame of ``points``) and the
     residual is ``||G f|| / sum f_n`` (0 = the contacts squeeze the object in equilibrium). Use
     the forces for ``squeeze_q = q + K^-1 J^T f``.
+
+    Args:
+      points: (..., k, 3) contact points.
+      normals: (..., k, 3) unit normals into the object.
+      mu: sliding friction (default the protocol's).
+      torsional: torsional friction, m.
+      normal_floor: N, the least normal force per contact.
+      mask: (..., k) real contacts.
+      centre: (..., 3) torque reference point.
+      length_scale: m turning torques into forces.
+      iters: FISTA iterations.
+
+    Returns:
+      ``(forces (..., k, 3), moments (..., k), residual (...))``.
     """
     batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
     f, m, r = _balanced_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional),
@@ -235,7 +264,19 @@ def balanced_contact_forces(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, n
 
 
 def primitive_wrenches(points, normals, *, mu, torsional=0.0, n_edges=8, length_scale=None):
-    """Linearised-cone primitive wrenches (k * n_edges [* 2], 6) for one grasp (numpy)."""
+    """Linearised-cone primitive wrenches (k * n_edges [* 2], 6) for one grasp (numpy).
+
+    Args:
+      points: (k, 3) contact points.
+      normals: (k, 3) unit normals into the object.
+      mu: sliding friction.
+      torsional: torsional friction, m (adds the two spin wrenches per edge).
+      n_edges: edges of the linearised cone.
+      length_scale: m turning torques into forces.
+
+    Returns:
+      (k * n_edges [* 2], 6) wrenches.
+    """
     points = np.asarray(points, dtype=np.float64)
     n = np.asarray(normals, dtype=np.float64)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
@@ -257,7 +298,21 @@ def primitive_wrenches(points, normals, *, mu, torsional=0.0, n_edges=8, length_
 
 def q1_epsilon(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, centre=None, n_edges=8,
                length_scale=None):
-    """Ferrari–Canny Q1 for a batch of grasps ``(..., k, 3)``; returns ``(...)`` float >= 0."""
+    """Ferrari–Canny Q1 for a batch of grasps ``(..., k, 3)``; returns ``(...)`` float >= 0.
+
+    Args:
+      points: (..., k, 3) contact points.
+      normals: (..., k, 3) unit normals into the object.
+      mu: sliding friction (default the protocol's).
+      torsional: torsional friction, m.
+      mask: (..., k) real contacts.
+      centre: (..., 3) torque reference point.
+      n_edges: edges of the linearised cone.
+      length_scale: m turning torques into forces.
+
+    Returns:
+      (...) Q1 values (0 where the wrench hull misses the origin).
+    """
     return q1_epsilon_later(points, normals, mu=mu, torsional=torsional, mask=mask, centre=centre,
                             n_edges=n_edges, length_scale=length_scale)()
 
@@ -268,6 +323,12 @@ def q1_epsilon_later(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=Non
 
     A GPU job's main thread spent a tenth of its time waiting on these hulls between stage 2
     and validation; started early, they run while it waits on the GPU instead.
+
+    Args:
+      points, normals, mu, torsional, mask, centre, n_edges, length_scale: as :func:`q1_epsilon`.
+
+    Returns:
+      A function returning :func:`q1_epsilon`'s values (blocks until done).
     """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
@@ -311,12 +372,29 @@ def _q1_of_wrenches(w):
 
 
 def contact_count(body_distances, threshold=2e-3):
-    """Number of hand bodies within ``threshold`` of the object: ``(..., nbody) -> (...)`` int."""
+    """Number of hand bodies within ``threshold`` of the object: ``(..., nbody) -> (...)`` int.
+
+    Args:
+      body_distances: (..., nbody) signed distances, m.
+      threshold: m.
+
+    Returns:
+      (...) int counts.
+    """
     return (np.asarray(body_distances) <= threshold).sum(axis=-1)
 
 
 def finger_contact_bits(body_distances, groups, threshold=2e-3):
-    """Bitmask per grasp: bit g set when any body of ``groups[g]`` (index lists) is in contact."""
+    """Bitmask per grasp: bit g set when any body of ``groups[g]`` (index lists) is in contact.
+
+    Args:
+      body_distances: (..., nbody) signed distances, m.
+      groups: body index lists, one per group.
+      threshold: m.
+
+    Returns:
+      (...) int64 bitmasks.
+    """
     d = np.asarray(body_distances)
     bits = np.zeros(d.shape[:-1], dtype=np.int64)
     for g, idx in enumerate(groups):
@@ -326,6 +404,13 @@ def finger_contact_bits(body_distances, groups, threshold=2e-3):
 
 
 def max_penetration(signed_distances):
-    """Deepest penetration (m, >= 0) from signed distances ``(..., n)`` (negative = inside)."""
+    """Deepest penetration (m, >= 0) from signed distances ``(..., n)`` (negative = inside).
+
+    Args:
+      signed_distances: (..., n) distances, m.
+
+    Returns:
+      (...) depths, m.
+    """
     d = np.asarray(signed_distances)
     return np.maximum(-d.min(axis=-1), 0.0)
