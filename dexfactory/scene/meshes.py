@@ -32,7 +32,7 @@ def reduce_hull_vertices(points: np.ndarray, max_vertices: int = MAX_HULL_VERTIC
     seeded with the six axis-extreme vertices (so the bounding box is kept exactly). Every
     picked point is a hull vertex, so the result is inscribed in the true hull. Why not a
     library: trimesh has no vertex-limited hull simplification, and qhull's own cap (``TA``,
-    what MuJoCo's ``maxhullvert`` does) kept 85% of a sphere's volume against 91% here.
+    what MuJoCo's ``maxhullvert`` does) keeps less of the volume (docs/architecture.md).
 
     Args:
       points: (N, 3) points.

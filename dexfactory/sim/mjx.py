@@ -38,7 +38,7 @@ def _mjx():
 
 # Model arrays that change with an object's scale, but not their shapes. MJX keeps every
 # numpy field of its Model in the pytree's treedef, so each (object, scale) scene would be a
-# new compile of every phase (15-38 s a scene on an H200, whatever the batch). As pytree
+# new compile of every phase (tens of seconds a scene, whatever the batch). As pytree
 # leaves they are arguments instead: all scales of an object share one compile. MJX-Warp only
 # hands these arrays to its kernels (checked: same rollouts as the static model, to the bit);
 # MJX-JAX reads mesh data at trace time, so it keeps them static. (mujoco-mjx 4.1 added the
@@ -218,9 +218,9 @@ class MjxBackend:
 
         MJX-Warp's FFI calls run as graphs that Warp captures and keeps (up to 32 per call
         site, keyed by buffer addresses), each holding its own scratch memory; the CCD's EPA
-        buffers alone are ~5 KB per slot, 9 GB for a bottle scene at 29K worlds. Graphs left
-        from earlier chunks filled an H100 mid-job (an allocation in the convex narrowphase
-        failed); re-capturing costs far less than a compile.
+        buffers alone take gigabytes at tens of thousands of worlds. Graphs left from earlier
+        chunks can fill a GPU mid-job (docs/architecture.md, tuning notes); re-capturing costs
+        far less than a compile.
         """
         if self.impl != "warp" or key == self._graph_key:
             return
@@ -378,8 +378,8 @@ def _device_world_fields(scene, params: WorldParams | None) -> dict:
     if (table == table[0]).all():  # one physics for all worlds (no randomisation): skip the sort
         first, inverse = np.zeros(1, dtype=int), np.zeros(len(table), dtype=int)
     else:
-        # Rows as one opaque value each: a 1-D sort, 4x faster than np.unique(axis=0) on
-        # 74K worlds (24 vs 95 ms), and this runs for every push interval of a chunk.
+        # Rows as one opaque value each: a 1-D sort, several times faster than
+        # np.unique(axis=0), and this runs for every push interval of a chunk.
         rows = np.ascontiguousarray(table).view(np.dtype((np.void, table.dtype.itemsize * table.shape[1])))
         _, first, inverse = np.unique(rows.ravel(), return_index=True, return_inverse=True)
     # The distinct rows padded to a bucket size, so the gather compiles a handful of shapes.

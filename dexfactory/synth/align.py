@@ -110,10 +110,7 @@ class AlignConfig(pydantic.BaseModel):
     resample_translation: float = pydantic.Field(0.005, ge=0, description="m, second pass: std of the seed translation noise")
     rotation_weight: float = pydantic.Field(0.5, ge=0, description="FPS pose metric: weight of rotation-matrix distance")
     # One compile per shape bucket: the passes after the first (retry, near miss, resampling)
-    # call with odd sizes, and on a 2-core CPU each size compiled for 10-25 s. Measured on the
-    # quick start's stage 1 (cold cache, AMD EPYC): unpadded 512-chunks 329 s (12 compiles),
-    # padded 512 227 s, padded 128 172 s (4 compiles; a row costs about the same at 128 as at
-    # 512, so the padding is cheap). Accepted poses per type stayed within a few percent.
+    # call with odd sizes, each a compile of its own (figures: docs/architecture.md, tuning notes).
     batch_size: int = pydantic.Field(128, ge=1, description="candidates per compiled chunk")
     pad_batches: bool = pydantic.Field(
         True, description="pad every call to batch_size: one compile per shape bucket (off: a call "

@@ -38,11 +38,8 @@ class RefineConfig(_Strict):
     contact_distance: float = pydantic.Field(0.002, gt=0, description="m: a required group must come this close")
     max_penetration: float = pydantic.Field(0.001, ge=0, description="m of hand-object penetration tolerated")
     max_qp_residual: float = pydantic.Field(1e-3, gt=0, description="contact-force QP residual threshold")
-    # The QP's 400 FISTA iterations do not always converge, so some rejects are the solver's, not
-    # the contacts'. Solving those again with 4,000 (quick start, a8c6dd3): refined 1,199 -> 1,268,
-    # but validated only 1,027 -> 1,032 (prismatic 4-finger 32 -> 75 refined, 30 validated either
-    # way) for 39 s more of stage 2 (30 -> 70 s). Off by default: the six-direction test rejects
-    # nearly all of them anyway.
+    # The QP's 400 FISTA iterations do not always converge, so some rejects are the solver's; off
+    # by default: the six-direction test rejects nearly all of them anyway (docs, tuning notes).
     qp_retry_iters: int = pydantic.Field(
         0, ge=0, description="QP iterations for a second solve of candidates over max_qp_residual after the first "
         "400 (0 = no second solve)")
@@ -52,15 +49,11 @@ class RefineConfig(_Strict):
     approach_checks: int = pydantic.Field(
         10, ge=0, description="points on the straight pregrasp -> grasp joint path at which no finger link may "
         "cut into the object (approach_cut_depth deeper than at the grasp); a finger that does opens less (0 = no check)")
-    # LEAP's thumb thrown between joint limits swept 20 mm through a bottle and knocked it before
-    # any push. Grazes matter too, on small objects: with 4 mm the LEAP quick start fell from
-    # 1,037 validated over 12 types to 1,017 over 11 (tip pinch 68 -> 26 of 74, large diameter
-    # 84 -> 61 of 85), while the Allegro one rose from 1,019 to 1,029 (the adducted-thumb wraps'
-    # thumbs graze a water bottle 1.4-3 mm harmlessly: 41 -> 51 of 51).
+    # A thumb thrown between joint limits can sweep through the object and knock it before any
+    # push; grazes matter too, on small objects (docs/architecture.md, tuning notes).
     approach_cut_depth: float = pydantic.Field(0.001, ge=0, description="m: deepest allowed cut on the approach path")
-    # A finger cut back to (near) the grasp may start inside the object (stage 2 tolerates 1 mm):
-    # alone at t = 0, it pushed Allegro's adducted-thumb bottles 5-8 mm and turned them 15-31 deg
-    # before the other fingers closed (10 of 51 quick-start grasps).
+    # A finger cut back to (near) the grasp may start inside the object (stage 2 tolerates 1 mm)
+    # and push it alone before the other fingers close (docs, tuning notes).
     approach_backoff: float = pydantic.Field(
         0.006, ge=0, description="m: a cut-back finger that would start inside the object starts this clear of it "
         "instead, backed off from the grasp along J^T n (0 = off)")
@@ -84,9 +77,7 @@ class GrowthConfig(_Strict):
 # must meet the surface within the protocol's 1 mm; the normal, penetration and QP filters are
 # loose, since a rigid template matches a household object only approximately (wraps, pinches
 # on flat faces) and stage 2 applies the strict ones (1 mm penetration, QP residual 1e-3).
-# (With 3 mm contacts the quick start validated 1,043 over 12 types; with 1 mm, 1,029 over 11.
-# Keeping all 168 poses a pair can yield, not 128, left round 0 ~740 candidates to spare: 1,007
-# validated over 11 types in 481 s; at 128 it fell short at 986 and a second round took 590 s.)
+# (How the contact threshold and keep_per_pair were chosen: docs/architecture.md, tuning notes.)
 QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, near_miss_seeds=48, resample_seeds=160,
                         resample_pairs=3,
                         keep_per_pair=168, max_contact_error=1e-3, max_normal_error=0.5, max_penetration=5e-3,
@@ -108,9 +99,8 @@ def mjx_align_sizing(n: int) -> dict:
     than ``max_rounds``; jobs up to ~35K keep 2,048 seeds / 1,024 poses."""
     seeds = int(min(8192, max(2048, 2 ** round(math.log2(max(n, 1) / 12)))))
     return {**MJX_ALIGN_SIZING, "resample_seeds": seeds, "keep_per_pair": seeds // 2}
-# The scale grid (one scene per scale) is the CPU's 0.05 on a GPU too: a 0.1 grid moved a wrap's
-# contacts up to 2 mm when its scale snapped, and the Allegro large-diameter wrap then validated
-# 105 of 478 refined grasps on the cpu engine instead of 98 of 100 (17 of 2,824 on an H100).
+# The scale grid (one scene per scale) is the CPU's 0.05 on a GPU too: a coarser grid moves a
+# wrap's contacts when its scale snaps (docs/architecture.md, tuning notes).
 
 
 class SynthConfig(_Strict):

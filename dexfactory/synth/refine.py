@@ -464,6 +464,11 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
 def qp_residuals(points, normals, mask, config, friction: tuple[float, float] = _PROTOCOL_FRICTION) -> np.ndarray:
     """Friction-cone QP residual of each contact set (rows; normals into the object).
 
+    The QP runs a fixed number of FISTA iterations in float32, and 400 do not always converge
+    (docs/architecture.md, tuning notes). With ``qp_retry_iters`` (default 0: off, see
+    ``RefineConfig``) the sets over ``max_qp_residual`` are solved again, longer, before they
+    count as rejected.
+
     Args:
       points: (N, k, 3) contact points; normals: (N, k, 3) unit normals into the object.
       mask: (N, k) bool, real contacts.
@@ -472,12 +477,6 @@ def qp_residuals(points, normals, mask, config, friction: tuple[float, float] = 
 
     Returns:
       (N,) residuals.
-
-    The QP runs a fixed number of FISTA iterations in float32, and 400 do not always converge:
-    residuals of 1e-4..1e-3 on stored quick-start grasps fell to ~0 at 3,000, and some 3-contact
-    sets read 0.04-0.1 at 400 and 1e-5 at 4,000. With ``qp_retry_iters`` (default 0: off, see
-    ``RefineConfig``) the sets over ``max_qp_residual`` are solved again, longer, before they
-    count as rejected.
     """
     def solve(rows, **iters):
         return _padded(qp_residual, points[rows], normals[rows], mask[rows], mu=friction[0], torsional=friction[1], **iters)
@@ -595,8 +594,7 @@ def _clear_approach(scene, data, info: _SceneInfo, root_pos, root_quat, grasp_q,
 
     The opening is a per-link jump away from the object, but the test closes the fingers along
     the straight line between the two joint vectors, and a thumb thrown from one joint limit to
-    another sweeps its tip through the object on the way (LEAP's large-diameter wrap: 20 mm deep
-    at 62 % of the path, the bottle knocked 24 mm / 24 deg before any push). At
+    another sweeps its tip through the object on the way (docs/architecture.md, tuning notes). At
     ``approach_checks`` points of the path, every collider of a finger must stay no deeper than
     at the grasp (or 0) less ``approach_cut_depth`` (1 mm); a finger that fails tries
     ``APPROACH_OPENINGS`` of its opening in turn (0 = it starts at the grasp). Fingers are

@@ -37,8 +37,7 @@ from dexfactory.tactile.geometry import ObjectArrays
 #: Stand-in for an infinite ray parameter (m); finite so that 0 * BIG stays 0.
 BIG = 1.0e6
 #: Taxels (worlds x sensors x H x W) rendered per device call; larger batches are split so that
-#: device memory stays bounded (2^28: 116k worlds of 3 sensors at 32x24, 1,165 at 320x240; on
-#: one H100 a 262,144-world batch at 32x24 in one call ran out of memory).
+#: device memory stays bounded (2^28: 116k worlds of 3 sensors at 32x24, 1,165 at 320x240).
 MAX_TAXELS_PER_CALL = 2**28
 #: Below this |cos| a ray counts as parallel to a plane / axis.
 PARALLEL_EPS = 1.0e-9
