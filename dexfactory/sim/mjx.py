@@ -273,14 +273,10 @@ class MjxBackend:
         diverged: its physics dropped contacts.
 
         Args:
-          scene: a ``dexfactory.scene.assemble.Scene``.
-          schedule: the phases to run.
-          state: the W worlds' initial state.
-          params: per-world physics (W rows); None = the model's own.
-          record: fields recorded at each phase's record points.
+          scene, schedule, state, params, record: as :meth:`dexfactory.sim.Backend.run`.
 
         Returns:
-          A ``Rollout`` (the :class:`dexfactory.sim.Backend` contract).
+          A ``Rollout`` (records, final state, diverged worlds).
         """
         check_schedule(scene, schedule, state)
         out = self._run_padded(scene, schedule, state, params, record, roomy=False)
