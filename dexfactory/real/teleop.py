@@ -25,6 +25,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from dexfactory.scene.frames import rotate_about
 from dexfactory.errors import ConfigError, DataError
 
 FINGERS = ("thumb", "index", "middle", "ring", "little")
@@ -98,7 +99,7 @@ class HumanHandModel:
             p, angle = base, 0.0
             for k in range(3):
                 angle += pose.flex[i, k]
-                p = p + lengths[k] * _rotate(d, axis, angle)
+                p = p + lengths[k] * rotate_about(d, axis, angle)
                 chain.append(p)
             pts.extend(chain if finger != "thumb" else chain[1:])
         # built as a mirror image (thumb on +y) for readable tables; flip to the right hand
@@ -110,11 +111,6 @@ class HumanHandModel:
 
 def _unit(v):
     return v / np.linalg.norm(v)
-
-
-def _rotate(v, axis, angle):
-    """Rodrigues rotation of vector ``v`` about unit ``axis``."""
-    return v * np.cos(angle) + np.cross(axis, v) * np.sin(angle) + axis * np.dot(axis, v) * (1 - np.cos(angle))
 
 
 def _posture(flex, abduct, opposition):

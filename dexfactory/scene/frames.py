@@ -81,6 +81,20 @@ def rotate(quat: np.ndarray, vec: np.ndarray) -> np.ndarray:
     return np.einsum("...ij,...j->...i", quat_to_mat(quat), np.asarray(vec, dtype=np.float64))
 
 
+def rotate_about(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
+    """One vector turned about a unit axis (Rodrigues' formula on the vector).
+
+    Args:
+      v: (3,) vector.
+      axis: (3,) unit axis.
+      angle: rad.
+
+    Returns:
+      (3,) rotated vector.
+    """
+    return v * np.cos(angle) + np.cross(axis, v) * np.sin(angle) + axis * np.dot(axis, v) * (1 - np.cos(angle))
+
+
 def quat_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Shortest-arc rotation (4,) taking direction ``a`` (3,) onto direction ``b`` (3,).
 
