@@ -43,3 +43,14 @@ def test_stage_one_qp_friction_follows_the_protocol():
     _, high = _accept(out, mask, cfg, ValidationProtocol().physics.qp_friction())
     _, low = _accept(out, mask, cfg, (0.05, 0.0))
     assert np.all(low >= high - 1e-6) and np.any(low > high + 1e-3)
+
+
+def test_an_old_per_stage_friction_points_at_the_protocol(tmp_path):
+    import pytest
+
+    from dexfactory.errors import ConfigError
+
+    path = tmp_path / "old.yaml"
+    path.write_text("refine:\n  friction: 0.5\n")
+    with pytest.raises(ConfigError, match=r"old.yaml.*protocol.physics.friction"):
+        load_config(path)

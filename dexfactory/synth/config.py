@@ -145,6 +145,10 @@ class SynthConfig(_Strict):
             value = value.model_dump(exclude_unset=True) if isinstance(value, pydantic.BaseModel) else value
             return value or {}
 
+        for section, key in (("align", "qp_friction"), ("align", "qp_torsional"), ("refine", "friction")):
+            if isinstance(data.get(section), dict) and key in data[section]:
+                raise ValueError(f"'{section}.{key}' moved to 'protocol.physics.friction' (sliding, torsional, "
+                                 "rolling): one friction for every stage")
         mjx = data.get("engine") == "mjx"
         if mjx:
             data = {**MJX_SIZING, **data}
