@@ -20,35 +20,10 @@ import numpy as np
 import pydantic
 
 from dexfactory.errors import SimulationError
+from dexfactory.protocol import PhysicsOptions  # noqa: F401  (the protocol's physics; re-exported)
 
 COLLIDER_GROUP = 3
 TABLE_HALF_SIZE = (0.4, 0.4, 0.02)
-
-
-class PhysicsOptions(pydantic.BaseModel):
-    """Physics of the validation protocol (DESIGN.md; Dexonomy / DexGraspBench referee)."""
-
-    model_config = pydantic.ConfigDict(extra="forbid")
-    timestep: float = 0.004
-    gravity: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    integrator: Literal["implicitfast", "euler", "rk4", "implicit"] = "implicitfast"
-    cone: Literal["elliptic", "pyramidal"] = "elliptic"
-    impratio: float = 10.0
-    solver: Literal["newton", "cg"] = "newton"
-    # Newton stops early once converged; fewer than ~100 iterations leaves elliptic cones with
-    # impratio 10 unconverged and ejects grasped objects (seen at 20/10: objects leaving at 400 m/s).
-    iterations: int = 100
-    ls_iterations: int = 50
-    condim: int = 4
-    friction: tuple[float, float, float] = (0.6, 0.02, 0.0001)  # sliding, torsional, rolling
-    # Contact softness of hand-object pairs, as Dexonomy's hand (solref time constant raised to
-    # 2*dt, the value MuJoCo would clamp 0.005 to at dt = 4 ms).
-    solref: tuple[float, float] = (0.008, 1.0)
-    solimp: tuple[float, float, float, float, float] = (0.5, 0.99, 0.0001, 0.5, 2.0)
-    object_mass: float = 0.1
-    # The weld that roots the hand on its mocap body: as stiff as the time step allows.
-    root_solref: tuple[float, float] = (0.008, 1.0)
-    root_solimp: tuple[float, float, float, float, float] = (0.99, 0.999, 0.0001, 0.5, 2.0)
 
 
 _INTEGRATORS = {
@@ -92,6 +67,14 @@ class Scene:
         return int(self.hand_qpos_adr.shape[0])
 
     def body_id(self, name: str) -> int:
+        """The id of a body of the scene.
+
+        Args:
+          name: a body name of the compiled model.
+
+        Returns:
+          Its body id.
+        """
         i = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
         if i < 0:
             raise KeyError(f"body {name!r} not in the assembled scene")
@@ -111,6 +94,16 @@ class Scene:
         Poses broadcast against the N rows. The hand root defaults to the world origin, where
         the mocap body starts; a root placed elsewhere needs the same mocap pose
         (``State.initial(..., mocap_pos=root_pos, mocap_quat=root_quat)``).
+
+        Args:
+          hand_q: (N, dof) hand joint positions, ``hand.yaml`` order.
+          object_pos: (3,) or (N, 3) object position (free object only).
+          object_quat: (4,) or (N, 4) wxyz object orientation.
+          root_pos: (3,) or (N, 3) hand root position.
+          root_quat: (4,) or (N, 4) wxyz hand root orientation.
+
+        Returns:
+          (N, nq) qpos rows.
         """
         hand_q = np.atleast_2d(np.asarray(hand_q, dtype=float))
         qpos = np.tile(self.model.qpos0, (hand_q.shape[0], 1))
@@ -152,7 +145,22 @@ def assemble(
     """Build one model: mocap-rooted ``hand``, ``obj`` (scaled by ``scale``), optional table.
 
     ``object_joint="fixed"`` welds the object to the world (stage-2 refinement holds it still).
-    ``object_mass`` defaults to the protocol's 0.1 kg; pass ``obj.mass`` for real masses.
+    ``object_mass`` defaults to the protocol's; pass ``obj.mass`` for real masses.
+
+    Args:
+      hand: a ``dexfactory.scene.hands.Hand``.
+      obj: an ``ObjectAsset``.
+      scale: uniform object scale.
+      table: add the table box (top at z = 0) and object-table pairs.
+      object_joint: ``"free"`` (a free joint) or ``"fixed"`` (welded to the world).
+      physics: the protocol's :class:`PhysicsOptions` (default: ``dexfactory.protocol``'s).
+      object_mass: object mass, kg (default ``physics.object_mass``).
+
+    Returns:
+      A :class:`Scene`: the compiled model and the indices engines and tests use.
+
+    Raises:
+      SimulationError: the hand has no colliders, or the model does not compile.
     """
     physics = physics or PhysicsOptions()
     spec = hand.spec()

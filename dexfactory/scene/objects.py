@@ -44,10 +44,10 @@ from scipy.spatial import ConvexHull, QhullError
 
 from dexfactory import resources
 from dexfactory.scene.frames import quat_to_mat
+from dexfactory.scene.geometry import KIND_CODES, MAX_HULL_VERTICES, hull_data, local_signed_distance, pad_parts
 from dexfactory.errors import AssetError, ConfigError, UnknownNameError
 from dexfactory.yamlconfig import format_validation_error, read_yaml
 
-MAX_HULL_VERTICES = 64
 # Hull sizes: MJX-JAX collides convex pairs with a separating-axis test whose cost grows with
 # vertices and faces (< 32 vertices advised convex-vs-convex, and MJX treats boxes as meshes),
 # and it subsamples hull faces of more than 20 vertices (mjx/_src/mesh.py
@@ -57,7 +57,6 @@ DEFAULT_CYLINDER_SEGMENTS = 16
 ELLIPSOID_SEGMENTS = 8
 ELLIPSOID_RINGS = 5
 
-KIND_CODES = {"sphere": 0, "box": 1, "capsule": 2, "mesh": 3}
 COLLIDER_GROUP = 3
 
 CATEGORY_RGBA = {
@@ -81,7 +80,16 @@ DEFAULT_RGBA = (0.6, 0.6, 0.6, 1.0)
 
 
 def cylinder_vertices(radius: float, half_height: float, segments: int = DEFAULT_CYLINDER_SEGMENTS) -> np.ndarray:
-    """Vertices (2*segments, 3) of a prism inscribed in a z-axis cylinder (first at +x)."""
+    """Vertices (2*segments, 3) of a prism inscribed in a z-axis cylinder (first at +x).
+
+    Args:
+      radius: m.
+      half_height: m.
+      segments: vertices per ring.
+
+    Returns:
+      (2 * segments, 3) vertices.
+    """
     phi = 2 * np.pi * np.arange(segments) / segments
     ring = np.stack([radius * np.cos(phi), radius * np.sin(phi)], -1)
     return np.concatenate(
@@ -96,6 +104,14 @@ def ellipsoid_vertices(radii, segments: int = ELLIPSOID_SEGMENTS, rings: int = E
     the middle ring is the (unturned) equator, so with ``segments`` divisible by 4 it and the
     poles touch the ellipsoid's bounding box. The polytope is inscribed: 8 x 5 keeps 86% of
     the volume (the mass is still exact, densities follow the hull volume).
+
+    Args:
+      radii: (3,) semi-axes, m.
+      segments: vertices per ring.
+      rings: latitude rings.
+
+    Returns:
+      (segments * rings + 2, 3) vertices.
     """
     radii = np.asarray(radii, dtype=float)
     theta = np.pi * np.arange(1, rings + 1) / (rings + 1)
@@ -106,32 +122,6 @@ def ellipsoid_vertices(radii, segments: int = ELLIPSOID_SEGMENTS, rings: int = E
     ring_pts = np.stack([st * np.cos(phi), st * np.sin(phi), np.broadcast_to(ct, phi.shape)], -1).reshape(-1, 3)
     unit = np.concatenate([[[0.0, 0.0, 1.0]], ring_pts, [[0.0, 0.0, -1.0]]])
     return unit * radii
-
-
-def _hull(vertices: np.ndarray) -> ConvexHull:
-    return ConvexHull(np.asarray(vertices, dtype=float))
-
-
-@functools.lru_cache(maxsize=4096)
-def _hull_cached(key: bytes, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, float, float]:
-    """(planes (F, 4) deduplicated, triangles (T, 3, 3), triangle normals (T, 3), area, volume)."""
-    verts = np.frombuffer(key, dtype=float).reshape(n, 3)
-    hull = _hull(verts)
-    eq = hull.equations  # (T, 4): n . x + offset <= 0 inside, n outward unit
-    planes = np.column_stack([eq[:, :3], -eq[:, 3]])  # n . x - d <= 0 inside
-    # qhull triangulates facets; coplanar triangles give the same plane, keep one of each.
-    _, keep = np.unique(np.round(planes, 9), axis=0, return_index=True)
-    planes = planes[np.sort(keep)]
-    tris, normals = verts[hull.simplices], eq[:, :3].copy()
-    for arr in (planes, tris, normals):  # cached and shared: keep callers from editing them
-        arr.flags.writeable = False
-    return planes, tris, normals, float(hull.area), float(hull.volume)
-
-
-def hull_data(vertices: np.ndarray):
-    """Planes, triangles, outward triangle normals, area and volume of a convex vertex set."""
-    v = np.ascontiguousarray(vertices, dtype=float)
-    return _hull_cached(v.tobytes(), v.shape[0])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -175,7 +165,11 @@ class Part:
         return quat_to_mat(self.quat)
 
     def volume(self) -> float:
-        """Volume of the unscaled part (m^3), as MuJoCo computes it for the geom."""
+        """Volume of the unscaled part (m^3), as MuJoCo computes it for the geom.
+
+        Returns:
+          Volume, m^3.
+        """
         if self.kind == "sphere":
             return 4.0 / 3.0 * np.pi * self.size[0] ** 3
         if self.kind == "box":
@@ -186,7 +180,11 @@ class Part:
         return hull_data(self.vertices)[4]
 
     def area(self) -> float:
-        """Surface area of the unscaled part (m^2)."""
+        """Surface area of the unscaled part (m^2).
+
+        Returns:
+          Area, m^2.
+        """
         if self.kind == "sphere":
             return 4.0 * np.pi * self.size[0] ** 2
         if self.kind == "box":
@@ -198,30 +196,39 @@ class Part:
         return hull_data(self.vertices)[3]
 
     def local_signed_distance(self, p: np.ndarray) -> np.ndarray:
-        """Signed distance of points (N, 3) given in the part frame (> 0 outside)."""
-        if self.kind == "sphere":
-            return np.linalg.norm(p, axis=-1) - self.size[0]
-        if self.kind == "box":
-            q = np.abs(p) - self.size[:3]
-            outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-            return outside + np.minimum(q.max(axis=-1), 0.0)
-        if self.kind == "capsule":
-            r, h = self.size[:2]
-            q = p.copy()
-            q[:, 2] -= np.clip(p[:, 2], -h, h)
-            return np.linalg.norm(q, axis=-1) - r
-        # Convex hull: max over face planes. Exact inside and straight out of a face; a lower
-        # bound of the true distance outside near edges/corners (cheap and JAX-friendly).
-        planes = hull_data(self.vertices)[0]
-        return (p @ planes[:, :3].T - planes[:, 3]).max(axis=-1)
+        """Signed distance of points (N, 3) given in the part frame (> 0 outside).
+
+        Args:
+          p: (N, 3) part-frame points.
+
+        Returns:
+          (N,) distances, :func:`dexfactory.scene.geometry.local_signed_distance`.
+        """
+        planes = hull_data(self.vertices)[0] if self.kind == "mesh" else None
+        return local_signed_distance(self.kind, self.size, p, planes)
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
-        """Signed distance of object-frame points (N, 3) to this (unscaled) part."""
+        """Signed distance of object-frame points (N, 3) to this (unscaled) part.
+
+        Args:
+          points: (N, 3) object-frame points.
+
+        Returns:
+          (N,) distances (> 0 outside), from the geometry kernel.
+        """
         local = (np.asarray(points, dtype=float) - self.pos) @ self.rotation
         return self.local_signed_distance(local)
 
     def sample_local(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """``n`` area-uniform points on the part surface and their outward normals (part frame)."""
+        """``n`` area-uniform points on the part surface and their outward normals (part frame).
+
+        Args:
+          n: number of samples.
+          rng: the generator.
+
+        Returns:
+          ``(points (n, 3), normals (n, 3))`` in the part frame.
+        """
         if self.kind == "sphere":
             nrm = rng.normal(size=(n, 3))
             nrm /= np.linalg.norm(nrm, axis=1, keepdims=True)
@@ -260,7 +267,11 @@ class Part:
         return pts, tri_n[idx]
 
     def local_trimesh(self) -> _trimesh.Trimesh:
-        """A triangle mesh of the part in its own frame (spheres/capsules tessellated)."""
+        """A triangle mesh of the part in its own frame (spheres/capsules tessellated).
+
+        Returns:
+          A ``trimesh.Trimesh`` in the part frame.
+        """
         if self.kind == "sphere":
             return _trimesh.creation.icosphere(subdivisions=3, radius=self.size[0])
         if self.kind == "box":
@@ -302,6 +313,16 @@ class ObjectAsset:
         Geoms are named ``<prefix>_geom<i>`` (meshes ``<prefix>_mesh<i>``), sit in group 3 with
         ``contype=0 conaffinity=0`` (the assembly declares explicit pairs), and share one
         density chosen so the body's mass equals ``mass`` (default: the asset's mass).
+
+        Args:
+          spec: the ``mujoco.MjSpec`` being built.
+          body: the ``MjsBody`` the geoms go on.
+          scale: uniform scale.
+          name_prefix: geom and mesh name prefix.
+          mass: body mass, kg (default: the asset's).
+
+        Returns:
+          The added ``MjsGeom`` list, in part order.
         """
         scale = _check_scale(scale)
         target = self.mass if mass is None else float(mass)
@@ -343,7 +364,14 @@ class ObjectAsset:
     # -- meshes and samples ------------------------------------------------------------------
 
     def trimesh(self, scale: float = 1.0) -> _trimesh.Trimesh:
-        """All parts as one triangle mesh (parts concatenated, overlaps not removed)."""
+        """All parts as one triangle mesh (parts concatenated, overlaps not removed).
+
+        Args:
+          scale: uniform scale.
+
+        Returns:
+          A ``trimesh.Trimesh`` in the object frame.
+        """
         scale = _check_scale(scale)
         meshes = []
         for part in self.parts:
@@ -358,7 +386,14 @@ class ObjectAsset:
         return mesh
 
     def bounds(self, scale: float = 1.0) -> np.ndarray:
-        """Axis-aligned bounds (2, 3) of the exact collider geometry in the object frame."""
+        """Axis-aligned bounds (2, 3) of the exact collider geometry in the object frame.
+
+        Args:
+          scale: uniform scale.
+
+        Returns:
+          (2, 3) ``[min, max]`` corners, m.
+        """
         lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
         for part in self.parts:
             rot = part.rotation
@@ -377,7 +412,14 @@ class ObjectAsset:
         return np.stack([lo, hi]) * _check_scale(scale)
 
     def extent(self, scale: float = 1.0) -> float:
-        """Largest edge of the collider bounding box (compare with ``nominal_size``)."""
+        """Largest edge of the collider bounding box (compare with ``nominal_size``).
+
+        Args:
+          scale: uniform scale.
+
+        Returns:
+          The edge length, m.
+        """
         b = self.bounds(scale)
         return float((b[1] - b[0]).max())
 
@@ -386,6 +428,17 @@ class ObjectAsset:
 
         Each part is sampled in proportion to its area; samples lying inside another part
         (hidden surface of the union) are dropped and resampled.
+
+        Args:
+          n: number of samples.
+          rng: the generator.
+          scale: uniform scale.
+
+        Returns:
+          ``(points (n, 3), normals (n, 3))`` in the object frame.
+
+        Raises:
+          AssetError: the outer surface cannot be sampled (every part hidden inside others).
         """
         scale = _check_scale(scale)
         if n <= 0:
@@ -422,66 +475,31 @@ class ObjectAsset:
 
         Minimum over parts of each part's distance: analytic for sphere/box/capsule, the
         half-space maximum for convex meshes.
+
+        Args:
+          points: (N, 3) object-frame points (scaled frame).
+          scale: uniform scale.
+
+        Returns:
+          (N,) distances, m (:func:`dexfactory.scene.geometry.local_signed_distance` per part).
         """
         scale = _check_scale(scale)
         pts = np.asarray(points, dtype=float).reshape(-1, 3) / scale
         return np.min([p.signed_distance(pts) for p in self.parts], axis=0) * scale
 
     def parts_arrays(self, scale: float = 1.0, max_parts: int | None = None, max_planes: int | None = None) -> dict[str, np.ndarray]:
-        """Fixed-shape padded arrays of the scaled parts, for JAX ports of the distance.
+        """Fixed-shape padded arrays of the scaled parts (the kernel's layout, for JAX ports).
 
-        Layout (P = ``max_parts`` or the part count, F = ``max_planes`` or the largest plane
-        count, V = 64):
+        Args:
+          scale: uniform object scale.
+          max_parts: P, pad to this many parts (default: the part count).
+          max_planes: F, pad to this many planes (default: the largest plane count).
 
-        - ``kind`` (P,) int32: 0 sphere, 1 box, 2 capsule, 3 mesh, -1 padding
-        - ``valid`` (P,) bool: False for padding parts
-        - ``size`` (P, 3): sphere (r, 0, 0), box half-extents, capsule (r, half_length, 0), mesh 0
-        - ``pos`` (P, 3), ``quat`` (P, 4) wxyz: part frame in the object frame (padding identity)
-        - ``planes`` (P, F, 4): mesh face planes (nx, ny, nz, d) in the part frame, inside where
-          n . x - d <= 0; padding rows are (0, 0, 0, 1e9) so they never win a max
-        - ``vertices`` (P, V, 3): mesh vertices in the part frame, padded by repeating the first
-          vertex (support-function safe); zeros for non-mesh parts
-        - ``n_vertices`` (P,) int32
-
-        Distance of a part-frame point x: sphere |x| - r; box the usual box SDF; capsule
-        |x - (0, 0, clip(x_z, -h, h))| - r; mesh max_f (n_f . x - d_f). Object distance: min
-        over valid parts.
+        Returns:
+          :func:`dexfactory.scene.geometry.pad_parts` of the parts (its docstring gives the
+          layout and the distance it encodes).
         """
-        scale = _check_scale(scale)
-        n_parts = len(self.parts)
-        P = n_parts if max_parts is None else int(max_parts)
-        if P < n_parts:
-            raise ValueError(f"object '{self.id}' has {n_parts} parts, more than max_parts={P}")
-        planes_list = [hull_data(p.vertices)[0] if p.kind == "mesh" else np.zeros((0, 4)) for p in self.parts]
-        F_needed = max([len(pl) for pl in planes_list] + [1])
-        F = F_needed if max_planes is None else int(max_planes)
-        if F < F_needed:
-            raise ValueError(f"object '{self.id}' has a part with {F_needed} planes, more than max_planes={F}")
-        out = {
-            "kind": np.full(P, -1, np.int32),
-            "valid": np.zeros(P, bool),
-            "size": np.zeros((P, 3)),
-            "pos": np.zeros((P, 3)),
-            "quat": np.tile([1.0, 0.0, 0.0, 0.0], (P, 1)),
-            "planes": np.tile([0.0, 0.0, 0.0, 1e9], (P, F, 1)),
-            "vertices": np.zeros((P, MAX_HULL_VERTICES, 3)),
-            "n_vertices": np.zeros(P, np.int32),
-        }
-        for i, (part, planes) in enumerate(zip(self.parts, planes_list)):
-            out["kind"][i] = KIND_CODES[part.kind]
-            out["valid"][i] = True
-            out["pos"][i] = part.pos * scale
-            out["quat"][i] = part.quat
-            if part.kind == "mesh":
-                out["planes"][i, : len(planes), :3] = planes[:, :3]
-                out["planes"][i, : len(planes), 3] = planes[:, 3] * scale
-                v = part.vertices * scale
-                out["vertices"][i] = v[0]
-                out["vertices"][i, : len(v)] = v
-                out["n_vertices"][i] = len(v)
-            else:
-                out["size"][i, : len(part.size)] = np.asarray(part.size) * scale
-        return out
+        return pad_parts(self.parts, _check_scale(scale), max_parts, max_planes, name=self.id)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -575,7 +593,7 @@ def _build_part(cfg: PartConfig, base_dir: Path, where: str, field: str) -> Part
         except AssetError as exc:
             raise AssetError(f"{where}: field '{field}.file': {exc}") from exc
     try:
-        hull = _hull(verts)
+        hull = ConvexHull(np.asarray(verts, dtype=float))
     except (QhullError, ValueError) as exc:
         raise ConfigError(f"{where}: field '{field}': the mesh vertices span no volume (flat or too few points); fix the part") from exc
     verts = verts[hull.vertices]  # keep hull vertices only, so the part is exactly what MuJoCo collides
@@ -610,7 +628,17 @@ def _load_cached(path: Path, mtime_ns: int) -> tuple[ObjectAsset, ...]:
 
 
 def load_object_set(name_or_path: str | Path = "household") -> list[ObjectAsset]:
-    """Load an object set by name (``scenes/objects/<name>.yaml``) or from a YAML path."""
+    """Load an object set by name (``scenes/objects/<name>.yaml``) or from a YAML path.
+
+    Args:
+      name_or_path: a shipped set's name or a YAML path.
+
+    Returns:
+      The set's :class:`ObjectAsset` list (cached per file and mtime).
+
+    Raises:
+      UnknownNameError: no such set; ConfigError: invalid YAML (file, object and field named).
+    """
     path = resources.resolve("scenes", name_or_path, subdir="objects")
     if path.is_dir():
         raise ConfigError(f"{path}: is a directory; pass an object-set YAML file")
@@ -618,13 +646,28 @@ def load_object_set(name_or_path: str | Path = "household") -> list[ObjectAsset]
 
 
 def list_object_sets() -> list[str]:
-    """Names of the object sets shipped in ``scenes/objects/``."""
+    """Names of the object sets shipped in ``scenes/objects/``.
+
+    Returns:
+      Sorted set names.
+    """
     base = resources.tree("scenes") / "objects"
     return sorted(p.stem for p in base.glob("*.yaml"))
 
 
 def get_object(object_id: str, set: str | Path = "household") -> ObjectAsset:  # noqa: A002 (API name)
-    """One object of a set by id; :class:`UnknownNameError` lists the known ids."""
+    """One object of a set by id; :class:`UnknownNameError` lists the known ids.
+
+    Args:
+      object_id: the object's id.
+      set: the object set's name or path.
+
+    Returns:
+      The :class:`ObjectAsset`.
+
+    Raises:
+      UnknownNameError: no such id in the set.
+    """
     objects = load_object_set(set)
     for obj in objects:
         if obj.id == object_id:

@@ -39,6 +39,14 @@ class CpuBackend:
         params: WorldParams | None = None,
         record: tuple[str, ...] = ("qpos",),
     ) -> Rollout:
+        """Run ``schedule`` from ``state`` on ``mujoco.batch``, ``nthread`` threads.
+
+        Args:
+          scene, schedule, state, params, record: as :meth:`dexfactory.sim.Backend.run`.
+
+        Returns:
+          A ``Rollout`` (records, final state, diverged worlds).
+        """
         check_schedule(scene, schedule, state)
         m = scene.model
         w = state.n_worlds

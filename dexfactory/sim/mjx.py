@@ -38,7 +38,7 @@ def _mjx():
 
 # Model arrays that change with an object's scale, but not their shapes. MJX keeps every
 # numpy field of its Model in the pytree's treedef, so each (object, scale) scene would be a
-# new compile of every phase (15-38 s a scene on an H200, whatever the batch). As pytree
+# new compile of every phase (tens of seconds a scene, whatever the batch). As pytree
 # leaves they are arguments instead: all scales of an object share one compile. MJX-Warp only
 # hands these arrays to its kernels (checked: same rollouts as the static model, to the bit);
 # MJX-JAX reads mesh data at trace time, so it keeps them static. (mujoco-mjx 4.1 added the
@@ -81,7 +81,14 @@ def _leaf_model_types():
 
 
 def scale_arrays_as_leaves(mx):
-    """``mx`` (an MJX-Warp Model) with ``SCALE_ARRAYS`` as pytree leaves (see there)."""
+    """``mx`` (an MJX-Warp Model) with ``SCALE_ARRAYS`` as pytree leaves (see there).
+
+    Args:
+      mx: an MJX-Warp ``Model``.
+
+    Returns:
+      The same model as the leaf-annotated subclass.
+    """
     model_cls, impl_cls = _leaf_model_types()
 
     def fields(obj, lifted):
@@ -93,6 +100,11 @@ def scale_arrays_as_leaves(mx):
 
 
 def warp_available() -> bool:
+    """Whether MJX-Warp can run here.
+
+    Returns:
+      True when ``warp`` (warp-lang) imports.
+    """
     return importlib.util.find_spec("warp") is not None
 
 
@@ -103,6 +115,12 @@ def data_axes(d):
     ``_impl.cdof_tri_col``) once for all worlds; they must enter and leave ``vmap`` unbatched.
     Which ones is MJX-Warp's own table (``mjx.warp.types._BATCH_DIM``/``_NDIM``, read through
     its ``ffi._get_mapping_from_tree_path``: private, but the only place it is written down).
+
+    Args:
+      d: an ``mjx.Data`` (batched).
+
+    Returns:
+      A pytree like ``d`` of vmap axes (0 or None).
     """
     if getattr(d, "impl", None) is None or str(getattr(d.impl, "value", d.impl)).lower() != "warp":
         return jax.tree.map(lambda _: 0, d)
@@ -200,9 +218,9 @@ class MjxBackend:
 
         MJX-Warp's FFI calls run as graphs that Warp captures and keeps (up to 32 per call
         site, keyed by buffer addresses), each holding its own scratch memory; the CCD's EPA
-        buffers alone are ~5 KB per slot, 9 GB for a bottle scene at 29K worlds. Graphs left
-        from earlier chunks filled an H100 mid-job (an allocation in the convex narrowphase
-        failed); re-capturing costs far less than a compile.
+        buffers alone take gigabytes at tens of thousands of worlds. Graphs left from earlier
+        chunks can fill a GPU mid-job (docs/architecture.md, tuning notes); re-capturing costs
+        far less than a compile.
         """
         if self.impl != "warp" or key == self._graph_key:
             return
@@ -253,6 +271,12 @@ class MjxBackend:
         Worlds that overflowed MJX-Warp's tight contact or constraint buffers are run again
         with roomy ones (see ``_pool_sizes``); a world that overflows those too is reported
         diverged: its physics dropped contacts.
+
+        Args:
+          scene, schedule, state, params, record: as :meth:`dexfactory.sim.Backend.run`.
+
+        Returns:
+          A ``Rollout`` (records, final state, diverged worlds).
         """
         check_schedule(scene, schedule, state)
         out = self._run_padded(scene, schedule, state, params, record, roomy=False)
@@ -350,8 +374,8 @@ def _device_world_fields(scene, params: WorldParams | None) -> dict:
     if (table == table[0]).all():  # one physics for all worlds (no randomisation): skip the sort
         first, inverse = np.zeros(1, dtype=int), np.zeros(len(table), dtype=int)
     else:
-        # Rows as one opaque value each: a 1-D sort, 4x faster than np.unique(axis=0) on
-        # 74K worlds (24 vs 95 ms), and this runs for every push interval of a chunk.
+        # Rows as one opaque value each: a 1-D sort, several times faster than
+        # np.unique(axis=0), and this runs for every push interval of a chunk.
         rows = np.ascontiguousarray(table).view(np.dtype((np.void, table.dtype.itemsize * table.shape[1])))
         _, first, inverse = np.unique(rows.ravel(), return_index=True, return_inverse=True)
     # The distinct rows padded to a bucket size, so the gather compiles a handful of shapes.

@@ -30,14 +30,14 @@ import jax.numpy as jnp
 import numpy as np
 
 from dexfactory.errors import AssetError, DexfactoryError
+from dexfactory.scene.frames import quat_to_mat_jax
 from dexfactory.tactile.config import TactileConfig
 from dexfactory.tactile.geometry import ObjectArrays
 
 #: Stand-in for an infinite ray parameter (m); finite so that 0 * BIG stays 0.
 BIG = 1.0e6
 #: Taxels (worlds x sensors x H x W) rendered per device call; larger batches are split so that
-#: device memory stays bounded (2^28: 116k worlds of 3 sensors at 32x24, 1,165 at 320x240; on
-#: one H100 a 262,144-world batch at 32x24 in one call ran out of memory).
+#: device memory stays bounded (2^28: 116k worlds of 3 sensors at 32x24, 1,165 at 320x240).
 MAX_TAXELS_PER_CALL = 2**28
 #: Below this |cos| a ray counts as parallel to a plane / axis.
 PARALLEL_EPS = 1.0e-9
@@ -53,26 +53,17 @@ class TactileFrame(NamedTuple):
     in_contact: jax.Array  # (..., S) bool, any taxel in contact
 
     def numpy(self) -> "TactileFrame":
-        """The same frame as numpy arrays (for storage, plotting)."""
+        """The same frame as numpy arrays (for storage, plotting).
+
+        Returns:
+          A :class:`TactileFrame` of numpy arrays.
+        """
         return TactileFrame(*(np.asarray(a) for a in self))
 
 
 # ---------------------------------------------------------------------------------------------
 # Small JAX geometry helpers
 # ---------------------------------------------------------------------------------------------
-
-
-def _quat_to_mat(q: jax.Array) -> jax.Array:
-    q = q / jnp.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return jnp.stack(
-        [
-            jnp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            jnp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            jnp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
 
 
 def _safe_inv(v: jax.Array) -> tuple[jax.Array, jax.Array]:
@@ -125,7 +116,7 @@ def _to_part(line: _Line, pos: jax.Array, quat: jax.Array):
     the per-coordinate maps are plain broadcast sums: everything downstream is elementwise, so
     XLA fuses a part's intersection into one pass with no per-taxel 3-vectors in memory.
     """
-    rot = _quat_to_mat(quat)  # (P,3,3), part -> object
+    rot = quat_to_mat_jax(quat)  # (P,3,3), part -> object
     o0 = _dot("sk,pkj->spj", line.o0, rot) - _dot("pk,pkj->pj", pos, rot)[None]
     ax = _dot("sk,pkj->spj", line.ax, rot)
     ay = _dot("sk,pkj->spj", line.ay, rot)
@@ -245,9 +236,24 @@ def depth_world(pad_pos, pad_quat, pad_size, thickness, obj_pos, obj_quat, array
     """Depth maps (S, H, W) of one world; see the module docstring for the model.
 
     ``surface_offset`` (m) moves the undeformed gel surface out along the pad normal.
+
+    Args:
+      pad_pos: (S, 3) pad centres, world frame.
+      pad_quat: (S, 4) wxyz.
+      pad_size: (S, 2) m.
+      thickness: (S,) gel thickness, m.
+      obj_pos: (3,) object position.
+      obj_quat: (4,) object orientation.
+      arrays: the object's :class:`ObjectArrays`.
+      width: W taxels.
+      height: H taxels.
+      surface_offset: m.
+
+    Returns:
+      (S, H, W) depth maps, m.
     """
-    pad_rot = _quat_to_mat(pad_quat)  # (S,3,3) pad -> world
-    obj_rot = _quat_to_mat(obj_quat)  # (3,3) object -> world
+    pad_rot = quat_to_mat_jax(pad_quat)  # (S,3,3) pad -> world
+    obj_rot = quat_to_mat_jax(obj_quat)  # (3,3) object -> world
     axes = _dot("kj,skc->sjc", obj_rot, pad_rot)  # pad axes (columns) in the object frame
     ax, ay, u = axes[..., 0], axes[..., 1], axes[..., 2]
     o0 = _dot("sk,kj->sj", pad_pos - obj_pos, obj_rot) + surface_offset * u  # (S,3) gel surface centre
@@ -271,7 +277,17 @@ def depth_world(pad_pos, pad_quat, pad_size, thickness, obj_pos, obj_quat, array
 
 
 def summarize(depth, pad_size, contact_threshold, stiffness) -> TactileFrame:
-    """Contact map, force and centroid from depth maps (..., S, H, W) of pads sized (..., S, 2)."""
+    """Contact map, force and centroid from depth maps (..., S, H, W) of pads sized (..., S, 2).
+
+    Args:
+      depth: (..., S, H, W) m.
+      pad_size: (..., S, 2) m.
+      contact_threshold: m.
+      stiffness: N/m^3 (force per taxel area and depth).
+
+    Returns:
+      A :class:`TactileFrame`.
+    """
     depth = jnp.asarray(depth, jnp.float32)
     pad_size = jnp.asarray(pad_size, jnp.float32)
     height, width = depth.shape[-2:]
@@ -340,6 +356,22 @@ def render_batch(
     object body pose; ``object_arrays`` from :func:`geometry.object_arrays` (shared by all
     worlds) or :func:`geometry.stack_object_arrays` (one object per world). ``pad_size`` (S,2)
     and ``thickness`` (S,) default to the config's.
+
+    Args:
+      pad_pos: (B, S, 3).
+      pad_quat: (B, S, 4).
+      obj_pos: (B, 3).
+      obj_quat: (B, 4).
+      object_arrays: one object's or a (B,)-stacked :class:`ObjectArrays`.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      pad_size: (S, 2) m.
+      thickness: (S,) m.
+
+    Returns:
+      A :class:`TactileFrame` with a leading (B,) axis.
+
+    Raises:
+      AssetError: ``object_arrays`` is not an :class:`ObjectArrays`.
     """
     config = config or TactileConfig()
     pad_pos = jnp.asarray(pad_pos, jnp.float32)
@@ -385,7 +417,15 @@ def render_batch(
 
 
 def to_uint8(depth, config: TactileConfig | None = None) -> np.ndarray:
-    """Depth (..., H, W) in m -> uint8, 0 = no indentation, 255 = the full pad thickness."""
+    """Depth (..., H, W) in m -> uint8, 0 = no indentation, 255 = the full pad thickness.
+
+    Args:
+      depth: (..., H, W) m.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+
+    Returns:
+      (..., H, W) uint8.
+    """
     config = config or TactileConfig()
     scaled = np.asarray(depth, np.float64) / config.thickness * 255.0
     return np.clip(np.rint(np.nan_to_num(scaled, nan=0.0)), 0, 255).astype(np.uint8)
@@ -408,6 +448,14 @@ def to_rgb(depth, config: TactileConfig | None = None, *, pad_size=None) -> np.n
     (taxel pitch from ``pad_size``, default the config's). Each colour channel is lit by one
     grazing LED, so slopes facing an LED brighten that colour and the contact patch shows the
     rainbow rim of a GelSight image; indentation darkens slightly with depth.
+
+    Args:
+      depth: (..., H, W) m.
+      config: grid, threshold and stiffness (default ``TactileConfig()``).
+      pad_size: (2,) pad extent, m.
+
+    Returns:
+      (..., H, W, 3) uint8.
     """
     config = config or TactileConfig()
     depth = np.nan_to_num(np.asarray(depth, np.float64), nan=0.0)

@@ -22,56 +22,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pydantic
 
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
-from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
+from dexfactory.protocol import ValidationProtocol
+from dexfactory.scene.assemble import Scene, assemble
 from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
-from dexfactory.sim import Phase, Schedule, State, make_backend
+from dexfactory.sim import Backend, Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
 DIRECTION_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
-
-
-class ValidationProtocol(pydantic.BaseModel):
-    """Numbers of the disturbance test (defaults: DESIGN.md, after DexGraspBench)."""
-
-    model_config = pydantic.ConfigDict(extra="forbid")
-    physics: PhysicsOptions = PhysicsOptions()
-    grasp_steps: int = 100  # pregrasp -> grasp, 0.4 s at dt = 4 ms
-    squeeze_steps: int = 100  # grasp -> squeeze, 0.4 s
-    # Push = object mass x this acceleration (DexGraspBench's 10 m): 1 N on the 0.1 kg protocol
-    # object, and proportionally more on a heavier (randomised) one.
-    push_accel: float = 10.0
-    push_steps: int = 500  # 2 s
-    check_every: int = 50  # 0.2 s
-    max_translation: float = 0.05  # m
-    max_rotation_deg: float = 15.0
-    hard: bool = False  # halves sliding friction, torsional x0.1 (Dexonomy's hard mode)
-    # Stop a push world once it failed (engines with cheap_resize); in a randomised replica,
-    # whose label alone is kept, stop its other five pushes too.
-    early_stop: bool = True
-    # ...and once it has settled (with early_stop). The pushes hold every input constant, so an
-    # object at rest stays at rest; held grasps mostly creep at a fraction of a mm/s instead.
-    # A world stops as passed after ``settle_checks`` checks in a row at which, over the last
-    # check interval, its object moved slower than ``settle_speed`` and turned slower than
-    # ``settle_spin_deg`` (and does so at that instant), moved no faster than in the interval
-    # before (creep that speeds up is a slip on its way), and its hand joints are still, and
-    # when creeping at those rates to the end of the push would keep it within the limits.
-    # Against the full 2 s on 1,434 quick-start grasps (3 worlds each): 1 of 4,302 labels
-    # differed and the test ran 55% of the steps (docs/architecture.md).
-    settle_stop: bool = True
-    settle_speed: float = 0.0003  # m/s
-    settle_spin_deg: float = 0.3  # deg/s
-    settle_joint_speed: float = 0.01  # rad/s, every hand joint (a closing finger changes the grip)
-    settle_checks: int = 2  # consecutive settled checks before a world stops
-
-    def effective_physics(self) -> PhysicsOptions:
-        if not self.hard:
-            return self.physics
-        f = self.physics.friction
-        return self.physics.model_copy(update={"friction": (f[0] * 0.5, f[1] * 0.1, f[2])})
 
 
 @dataclass
@@ -101,6 +61,14 @@ class Grasps:
         return self.root_pos.shape[0]
 
     def take(self, index) -> "Grasps":
+        """Rows of every field.
+
+        Args:
+          index: row indices or a boolean mask.
+
+        Returns:
+          A :class:`Grasps` of those rows.
+        """
         return Grasps(*(getattr(self, k)[index] for k in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")))
 
 
@@ -181,7 +149,7 @@ def run_disturbance(
     scene: Scene,
     grasps: Grasps,
     params: WorldParams,
-    backend,
+    backend: Backend,
     protocol: ValidationProtocol,
     label_only: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
@@ -192,6 +160,17 @@ def run_disturbance(
     ``label_only`` (W,) marks worlds of which only the pass/fail label is used (randomised
     replicas): with early stop, once one of their pushes fails the other five stop where they
     are, so their maxima are partial but their label is the full test's.
+
+    Args:
+      scene: the validation scene (free object, at the grasps' scale).
+      grasps: one row per world.
+      params: per-world physics (W rows).
+      backend: the engine (its declared ``cheap_resize`` / ``compact_below`` steer early stop).
+      protocol: the test's numbers.
+      label_only: (W,) bool, worlds whose label alone is kept.
+
+    Returns:
+      ``(max_translation (W, 6) m, max_rotation (W, 6) deg, physics steps)``.
     """
     w = len(grasps)
     qpos = scene.initial_qpos(grasps.pregrasp_q, root_pos=grasps.root_pos, root_quat=grasps.root_quat)
@@ -228,7 +207,7 @@ def run_disturbance(
         current = pushed.take(running)
         live = np.ones(running.size, dtype=bool)
         stop_with_sibling = np.zeros(w, dtype=bool) if label_only is None else np.asarray(label_only, bool)
-        compact_below = getattr(backend, "compact_below", 1.0)
+        compact_below = backend.compact_below
         settle = _SettleWatch(scene, pushed, protocol) if protocol.settle_stop else None
         for check in range(n_checks):
             if not live.any():
@@ -278,7 +257,7 @@ def disturbance_test(
     obj,
     grasps: Grasps,
     *,
-    engine="cpu",
+    engine: str | Backend = "cpu",
     replicas: int = 4,
     randomization="none",
     protocol: ValidationProtocol | None = None,
@@ -290,6 +269,20 @@ def disturbance_test(
     ``engine`` is ``"cpu"``, ``"mjx"`` or a backend from ``dexfactory.sim.make_backend``.
     ``randomization`` is a preset name/path/object; its ``object_scale`` range is ignored here
     (each grasp carries its own scale).
+
+    Args:
+      hand: the ``Hand``.
+      obj: the ``ObjectAsset``.
+      grasps: N grasps in the object frame.
+      engine: an engine name or a :class:`dexfactory.sim.Backend`.
+      replicas: K randomised worlds per grasp (0 when the preset varies nothing).
+      randomization: a preset name, path or ``RandomizationPreset``.
+      protocol: the test's numbers (default ``ValidationProtocol()``).
+      seed: seed of the randomised draws.
+      scene_cache: dict reused across calls for the assembled scenes.
+
+    Returns:
+      A :class:`ValidationResult`.
     """
     import time
 
@@ -343,8 +336,8 @@ def disturbance_test(
         rot_deg=rot,
         replica_success=rep_success,
         params=params_out,
-        engine=getattr(backend, "name", str(engine)),
+        engine=backend.name,
         steps=steps,
         seconds=time.perf_counter() - t0,
-        info={"impl": getattr(backend, "impl", None), "replicas": k},
+        info={"impl": backend.impl, "replicas": k},
     )

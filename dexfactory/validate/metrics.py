@@ -45,6 +45,11 @@ import jax.numpy as jnp
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
+from dexfactory.protocol import PhysicsOptions
+
+#: Default sliding friction of the metrics: the protocol's.
+PROTOCOL_MU = PhysicsOptions().friction[0]
+
 SIX_PUSHES = np.array(
     [[1, 0, 0, 0, 0, 0], [-1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, -1, 0, 0, 0, 0],
      [0, 0, 1, 0, 0, 0], [0, 0, -1, 0, 0, 0]],
@@ -186,13 +191,28 @@ def _flat_batch(points, normals, mask, centre, length_scale):
     return batch_shape, k, p, normals.reshape(-1, k, 3), msk, ls
 
 
-def qp_residual(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None,
+def qp_residual(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, centre=None,
                 length_scale=None, pushes=SIX_PUSHES, iters=400, per_push=False):
     """Worst-case friction-cone QP residual against unit pushes; batched over leading axes.
 
     ``points, normals (..., k, 3)``; returns ``(...)`` float (``(..., 6)`` with ``per_push``).
     0 = every push in ``pushes`` (default the six validation directions) can be cancelled by
     contact forces inside the friction cones; 1 = some push is untouched by any contact force.
+
+    Args:
+      points: (..., k, 3) contact points.
+      normals: (..., k, 3) unit normals into the object.
+      mu: sliding friction (default the protocol's).
+      torsional: torsional friction, m (0: none).
+      mask: (..., k) real contacts.
+      centre: (..., 3) where the pushes act (default the contacts' centroid).
+      length_scale: m turning torques into forces (default from the contacts' spread).
+      pushes: (P, 6) unit wrenches.
+      iters: FISTA iterations.
+      per_push: return each push's residual.
+
+    Returns:
+      (...) worst residuals in [0, 1], or (..., P) with ``per_push``.
     """
     batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
     res = _qp_residual_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional), ls,
@@ -213,7 +233,7 @@ def _balanced_batch(points, normals, mask, mu, torsional, floor, length_scale, s
     return jax.vmap(one)(points, normals, mask, length_scale)
 
 
-def balanced_contact_forces(points, normals, *, mu=0.6, torsional=0.0, normal_floor=1.0, mask=None,
+def balanced_contact_forces(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, normal_floor=1.0, mask=None,
                             centre=None, length_scale=None, iters=400):
     """BODex-style squeeze forces: min ||G f|| with every normal force >= ``normal_floor``.
 
@@ -221,6 +241,20 @@ def balanced_contact_forces(points, normals, *, mu=0.6, torsional=0.0, normal_fl
     hand applies to the object at each contact (hand frame = the frame of ``points``) and the
     residual is ``||G f|| / sum f_n`` (0 = the contacts squeeze the object in equilibrium). Use
     the forces for ``squeeze_q = q + K^-1 J^T f``.
+
+    Args:
+      points: (..., k, 3) contact points.
+      normals: (..., k, 3) unit normals into the object.
+      mu: sliding friction (default the protocol's).
+      torsional: torsional friction, m.
+      normal_floor: N, the least normal force per contact.
+      mask: (..., k) real contacts.
+      centre: (..., 3) torque reference point.
+      length_scale: m turning torques into forces.
+      iters: FISTA iterations.
+
+    Returns:
+      ``(forces (..., k, 3), moments (..., k), residual (...))``.
     """
     batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
     f, m, r = _balanced_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional),
@@ -230,7 +264,19 @@ def balanced_contact_forces(points, normals, *, mu=0.6, torsional=0.0, normal_fl
 
 
 def primitive_wrenches(points, normals, *, mu, torsional=0.0, n_edges=8, length_scale=None):
-    """Linearised-cone primitive wrenches (k * n_edges [* 2], 6) for one grasp (numpy)."""
+    """Linearised-cone primitive wrenches (k * n_edges [* 2], 6) for one grasp (numpy).
+
+    Args:
+      points: (k, 3) contact points.
+      normals: (k, 3) unit normals into the object.
+      mu: sliding friction.
+      torsional: torsional friction, m (adds the two spin wrenches per edge).
+      n_edges: edges of the linearised cone.
+      length_scale: m turning torques into forces.
+
+    Returns:
+      (k * n_edges [* 2], 6) wrenches.
+    """
     points = np.asarray(points, dtype=np.float64)
     n = np.asarray(normals, dtype=np.float64)
     n = n / np.linalg.norm(n, axis=-1, keepdims=True)
@@ -250,19 +296,39 @@ def primitive_wrenches(points, normals, *, mu, torsional=0.0, n_edges=8, length_
     return w.reshape(-1, 6)
 
 
-def q1_epsilon(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None, n_edges=8,
+def q1_epsilon(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, centre=None, n_edges=8,
                length_scale=None):
-    """Ferrari–Canny Q1 for a batch of grasps ``(..., k, 3)``; returns ``(...)`` float >= 0."""
+    """Ferrari–Canny Q1 for a batch of grasps ``(..., k, 3)``; returns ``(...)`` float >= 0.
+
+    Args:
+      points: (..., k, 3) contact points.
+      normals: (..., k, 3) unit normals into the object.
+      mu: sliding friction (default the protocol's).
+      torsional: torsional friction, m.
+      mask: (..., k) real contacts.
+      centre: (..., 3) torque reference point.
+      n_edges: edges of the linearised cone.
+      length_scale: m turning torques into forces.
+
+    Returns:
+      (...) Q1 values (0 where the wrench hull misses the origin).
+    """
     return q1_epsilon_later(points, normals, mu=mu, torsional=torsional, mask=mask, centre=centre,
                             n_edges=n_edges, length_scale=length_scale)()
 
 
-def q1_epsilon_later(points, normals, *, mu=0.6, torsional=0.0, mask=None, centre=None, n_edges=8,
+def q1_epsilon_later(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, centre=None, n_edges=8,
                      length_scale=None) -> Callable[[], np.ndarray]:
     """``q1_epsilon`` started on the hull threads; call the result for the values.
 
     A GPU job's main thread spent a tenth of its time waiting on these hulls between stage 2
     and validation; started early, they run while it waits on the GPU instead.
+
+    Args:
+      points, normals, mu, torsional, mask, centre, n_edges, length_scale: as :func:`q1_epsilon`.
+
+    Returns:
+      A function returning :func:`q1_epsilon`'s values (blocks until done).
     """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
@@ -306,12 +372,29 @@ def _q1_of_wrenches(w):
 
 
 def contact_count(body_distances, threshold=2e-3):
-    """Number of hand bodies within ``threshold`` of the object: ``(..., nbody) -> (...)`` int."""
+    """Number of hand bodies within ``threshold`` of the object: ``(..., nbody) -> (...)`` int.
+
+    Args:
+      body_distances: (..., nbody) signed distances, m.
+      threshold: m.
+
+    Returns:
+      (...) int counts.
+    """
     return (np.asarray(body_distances) <= threshold).sum(axis=-1)
 
 
 def finger_contact_bits(body_distances, groups, threshold=2e-3):
-    """Bitmask per grasp: bit g set when any body of ``groups[g]`` (index lists) is in contact."""
+    """Bitmask per grasp: bit g set when any body of ``groups[g]`` (index lists) is in contact.
+
+    Args:
+      body_distances: (..., nbody) signed distances, m.
+      groups: body index lists, one per group.
+      threshold: m.
+
+    Returns:
+      (...) int64 bitmasks.
+    """
     d = np.asarray(body_distances)
     bits = np.zeros(d.shape[:-1], dtype=np.int64)
     for g, idx in enumerate(groups):
@@ -321,6 +404,13 @@ def finger_contact_bits(body_distances, groups, threshold=2e-3):
 
 
 def max_penetration(signed_distances):
-    """Deepest penetration (m, >= 0) from signed distances ``(..., n)`` (negative = inside)."""
+    """Deepest penetration (m, >= 0) from signed distances ``(..., n)`` (negative = inside).
+
+    Args:
+      signed_distances: (..., n) distances, m.
+
+    Returns:
+      (...) depths, m.
+    """
     d = np.asarray(signed_distances)
     return np.maximum(-d.min(axis=-1), 0.0)
