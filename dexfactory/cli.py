@@ -231,6 +231,7 @@ def build_warp_kernels_cmd(
 
 def _add_stage_apps() -> None:
     """Wire the stage sub-commands; each lives in its stage's package and imports lazily."""
+    from dexfactory.learn.cli import evaluate_cmd, finetune_cmd, train_cmd
     from dexfactory.real.cli import app as real_app
     from dexfactory.synth.cli import app as synth_app
     from dexfactory.tactile.cli import app as tactile_app
@@ -238,6 +239,9 @@ def _add_stage_apps() -> None:
     app.add_typer(synth_app, name="synth", help="Grasp synthesis")
     app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
     app.add_typer(real_app, name="real", help="Real-robot collection")
+    app.command("train")(train_cmd)
+    app.command("finetune")(finetune_cmd)
+    app.command("evaluate")(evaluate_cmd)
 
 
 def main() -> None:

@@ -40,3 +40,16 @@ def example_groups():
     from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
 
     return {(g.hand, g.object): g for g in load_grasp_file(resolve_grasp_file("examples"))}
+
+
+@pytest.fixture(scope="session")
+def small_run(tmp_path_factory):
+    """The learning check's small synthesis run (dexfactory.learn.small), made once per session
+    for the generator's tests and the notebooks."""
+    pytest.importorskip("flax")
+    from dexfactory.learn.small import small_synth_config
+    from dexfactory.synth.pipeline import run_job
+
+    work = tmp_path_factory.mktemp("small-run")
+    run_job(small_synth_config(work), work / "job")
+    return work

@@ -1,0 +1,49 @@
+"""A small synthesis run for notebooks and tests: a few household objects, five Feix types, one
+round, cpu engine. The `small` recipe (real_finetune/learn/small.yaml) trains on it and holds
+baseball out for `evaluate`. It takes minutes on a CPU and gives the generator a few dozen grasps per type
+(enough to show that type conditioning works, far too few for a useful generator)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from dexfactory.resources import tree
+
+OBJECTS = ("tennis_ball", "soda_can", "juice_box", "baseball")
+TYPES = "1,3,11,14,24"  # large diameter, medium wrap, power sphere, tripod, tip pinch
+
+
+def small_synth_config(workdir: str | Path, *, objects=OBJECTS, types: str = TYPES, **overrides):
+    """A :class:`~dexfactory.synth.config.SynthConfig` for a small run, its object set written
+    into ``workdir`` (a subset of ``household``).
+
+    Args:
+      workdir: directory for the object-set YAML (created).
+      objects: household object ids.
+      types: Feix type selection.
+      overrides: SynthConfig fields to change.
+    """
+    from dexfactory.synth.config import SynthConfig
+
+    workdir = Path(workdir)
+    workdir.mkdir(parents=True, exist_ok=True)
+    household = yaml.safe_load((tree("scenes") / "objects" / "household.yaml").read_text())
+    household["objects"] = [o for o in household["objects"] if o["id"] in objects]
+    household["name"] = "small"
+    path = workdir / "small_objects.yaml"
+    if not path.exists() or yaml.safe_load(path.read_text()) != household:
+        tmp = path.with_suffix(".tmp")
+        tmp.write_text(yaml.safe_dump(household))
+        tmp.replace(path)
+    cfg = {
+        "objects": str(path.resolve()), "types": types, "n": 1_000_000, "replicas": 1, "max_rounds": 1,
+        "candidates_per_round": 120, "align_seeds": 32, "max_chunk": 15, "tactile": True,
+        "refine": {"scale_range": [1.0, 1.0]},
+        # Stage 1 loose and short (stage 2 applies the strict filters): candidates from few seeds.
+        "align": {"max_contact_error": 0.005, "max_normal_error": 0.6, "max_penetration": 0.01, "max_qp_residual": 0.5,
+                  "steps": 40, "loss_collider_points": 96, "retry_seeds": 0, "near_miss_seeds": 0, "resample_seeds": 0,
+                  "resample_pairs": 0, "keep_per_pair": 12},
+    } | overrides
+    return SynthConfig.model_validate(cfg)
