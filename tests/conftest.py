@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import pytest
 
@@ -50,6 +51,8 @@ def small_run(tmp_path_factory):
     from dexfactory.learn.small import small_synth_config
     from dexfactory.synth.pipeline import run_job
 
+    if os.environ.get("DEXFACTORY_TEST_SMALL_RUN"):  # development: reuse a run made earlier (written into)
+        return Path(os.environ["DEXFACTORY_TEST_SMALL_RUN"])
     work = tmp_path_factory.mktemp("small-run")
     run_job(small_synth_config(work), work / "job")
     return work

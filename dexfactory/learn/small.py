@@ -12,7 +12,7 @@ import yaml
 from dexfactory.resources import tree
 
 OBJECTS = ("tennis_ball", "soda_can", "juice_box", "baseball")
-TYPES = "1,3,11,14,24"  # large diameter, medium wrap, power sphere, tripod, tip pinch
+TYPES = "1,3,11,13,14"  # large diameter, medium wrap, power sphere, precision sphere, tripod
 
 
 def small_synth_config(workdir: str | Path, *, objects=OBJECTS, types: str = TYPES, **overrides):
@@ -39,7 +39,7 @@ def small_synth_config(workdir: str | Path, *, objects=OBJECTS, types: str = TYP
         tmp.replace(path)
     cfg = {
         "objects": str(path.resolve()), "types": types, "n": 1_000_000, "replicas": 1, "max_rounds": 1,
-        "candidates_per_round": 120, "align_seeds": 32, "max_chunk": 15, "tactile": True,
+        "candidates_per_round": 120, "align_seeds": 128, "max_chunk": 15, "tactile": True,
         "refine": {"scale_range": [1.0, 1.0]},
         # Stage 1 loose and short (stage 2 applies the strict filters): candidates from few seeds.
         "align": {"max_contact_error": 0.005, "max_normal_error": 0.6, "max_penetration": 0.01, "max_qp_residual": 0.5,
