@@ -43,6 +43,7 @@ def main() -> None:
     ap.add_argument("--per-type", type=int, default=16)
     ap.add_argument("--val-per-type", type=int, default=8)
     ap.add_argument("--out", type=Path, help="result JSON [benchmarks/results/learn-<device>.json]")
+    ap.add_argument("--notes", default="", help="free text stored with the result (e.g. how loaded the machine was)")
     args = ap.parse_args()
 
     t0 = time.perf_counter()
@@ -67,7 +68,7 @@ def main() -> None:
     val = evaluate(cond.run_dir, "heldout", per_type=args.val_per_type, validate=True) if cond.metrics["eval_on"] == "holdout_objects" else None
     t4 = time.perf_counter()
     result = {
-        "benchmark": "learn", "device": device_name(), "cpu": cpu_model(), "jax_backend": jax.default_backend(),
+        "benchmark": "learn", "notes": args.notes, "device": device_name(), "cpu": cpu_model(), "jax_backend": jax.default_backend(),
         "data": str(data), "rows": len(gs), "types": gs.types, "objects": list(gs.object_ids), "recipe": recipe.model_dump(),
         "type_accuracy": {"conditioned": acc_c.overall["type_accuracy"], "type_blind": acc_b.overall["type_accuracy"],
                           "training_data": data_type_accuracy(gs, load_hand(gs.hand)),

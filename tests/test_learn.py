@@ -54,8 +54,12 @@ def test_targets_round_trip(allegro):
 
 def test_small_run_has_several_types_for_the_check(runs):
     gs = runs["gs"]
+    held = _cfg().train.holdout_objects
     assert len(gs.types) >= 3, gs.types
-    assert "baseball" in gs.object_ids and len(gs.object_ids) >= 3
+    assert set(held) < set(gs.object_ids)
+    # Conditioning can only be learnt where types share an object: some training object holds two.
+    train = gs.select(~gs.objects_mask(held))
+    assert max(len(set(train.grasp_type[train.row_object == o])) for o in set(train.row_object)) >= 2
     pose, joints = encode_targets(gs, _hand())
     back = decode_outputs(pose, joints, _hand())
     assert np.allclose(back["root_pos"], gs.root_pos, atol=1e-6)
@@ -114,11 +118,11 @@ def test_evaluate_validates_generated_grasps_on_held_out_objects(runs, tmp_path)
                          capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr
     report = json.loads(report_path.read_text())
-    assert report["objects"] == ["baseball"]
+    assert report["objects"] == _cfg().train.holdout_objects
     assert set(map(int, report["per_type"])) == set(runs["gs"].types)
     for r in report["per_type"].values():
         assert r["generated"] == 2 and 0.0 <= r["success"] <= 1.0 and 0.0 <= r["type_accuracy"] <= 1.0
-    assert "baseball" in res.stdout  # the per-type table names the objects
+    assert report["objects"][0] in res.stdout  # the per-type table names the objects
 
 
 def test_finetune_starts_from_the_pretrained_parameters(runs, tmp_path):

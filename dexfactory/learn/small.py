@@ -11,8 +11,8 @@ import yaml
 
 from dexfactory.resources import tree
 
-OBJECTS = ("tennis_ball", "soda_can", "juice_box", "baseball")
-TYPES = "1,3,11,13,14"  # large diameter, medium wrap, power sphere, precision sphere, tripod
+OBJECTS = ("tennis_ball", "juice_box", "baseball")
+TYPES = "11,13,14"  # power sphere, precision sphere, tripod: the types these objects align in one short stage-1 pass
 
 
 def small_synth_config(workdir: str | Path, *, objects=OBJECTS, types: str = TYPES, **overrides):

@@ -16,4 +16,4 @@ train:
   checkpoint_every: 100
   log_every: 50
   success_only: true
-  holdout_objects: [baseball]   # the small run's held-out object
+  holdout_objects: [tennis_ball]   # the small run's held-out object (baseball holds two types: keep it to learn from)
