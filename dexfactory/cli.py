@@ -233,6 +233,7 @@ def _add_stage_apps() -> None:
     """Wire the stage sub-commands; each lives in its stage's package and imports lazily."""
     from dexfactory.data.export.cli import app as export_app
     from dexfactory.mix.cli import register as register_mix
+    from dexfactory.learn.cli import evaluate_cmd, finetune_cmd, train_cmd
     from dexfactory.real.cli import app as real_app
     from dexfactory.synth.cli import app as synth_app
     from dexfactory.tactile.cli import app as tactile_app
@@ -251,6 +252,9 @@ def _add_stage_apps() -> None:
     app.command("check-episodes")(data_cli.check_episodes)
     app.command("split")(data_cli.split)
     app.command("datasheet")(data_cli.datasheet)
+    app.command("train")(train_cmd)
+    app.command("finetune")(finetune_cmd)
+    app.command("evaluate")(evaluate_cmd)
 
 
 def main() -> None:
