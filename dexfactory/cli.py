@@ -233,9 +233,11 @@ def _add_stage_apps() -> None:
     """Wire the stage sub-commands; each lives in its stage's package and imports lazily."""
     from dexfactory.real.cli import app as real_app
     from dexfactory.synth.cli import app as synth_app
+    from dexfactory.synth.templates_cli import app as templates_app
     from dexfactory.tactile.cli import app as tactile_app
 
     app.add_typer(synth_app, name="synth", help="Grasp synthesis")
+    app.add_typer(templates_app, name="templates", help="Grasp templates")
     app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
     app.add_typer(real_app, name="real", help="Real-robot collection")
 

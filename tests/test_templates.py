@@ -107,3 +107,41 @@ def test_template_arrays_pad_contacts(hand):
     assert arr.contacts.shape == (2, K, 3) and arr.mask.sum() == sum(len(t.contacts) for t in templates)
     assert arr.collider_points.shape[0] == 2 and arr.collider_points.shape[1] > 100
     np.testing.assert_allclose(arr.approach, [[0, 0, 1]] * 2, atol=1e-9)
+
+
+# Types whose shipped templates the generator reproduces on every machine tried; several others
+# drift by a few mm in one contact (the patch-centre choice is sensitive), see docs/architecture.md.
+REPRODUCED = {"allegro": [11, 24], "leap": [14]}
+
+
+@pytest.mark.parametrize("hand_name", sorted(REPRODUCED))
+def test_regenerating_shipped_templates_reproduces_them(tmp_path, hand_name):
+    from dexfactory.synth.make_templates import check_templates
+
+    report = check_templates(hand_name, tmp_path, REPRODUCED[hand_name])
+    assert len(report) == len(REPRODUCED[hand_name])
+    assert report == {name: [] for name in report}, report
+
+
+def test_compare_templates_names_what_moved():
+    from dexfactory.synth.make_templates import compare_templates
+
+    tpl = load_templates(load_hand("allegro"), types=[24])[0]
+    moved = tpl.model_copy(update={"contacts": [c.model_copy(update={"point": tuple(x + 1e-3 for x in c.point)})
+                                                if i == 1 else c for i, c in enumerate(tpl.contacts)]})
+    assert compare_templates(tpl, tpl) == []
+    diffs = compare_templates(moved, tpl)
+    assert len(diffs) == 1 and "contacts.1" in diffs[0] and "point" in diffs[0]
+
+
+def test_templates_make_command_writes_and_rejects_unknown_types(tmp_path):
+    from typer.testing import CliRunner
+
+    from dexfactory.synth.templates_cli import app
+
+    runner = CliRunner()
+    r = runner.invoke(app, ["make", "allegro", "--out", str(tmp_path), "--types", "24"])
+    assert r.exit_code == 0, r.output
+    assert [p.name for p in tmp_path.glob("*.yaml")] == ["24_tip_pinch.yaml"]
+    r = runner.invoke(app, ["make", "allegro", "--out", str(tmp_path), "--types", "7"])
+    assert r.exit_code == 2 and "7" in r.output

@@ -1,6 +1,8 @@
 """Generate the generation-0 grasp templates of scenes/templates/<hand>/ from the hand models.
 
-Run from the repository root:  ``python scenes/templates/make_templates.py [allegro leap]``
+``dexfactory templates make HAND [--out DIR] [--types IDS]`` (writes the shipped directory
+by default); ``dexfactory templates check HAND`` regenerates into a temporary directory and
+lists what differs from the shipped files (:func:`compare_templates`).
 
 How a template is made (the role of Dexonomy's human annotation, done here from the MJCF):
 
@@ -23,8 +25,9 @@ them against the hand (bodies, 3 mm surface tolerance, joint limits, Feix id).
 
 from __future__ import annotations
 
-import sys
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -32,8 +35,9 @@ from scipy.optimize import least_squares
 
 from dexfactory import taxonomy
 from dexfactory.scene.hands import load_hand
+from dexfactory.errors import ConfigError
 from dexfactory.synth.templates import (Contact, HandGeometry, ReferenceObject, Template, primitive_distance,
-                                         save_template)
+                                         read_template, save_template, template_dir)
 
 GAP = 2e-4            # m: fingers stop this far from the primitive
 TOUCH = 1.5e-3        # m: a body within this distance is a template contact
@@ -714,15 +718,101 @@ def _contacts(hand, b, q, with_normals=False):
     return out
 
 
-def main(hands):
-    for name in hands:
-        hand = load_hand(name)
-        for spec in specs_for(name):
-            tpl, thumb_err = build(hand, spec)
-            path = save_template(tpl, hand)
-            err = "" if thumb_err is None else f", thumb target miss {thumb_err * 1e3:.1f} mm"
-            print(f"{name} {tpl.slug}: {len(tpl.contacts)} contacts, groups {tpl.required_groups}{err} -> {path.name}")
+def make_templates(hand_name: str, out: str | Path | None = None, types: Sequence[int] | None = None,
+                   on_template: Callable[[Template, Path, float | None], None] = lambda t, p, e: None) -> list[Path]:
+    """Build and write the generation-0 templates of a hand.
+
+    Args:
+      hand_name: a hand with a spec here (``allegro``, ``leap``) or a hand directory of one.
+      out: directory to write to (default: the shipped ``scenes/templates/<hand>/``).
+      types: Feix ids to build (default: every spec).
+      on_template: called with (template, path, thumb target miss in m or None) after each write.
+
+    Returns:
+      The written paths, in spec order.
+
+    Raises:
+      ConfigError: ``types`` names a type without a spec.
+    """
+    hand = load_hand(hand_name)
+    specs = specs_for(hand.name)
+    if types is not None:
+        unknown = sorted(set(types) - {s.feix_id for s in specs})
+        if unknown:
+            raise ConfigError(f"--types: no template spec for Feix ids {unknown}; specs exist for "
+                              f"{sorted(s.feix_id for s in specs)} (dexfactory/synth/make_templates.py SPECS)")
+        specs = [s for s in specs if s.feix_id in set(types)]
+    paths = []
+    for spec in specs:
+        tpl, thumb_err = build(hand, spec)
+        path = save_template(tpl, hand, directory=out)
+        on_template(tpl, path, thumb_err)
+        paths.append(path)
+    return paths
 
 
-if __name__ == "__main__":
-    main(sys.argv[1:] or ["allegro", "leap"])
+def compare_templates(made: Template, shipped: Template, tol: float = 1e-5) -> list[str]:
+    """Where a regenerated template differs from the shipped one.
+
+    The writer rounds q and contacts to 6 decimals (and leaves the reference object's pose
+    unrounded), so values within ``tol`` count as equal: last-digit float noise across
+    machines is not a change.
+
+    Args:
+      made: the regenerated template.
+      shipped: the shipped template of the same type.
+      tol: absolute tolerance on q (rad), contact points (m), normals and the reference object.
+
+    Returns:
+      One line per difference (empty: the same template).
+    """
+    out = []
+    a, b = made.model_dump(mode="json"), shipped.model_dump(mode="json")
+    for key in sorted(set(a) | set(b)):
+        va, vb = a.get(key), b.get(key)
+        if key == "q":
+            err = np.max(np.abs(np.subtract(va, vb))) if len(va) == len(vb) else np.inf
+            if err > tol:
+                out.append(f"q differs by up to {err:.2e} rad")
+        elif key == "contacts":
+            if [c["body"] for c in va] != [c["body"] for c in vb]:
+                out.append(f"contact bodies {[c['body'] for c in va]} vs {[c['body'] for c in vb]}")
+                continue
+            for i, (ca, cb) in enumerate(zip(va, vb)):
+                for f, unit in (("point", "m"), ("normal", "")):
+                    err = np.max(np.abs(np.subtract(ca[f], cb[f])))
+                    if err > tol:
+                        out.append(f"contacts.{i} ({ca['body']}) {f} differs by {err:.2e} {unit}".rstrip())
+        elif key == "reference_object" and va and vb:
+            for f in sorted(set(va) | set(vb)):
+                fa, fb = va.get(f), vb.get(f)
+                numeric = isinstance(fa, list) and isinstance(fb, list) and len(fa) == len(fb)
+                if (np.max(np.abs(np.subtract(fa, fb))) > tol) if numeric else fa != fb:
+                    out.append(f"reference_object.{f}: {fa} vs {fb}")
+        elif va != vb:
+            out.append(f"{key}: {va!r} vs {vb!r}")
+    return out
+
+
+def check_templates(hand_name: str, out: str | Path, types: Sequence[int] | None = None,
+                    tol: float = 1e-5) -> dict[str, list[str]]:
+    """Regenerate a hand's templates into ``out`` and compare each with the shipped file.
+
+    Args:
+      hand_name: as :func:`make_templates`.
+      out: a scratch directory for the regenerated files.
+      types: Feix ids to check (default: every spec).
+      tol: as :func:`compare_templates`.
+
+    Returns:
+      ``{file name: differences}`` for every regenerated template (an empty list = reproduced;
+      a shipped file that is missing shows as one difference).
+    """
+    hand = load_hand(hand_name)
+    shipped_dir = template_dir(hand.name)
+    report = {}
+    for path in make_templates(hand_name, out, types):
+        shipped = shipped_dir / path.name
+        report[path.name] = (compare_templates(read_template(path), read_template(shipped), tol) if shipped.exists()
+                             else [f"no shipped {shipped}"])
+    return report
