@@ -153,37 +153,37 @@ def validate_cmd(
     rows, n_ok, n_agree, n_expected, i = [], 0, 0, 0, 0
     per_type: dict[int, list[int]] = {}  # Feix id -> [checked, stored pass, fresh pass, agree]
     with Progress(console=console, transient=True) as progress:
-        task = progress.add_task("validating", total=sum(len(g.entries) for g in groups))
+        task = progress.add_task("validating", total=sum(len(g) for g in groups))
         for g in groups:
             hand = load_hand(g.hand)
             obj = get_object(g.object, set=g.object_set)
             res = disturbance_test(hand, obj, g.grasps, engine=backend, replicas=replicas, randomization=randomization,
                                    protocol=protocol, seed=seed)
-            for k, entry in enumerate(g.entries):
+            for k, (expected, gtype, note) in enumerate(zip(g.expected_success, g.grasp_type, g.note)):
                 i += 1
                 ok = bool(res.success[k])
                 worst = int(np.argmax(res.disp[k]))
                 n_ok += ok
-                if entry.expected_success is not None:
+                if expected is not None:
                     n_expected += 1
-                    n_agree += ok == entry.expected_success
-                    if entry.grasp_type is not None:
-                        c = per_type.setdefault(entry.grasp_type, [0, 0, 0, 0])
-                        c[:] = [c[0] + 1, c[1] + entry.expected_success, c[2] + ok, c[3] + (ok == entry.expected_success)]
+                    n_agree += ok == expected
+                    if gtype is not None:
+                        c = per_type.setdefault(gtype, [0, 0, 0, 0])
+                        c[:] = [c[0] + 1, c[1] + expected, c[2] + ok, c[3] + (ok == expected)]
                 table.add_row(
                     str(i), g.hand, g.object,
                     "[green]pass[/]" if ok else "[red]fail[/]",
                     f"{res.soft_success[k]:.2f}",
                     f"{1000 * res.disp[k].max():.1f}", f"{res.rot_deg[k].max():.1f}",
                     DIRECTION_NAMES[worst],
-                    "" if entry.expected_success is None else ("pass" if entry.expected_success else "fail"),
+                    "" if expected is None else ("pass" if expected else "fail"),
                 )
                 rows.append({
                     "hand": g.hand, "object": g.object, "success": ok, "soft_success": float(res.soft_success[k]),
-                    "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": entry.expected_success,
-                    "grasp_type": entry.grasp_type, "note": entry.note,
+                    "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": expected,
+                    "grasp_type": gtype, "note": note,
                 })
-            progress.advance(task, len(g.entries))
+            progress.advance(task, len(g))
     console.print(table)
     if per_type:
         summary = Table(title="stored labels against this re-validation, per grasp type")

@@ -137,3 +137,80 @@ def test_reader_rejects_missing_or_foreign_files(tmp_path):
         fh["x"] = np.zeros(3)
     with pytest.raises(DataError, match="not a dexfactory grasp shard"):
         open_grasps(tmp_path / "foreign.h5")
+
+
+def test_schema_declares_every_column_once_with_units_and_meaning():
+    from dexfactory.data.record import RECORD, REQUIRED
+
+    names = [c.name for c in RECORD]
+    assert len(names) == len(set(names))
+    assert set(GRASP_COLUMNS) == set(REQUIRED) and len(REQUIRED) == 25
+    for c in RECORD:
+        assert c.meaning and np.dtype(c.dtype if c.dtype != "str" else object)
+        assert all(isinstance(s, int) or s in ("dof", "C", "S", "H", "W", "K") for s in c.shape), c.name
+    # the columns template growth reads are declared, not ad-hoc
+    assert {"contact_body", "contact_pos", "contact_normal", "pregrasp_clearance", "replica_success"} <= set(names)
+    assert "from the hand into the object" in {c.name: c for c in RECORD}["contact_normal"].meaning
+
+
+def test_undeclared_column_is_refused_by_builder_and_writer(tmp_path):
+    from dexfactory.data.record import build_record
+
+    cols, params = fake_rows(3, np.random.default_rng(4))
+    with pytest.raises(DataError, match="not in the grasp record.*record.py"):
+        write_shard(tmp_path / "x.h5", dict(cols, my_score=np.zeros(3)), params)
+    with pytest.raises(DataError, match="my_score"):
+        build_record(3, **cols, my_score=np.zeros(3))
+    with pytest.raises(DataError, match="contact_pos"):  # a declared optional column of the wrong rank
+        write_shard(tmp_path / "x.h5", dict(cols, contact_pos=np.zeros((3, 3))), params)
+    assert not list(tmp_path.iterdir())
+
+
+def test_builder_casts_to_the_declared_dtypes_and_repeats_scalars():
+    from dexfactory.data.record import COLUMNS, build_record
+
+    cols, _ = fake_rows(4, np.random.default_rng(5))
+    del cols["hand"], cols["seed"]
+    rows = build_record(4, hand="leap", seed=7, **cols)
+    assert list(rows) == [c for c in COLUMNS if c in rows]  # record order
+    assert rows["hand"].tolist() == ["leap"] * 4 and rows["seed"].tolist() == [7] * 4
+    for name, arr in rows.items():
+        if COLUMNS[name].dtype != "str":
+            assert arr.dtype == np.dtype(COLUMNS[name].dtype), name
+    with pytest.raises(DataError, match="row counts"):
+        build_record(5, hand="leap", seed=7, **cols)
+    with pytest.raises(DataError, match="expected 5"):
+        build_record(5, **fake_rows(4, np.random.default_rng(5))[0])
+
+
+def test_table_grasps_are_the_pose_columns(tmp_path):
+    rng = np.random.default_rng(6)
+    cols, params = fake_rows(5, rng)
+    write_shard(tmp_path / "grasps-00000.h5", cols, params)
+    table = open_grasps(tmp_path / "grasps-00000.h5")
+    g = table.grasps()
+    assert len(g) == 5 and g.root_pos.dtype == np.float64
+    np.testing.assert_array_equal(g.squeeze_q, table["squeeze_q"].astype(float))
+    np.testing.assert_array_equal(g.object_scale, table["object_scale"].astype(float))
+    np.testing.assert_allclose(np.linalg.norm(g.root_quat, axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(g.root_quat * np.linalg.norm(table["root_quat"], axis=1, keepdims=True),
+                               table["root_quat"], rtol=1e-6)
+    with pytest.raises(DataError, match="squeeze_q"):
+        open_grasps(tmp_path / "grasps-00000.h5", columns=["root_pos", "root_quat"]).grasps()
+
+
+def test_a_shard_written_without_the_builder_still_reads(tmp_path):
+    """Shards of older code: h5py datasets of the same names (float64 extras, a missing optional one)."""
+    cols, _ = fake_rows(3, np.random.default_rng(7))
+    path = tmp_path / "grasps-00000.h5"
+    with h5py.File(path, "w") as fh:
+        fh.attrs["format"] = "dexfactory-grasps"
+        fh.attrs["format_version"] = 1
+        for name, values in cols.items():
+            arr = np.asarray(values)
+            fh.create_dataset(name, data=arr.astype(object) if arr.dtype.kind == "U" else arr,
+                              dtype=h5py.string_dtype() if arr.dtype.kind == "U" else None)
+        fh.create_dataset("pregrasp_clearance", data=np.full(3, 0.04))
+    table = open_grasps(path)
+    assert len(table) == 3 and "contact_pos" not in table and table["pregrasp_clearance"].tolist() == [0.04] * 3
+    assert table["hand"].tolist() == ["allegro"] * 3 and len(table.grasps()) == 3

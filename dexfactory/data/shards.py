@@ -21,6 +21,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from dexfactory.data.record import COLUMNS, PARAMS_GROUP, REQUIRED, STRING, Grasps, check_record
 from dexfactory.errors import DataError
 
 MANIFEST = "manifest.json"
@@ -28,42 +29,20 @@ FORMAT = "dexfactory-grasps"
 FORMAT_VERSION = 1
 SHARD_PATTERN = "grasps-{index:05d}.h5"
 
-# Grasp record columns (DESIGN.md "Grasp record"): name -> (numpy dtype, trailing shape rank).
-# String columns use dtype "str". Trailing shapes depend on the hand (dof) and the tactile
-# config, so only their rank is fixed here.
-STRING = "str"
-GRASP_COLUMNS: dict[str, tuple[str, int]] = {
-    "hand": (STRING, 0),
-    "object_id": (STRING, 0),
-    "object_category": (STRING, 0),
-    "object_scale": ("float32", 0),
-    "grasp_type": ("int16", 0),
-    "root_pos": ("float32", 1),
-    "root_quat": ("float32", 1),
-    "pregrasp_q": ("float32", 1),
-    "grasp_q": ("float32", 1),
-    "squeeze_q": ("float32", 1),
-    "success": ("bool", 0),
-    "soft_success": ("float32", 0),
-    "disp": ("float32", 1),
-    "rot_deg": ("float32", 1),
-    "q1": ("float32", 0),
-    "n_contacts": ("int16", 0),
-    "finger_contacts": ("uint8", 0),
-    "max_penetration": ("float32", 0),
-    "qp_residual": ("float32", 0),
-    "tactile_depth": ("float32", 3),
-    "tactile_contact": ("bool", 3),
-    "seed": ("int64", 0),
-    "template_id": (STRING, 0),
-    "generation": ("int32", 0),
-    "code_version": (STRING, 0),
-}
-PARAMS_GROUP = "params"
+# The required columns, name -> (numpy dtype, trailing rank); derived from the declared schema
+# (dexfactory/data/record.py), kept for readers written against it.
+GRASP_COLUMNS: dict[str, tuple[str, int]] = {name: (COLUMNS[name].dtype, COLUMNS[name].rank) for name in REQUIRED}
 
 
 def config_hash(config: Mapping) -> str:
-    """sha256 of the config as canonical JSON (sorted keys), the identity of a job."""
+    """sha256 of the config as canonical JSON (sorted keys), the identity of a job.
+
+    Args:
+      config: the job config (JSON-able; other values are written with ``str``).
+
+    Returns:
+      The hex digest.
+    """
     text = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -86,22 +65,6 @@ def _atomic_write_text(path: Path, text: str) -> None:
     _fsync_dir(path.parent)
 
 
-def _check_columns(columns: Mapping[str, np.ndarray], params: Mapping[str, np.ndarray]) -> int:
-    """Check a batch of grasp rows against the record schema; returns the row count."""
-    missing = [c for c in GRASP_COLUMNS if c not in columns]
-    if missing:
-        raise DataError(f"grasp batch lacks record columns {missing}; every column of DESIGN.md's grasp record is required")
-    lengths = {name: len(np.asarray(col)) for name, col in columns.items()}
-    lengths.update({f"{PARAMS_GROUP}/{k}": len(np.asarray(v)) for k, v in params.items()})
-    if len(set(lengths.values())) > 1:
-        raise DataError(f"grasp batch columns have different row counts: {lengths}")
-    for name, (dtype, rank) in GRASP_COLUMNS.items():
-        arr = np.asarray(columns[name])
-        if arr.ndim != rank + 1:
-            raise DataError(f"grasp column '{name}' must have {rank + 1} dims (rows, ...), got shape {arr.shape}")
-    return next(iter(lengths.values())) if lengths else 0
-
-
 def _write_dataset(group: h5py.Group, name: str, values, dtype: str | None) -> None:
     arr = np.asarray(values)
     if dtype == STRING or arr.dtype.kind in "UOS":
@@ -119,12 +82,22 @@ def write_shard(path: str | Path, columns: Mapping[str, np.ndarray], params: Map
                 attrs: Mapping | None = None) -> int:
     """Write one complete shard atomically (temporary name, fsync, rename). Returns its row count.
 
-    ``columns`` must hold every grasp record column; extra columns are stored as they are.
-    ``params`` holds the randomised physics per replica, each ``(rows, replicas, ...)``.
+    Args:
+      path: the shard file to write (``grasps-NNNNN.h5``).
+      columns: every required column of the grasp record (``dexfactory.data.record.RECORD``),
+        optionally the others; an undeclared column raises.
+      params: the randomised physics per replica, each ``(rows, replicas, ...)``.
+      attrs: file attributes (JSON-encoded unless int, float or str).
+
+    Returns:
+      The row count.
+
+    Raises:
+      DataError: the columns do not match the record (see ``record.check_record``).
     """
     path = Path(path)
     params = dict(params or {})
-    rows = _check_columns(columns, params)
+    rows = check_record(columns, params, where=f"{path}: grasp batch")
     tmp = path.with_name(path.name + ".tmp")
     with h5py.File(tmp, "w") as fh:
         fh.attrs["format"] = FORMAT
@@ -133,7 +106,7 @@ def write_shard(path: str | Path, columns: Mapping[str, np.ndarray], params: Map
         for key, value in (attrs or {}).items():
             fh.attrs[key] = value if isinstance(value, (int, float, str)) else json.dumps(value, default=str)
         for name, values in columns.items():
-            _write_dataset(fh, name, values, GRASP_COLUMNS.get(name, (None, 0))[0])
+            _write_dataset(fh, name, values, COLUMNS[name].dtype)
         group = fh.create_group(PARAMS_GROUP)
         for name, values in params.items():
             _write_dataset(group, name, values, None)
@@ -145,7 +118,17 @@ def write_shard(path: str | Path, columns: Mapping[str, np.ndarray], params: Map
 
 
 def read_shard(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Read every column (and ``params/``) of one shard into numpy arrays."""
+    """Read every column (and ``params/``) of one shard into numpy arrays.
+
+    Args:
+      path: a ``grasps-NNNNN.h5`` file.
+
+    Returns:
+      ``(columns, params)``: name -> array over rows, for the columns and the ``params/`` group.
+
+    Raises:
+      DataError: the file is missing, corrupt or not a grasp shard.
+    """
     path = Path(path)
     try:
         with h5py.File(path, "r") as fh:
@@ -207,6 +190,19 @@ class ShardStore:
 
     @classmethod
     def open(cls, out_dir: str | Path, config: Mapping, *, code_version: str = "") -> "ShardStore":
+        """Open (resume) or create the job directory ``out_dir``.
+
+        Args:
+          out_dir: the job's output directory (created if missing).
+          config: the job config (JSON-able); its hash guards a resume.
+          code_version: written into the manifest and every shard.
+
+        Returns:
+          The store, its manifest loaded or freshly written.
+
+        Raises:
+          DataError: the directory holds a job with a different config.
+        """
         out_dir = Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
         config = json.loads(json.dumps(dict(config), default=str))
@@ -255,18 +251,32 @@ class ShardStore:
             path.unlink()
 
     def completed_chunks(self) -> set[tuple[int, int]]:
-        """(round, chunk) of every shard already stored."""
+        """Returns: ``{(round, chunk)}`` of every chunk already stored (an empty chunk included)."""
         return {(s["round"], s["chunk"]) for s in self.manifest["shards"]}
 
     def shard_paths(self) -> list[Path]:
+        """Returns: the paths of the stored (non-empty) shards, in manifest order."""
         return [self.out_dir / s["file"] for s in self.manifest["shards"] if s["file"]]
 
     def append(self, columns: Mapping[str, np.ndarray], params: Mapping[str, np.ndarray] | None = None, *,
                round: int, chunk: int, stats: Mapping | None = None, state: Mapping | None = None) -> Path | None:
         """Write the next shard, then rewrite the manifest to list it (and any job ``state``).
 
-        ``stats`` (JSON-able, e.g. per-type candidate counts and timing of this chunk) is kept in
-        the shard's manifest entry, so job statistics survive a resume.
+        Args:
+          columns: the chunk's rows (see :func:`write_shard`); no rows = no file, the chunk is
+            still recorded so a resume skips it.
+          params: the randomised physics per replica.
+          round: the round index.
+          chunk: the chunk index within the round.
+          stats: JSON-able chunk statistics (per-type candidate counts, timing), kept in the
+            shard's manifest entry so job statistics survive a resume.
+          state: job-level state merged into the manifest's ``state``.
+
+        Returns:
+          The shard's path, or None for a chunk without rows.
+
+        Raises:
+          DataError: the chunk is already stored, or the columns do not match the record.
         """
         if (round, chunk) in self.completed_chunks():
             raise DataError(f"{self.out_dir}: round {round} chunk {chunk} is already stored; refusing to duplicate it")
@@ -292,7 +302,12 @@ class ShardStore:
         return path
 
     def update_state(self, complete: bool | None = None, **state) -> None:
-        """Record job-level state (round statistics, timing) in the manifest."""
+        """Record job-level state (round statistics, timing) in the manifest.
+
+        Args:
+          complete: mark the job complete (or not); None leaves the flag.
+          **state: JSON-able values merged into the manifest's ``state``.
+        """
         self.manifest["state"].update(json.loads(json.dumps(state, default=str)))
         if complete is not None:
             self.manifest["complete"] = bool(complete)
@@ -309,7 +324,17 @@ class ShardStore:
 
 
 def load_manifest(path: str | Path) -> dict:
-    """Read ``manifest.json`` of a job directory (or the manifest file itself)."""
+    """Read ``manifest.json`` of a job directory (or the manifest file itself).
+
+    Args:
+      path: the job directory, or its manifest file.
+
+    Returns:
+      The manifest as a dict (shards, counts, config, config_hash, state).
+
+    Raises:
+      DataError: no manifest, not JSON, or not a dexfactory grasp manifest.
+    """
     path = Path(path)
     manifest_path = path / MANIFEST if path.is_dir() else path
     try:
@@ -329,7 +354,11 @@ def load_manifest(path: str | Path) -> dict:
 
 @dataclass
 class GraspTable:
-    """Grasp rows read from shards: ``columns[name]`` is an array over rows, ``params`` per replica."""
+    """Grasp rows read from shards: ``columns[name]`` is an array over rows, ``params`` per replica.
+
+    Columns are those of the grasp record (``dexfactory.data.record.RECORD``); ``table[name]``
+    reads one, ``table.grasps()`` gives the poses as arrays for validation or rendering.
+    """
 
     columns: dict[str, np.ndarray]
     params: dict[str, np.ndarray]
@@ -345,9 +374,31 @@ class GraspTable:
         return name in self.columns
 
     def select(self, mask_or_index) -> "GraspTable":
-        """Rows by boolean mask or index array."""
+        """Rows by boolean mask or index array.
+
+        Args:
+          mask_or_index: a boolean mask over the rows, or row indices.
+
+        Returns:
+          A table of those rows (columns and ``params``), the same manifest.
+        """
         return GraspTable({k: v[mask_or_index] for k, v in self.columns.items()},
                           {k: v[mask_or_index] for k, v in self.params.items()}, self.manifest)
+
+    def grasps(self) -> Grasps:
+        """The rows' grasp poses as :class:`~dexfactory.data.record.Grasps`, straight from the
+        columns (float64; ``root_quat`` renormalised after its float32 storage).
+
+        Returns:
+          ``Grasps`` over every row of the table.
+
+        Raises:
+          DataError: the table lacks a pose column (it was opened with ``columns=`` leaving one out).
+        """
+        missing = [c for c in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q") if c not in self.columns]
+        if missing:
+            raise DataError(f"grasp table lacks {missing}; open it without a columns= filter that drops them")
+        return Grasps.from_columns(self.columns, normalise_quat=True)
 
 
 def _type_ids(grasp_type) -> set[int]:
@@ -367,8 +418,18 @@ def open_grasps(path: str | Path, *, grasp_type=None, category=None, success: bo
                 columns: Iterable[str] | None = None) -> GraspTable:
     """Read grasps from a job directory (shards listed in its manifest) or from one shard file.
 
-    Filters: ``grasp_type`` (Feix id, name, or a list of them), ``category`` (object category or
-    list), ``success`` (True/False). ``columns`` limits which columns are kept.
+    Args:
+      path: a job directory (its manifest lists the shards) or one ``grasps-*.h5`` file.
+      grasp_type: keep this Feix id or name (or list of them).
+      category: keep this object category (or list).
+      success: keep only successes (True) or failures (False).
+      columns: keep only these columns (default: all).
+
+    Returns:
+      A :class:`GraspTable` of the matching rows.
+
+    Raises:
+      DataError: the path is neither, or a listed shard is missing or unreadable.
     """
     path = Path(path)
     if path.is_dir():

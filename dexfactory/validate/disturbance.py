@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pydantic
 
-from dexfactory.errors import DexfactoryError
+from dexfactory.data.record import Grasps  # the record's pose arrays; re-exported here for callers
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
 from dexfactory.scene.assemble import PhysicsOptions, Scene, assemble
 from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
@@ -72,36 +72,6 @@ class ValidationProtocol(pydantic.BaseModel):
             return self.physics
         f = self.physics.friction
         return self.physics.model_copy(update={"friction": (f[0] * 0.5, f[1] * 0.1, f[2])})
-
-
-@dataclass
-class Grasps:
-    """N grasps of one hand on one object, in the object frame (DESIGN.md grasp record)."""
-
-    root_pos: np.ndarray  # (N, 3) hand root position in the object frame
-    root_quat: np.ndarray  # (N, 4) wxyz
-    pregrasp_q: np.ndarray  # (N, dof)
-    grasp_q: np.ndarray  # (N, dof)
-    squeeze_q: np.ndarray  # (N, dof)
-    object_scale: np.ndarray = None  # (N,) x nominal size; defaults to 1
-
-    def __post_init__(self):
-        self.root_pos = np.atleast_2d(np.asarray(self.root_pos, dtype=float))
-        n = self.root_pos.shape[0]
-        self.root_quat = np.atleast_2d(np.asarray(self.root_quat, dtype=float))
-        for name in ("pregrasp_q", "grasp_q", "squeeze_q"):
-            setattr(self, name, np.atleast_2d(np.asarray(getattr(self, name), dtype=float)))
-        self.object_scale = np.ones(n) if self.object_scale is None else np.broadcast_to(np.asarray(self.object_scale, dtype=float), (n,)).copy()
-        shapes = {k: getattr(self, k).shape[0] for k in ("root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")}
-        bad = {k: v for k, v in shapes.items() if v != n}
-        if bad:
-            raise DexfactoryError(f"grasps: root_pos has {n} rows but {bad}; every field needs one row per grasp")
-
-    def __len__(self) -> int:
-        return self.root_pos.shape[0]
-
-    def take(self, index) -> "Grasps":
-        return Grasps(*(getattr(self, k)[index] for k in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale")))
 
 
 @dataclass

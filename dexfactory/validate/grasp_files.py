@@ -11,7 +11,7 @@ object) because one scene serves each group.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,13 +21,15 @@ from dexfactory.data import load_manifest, open_grasps
 from dexfactory.errors import ConfigError, DataError
 from dexfactory.resources import tree
 from dexfactory.taxonomy import grasp_type as feix
-from dexfactory.validate.disturbance import Grasps
+from dexfactory.data.record import Grasps
 from dexfactory.yamlconfig import format_validation_error, read_yaml
 
 EXAMPLES = "examples"
 
 
 class GraspEntry(pydantic.BaseModel):
+    """One grasp of a YAML grasp list (the only per-row grasp type: it parses user files)."""
+
     model_config = pydantic.ConfigDict(extra="forbid")
     hand: str
     object: str
@@ -50,11 +52,22 @@ class GraspFile(pydantic.BaseModel):
 
 @dataclass
 class GraspGroup:
+    """The grasps on one (hand, object set, object) — one scene — and their per-row labels.
+
+    ``expected_success`` / ``grasp_type`` hold None where a YAML entry gives none; ``note`` is
+    the entry's note (a stored grasp's: its type name).
+    """
+
     hand: str
     object_set: str
     object: str
     grasps: Grasps
-    entries: list[GraspEntry]
+    expected_success: list  # (N,) bool | None
+    grasp_type: list  # (N,) int | None
+    note: list  # (N,) str
+
+    def __len__(self) -> int:
+        return len(self.grasps)
 
 
 def resolve_grasp_file(name_or_path: str | Path) -> Path:
@@ -91,20 +104,17 @@ def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int
     table = open_grasps(path, grasp_type=grasp_type)
     if len(table) == 0:
         raise ConfigError(f"{path}: no stored grasps" + (f" of type {grasp_type}" if grasp_type is not None else ""))
-    rows = _stratified_sample(table["grasp_type"], sample, seed)
-    entries = []
-    for i in rows:
-        t = int(table["grasp_type"][i])
-        entries.append(GraspEntry(
-            hand=str(table["hand"][i]), object=str(table["object_id"][i]), object_set=str(objects),
-            object_scale=float(table["object_scale"][i]),
-            root_pos=tuple(float(x) for x in table["root_pos"][i]),
-            root_quat=tuple(float(x) for x in table["root_quat"][i] / np.linalg.norm(table["root_quat"][i])),
-            pregrasp_q=table["pregrasp_q"][i].tolist(), grasp_q=table["grasp_q"][i].tolist(),
-            squeeze_q=table["squeeze_q"][i].tolist(), expected_success=bool(table["success"][i]),
-            grasp_type=t, note=feix(t).name,
-        ))
-    return _grouped(entries)
+    table = table.select(_stratified_sample(table["grasp_type"], sample, seed))
+    grasps = table.grasps()
+    keys = list(zip(table["hand"].tolist(), table["object_id"].tolist()))
+    groups = []
+    for hand, obj in dict.fromkeys(keys):  # first-seen order, as the rows come
+        rows = np.flatnonzero([k == (hand, obj) for k in keys])
+        types = table["grasp_type"][rows].astype(int).tolist()
+        groups.append(GraspGroup(str(hand), str(objects), str(obj), grasps.take(rows),
+                                 expected_success=table["success"][rows].astype(bool).tolist(), grasp_type=types,
+                                 note=[feix(t).name for t in types]))
+    return groups
 
 
 def _stratified_sample(types: np.ndarray, sample: int | None, seed: int) -> np.ndarray:
@@ -130,8 +140,9 @@ def _grouped(entries: list[GraspEntry]) -> list[GraspGroup]:
         groups.setdefault((e.hand, e.object_set, e.object), []).append(e)
     out = []
     for (hand, oset, obj), members in groups.items():
-        g = Grasps(*(np.array([getattr(e, f.name) for e in members], dtype=float) for f in fields(Grasps)))
-        out.append(GraspGroup(hand, oset, obj, g, members))
+        g = Grasps(*(np.array([getattr(e, name) for e in members], dtype=float) for name in Grasps.FIELDS))
+        out.append(GraspGroup(hand, oset, obj, g, expected_success=[e.expected_success for e in members],
+                              grasp_type=[e.grasp_type for e in members], note=[e.note for e in members]))
     return out
 
 
