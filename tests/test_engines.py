@@ -119,7 +119,7 @@ def test_mjx_batch_buckets_fit_with_bounded_padding():
 
 
 def test_padded_batches_cover_every_row_in_few_sizes():
-    from dexfactory.sim.schedule import padded_batches
+    from dexfactory.batching import padded_batches
 
     sizes = set()
     for n in range(1, 10_000, 37):

@@ -214,3 +214,13 @@ def test_a_shard_written_without_the_builder_still_reads(tmp_path):
     table = open_grasps(path)
     assert len(table) == 3 and "contact_pos" not in table and table["pregrasp_clearance"].tolist() == [0.04] * 3
     assert table["hand"].tolist() == ["allegro"] * 3 and len(table.grasps()) == 3
+
+
+def test_architecture_doc_shows_the_declared_schema():
+    from dexfactory.data.record import schema_table
+    from dexfactory.resources import tree
+
+    doc = (tree("scenes").parent / "docs" / "architecture.md")
+    if not doc.exists():
+        pytest.skip("docs/ not shipped in this install")
+    assert schema_table() in doc.read_text(), "regenerate the table with dexfactory.data.record.schema_table()"

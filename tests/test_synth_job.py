@@ -18,7 +18,8 @@ from dexfactory.data import load_manifest, open_grasps
 from dexfactory.errors import DataError
 from dexfactory.resources import tree
 from dexfactory.synth.config import load_config
-from dexfactory.synth.pipeline import plan_path, run_job
+from dexfactory.synth.pipeline import run_job
+from dexfactory.synth.plan import plan_path
 
 pytest.importorskip("dexfactory.synth.templates", reason="templates (synth A) not in the tree yet")
 
@@ -249,7 +250,7 @@ def test_growth_turns_validated_grasps_into_next_generation_templates():
 
 
 def test_chunks_are_interleaved_over_grasp_types():
-    from dexfactory.synth.pipeline import interleave_types, make_chunks
+    from dexfactory.synth.plan import interleave_types, make_chunks
 
     # Objects 0..2; type 11 only on objects 0 and 1, types 13 and 24 only on object 2 (last).
     obj = np.array([0, 0, 1, 1, 2, 2, 2, 2])
@@ -265,7 +266,7 @@ def test_chunks_are_interleaved_over_grasp_types():
 def test_chunk_order_probes_every_type_then_follows_success_rates():
     from types import SimpleNamespace
 
-    from dexfactory.synth.pipeline import Plan, chunk_order
+    from dexfactory.synth.plan import Plan, chunk_order
 
     # Chunks of 2 candidates: type 11 x4 (objects 0, 0, 1, 1), type 20 x3, type 24 x2 (object 0).
     templates = [SimpleNamespace(feix_id=t) for t in (11, 20, 24)]
@@ -319,7 +320,7 @@ def test_mjx_engine_gets_gpu_sizing_unless_set():
 
 
 def test_stored_plan_round_trips_and_belongs_to_its_job(tmp_path):
-    from dexfactory.synth.pipeline import Plan, load_plan, save_plan
+    from dexfactory.synth.plan import Plan, load_plan, save_plan
 
     rng = np.random.default_rng(0)
     n = 7
@@ -343,7 +344,7 @@ def test_stored_plan_round_trips_and_belongs_to_its_job(tmp_path):
 def test_dead_type_object_pairs_are_pruned_after_enough_candidates():
     from types import SimpleNamespace
 
-    from dexfactory.synth.pipeline import dead_types
+    from dexfactory.synth.plan import dead_types
 
     def shard(rnd, obj, per_type):
         return {"round": rnd, "stats": {"object_id": obj, "per_type": {

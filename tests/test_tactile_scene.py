@@ -139,3 +139,31 @@ def test_depth_agrees_with_the_objects_own_signed_distance(object_id):
         free = depth == 0
         for z in np.linspace(-config.thickness, 0, 7):
             assert (sdf(np.full(depth.shape, z))[free] > -1e-9).all()
+
+
+def test_scene_renderer_of_the_job_matches_render_grasps():
+    """The synthesis job's path (scene kinematics, padded batches) gives the maps render_grasps gives."""
+    from dexfactory.scene.assemble import assemble
+    from dexfactory.tactile import TactileConfig
+    from dexfactory.tactile.mujoco_io import render_scene_grasps, set_counts
+
+    hand = load_hand("allegro")
+    ball = get_object("tennis_ball")
+    q = open_hand(hand)
+    scene, data = press_scene(hand, ball, "index", 0.0015, q=q)
+    obj_rot = data.xmat[scene.object_body].reshape(3, 3)
+    root = scene.hand_bodies[0]
+    root_pos = (data.xpos[root] - data.xpos[scene.object_body]) @ obj_rot
+    inv, root_quat = np.empty(4), np.empty(4)
+    mujoco.mju_negQuat(inv, data.xquat[scene.object_body])
+    mujoco.mju_mulQuat(root_quat, inv, data.xquat[root])
+    fixed = assemble(hand, ball, object_joint="fixed")
+    pos, quat, qs = np.stack([root_pos] * 3), np.stack([root_quat] * 3), np.stack([q, q, q])
+    depth, contact = render_scene_grasps(fixed, pos, quat, qs, TactileConfig(),
+                                         min_counts=set_counts([ball, get_object("mug")]))
+    stored = render_grasps(hand, ball, pos, quat, qs)
+    assert depth.shape == (3, 3, 24, 32) and depth.dtype == np.float32 and contact.dtype == bool
+    np.testing.assert_allclose(depth, stored.depth, atol=1e-6)
+    assert depth[:, 1].max() > 1e-3 and contact[:, 1].any() and (contact == stored.contact).mean() > 0.999
+    empty_d, empty_c = render_scene_grasps(fixed, pos[:0], quat[:0], qs[:0], TactileConfig())
+    assert empty_d.shape == (0, 3, 24, 32) and empty_c.shape == (0, 3, 24, 32)

@@ -87,7 +87,8 @@ RECORD: tuple[Column, ...] = (
     Column("n_contacts", "int16", (), "", "hand bodies within the contact distance of the object"),
     Column("finger_contacts", "uint8", (), "", "bitmask over the hand's contact groups that touch"),
     Column("max_penetration", "float32", (), "m", "deepest hand-object penetration at the grasp"),
-    Column("qp_residual", "float32", (), "", "contact-force QP residual (0 = the contacts resist every push)"),
+    Column("qp_residual", "float32", (), "",
+           "contact-force QP residual in [0, 1] (0 = the contacts cancel each of the six unit pushes)"),
     # tactile at the squeeze pose
     Column("tactile_depth", "float32", ("S", "H", "W"), "m", "object depth pressed into each fingertip pad"),
     Column("tactile_contact", "bool", ("S", "H", "W"), "", "pad cells in contact (depth above the threshold)"),
@@ -149,7 +150,15 @@ def check_record(columns: Mapping[str, np.ndarray], params: Mapping[str, np.ndar
 
 
 def cast_column(name: str, values) -> np.ndarray:
-    """``values`` as the stored dtype of column ``name`` (strings as numpy ``str``)."""
+    """``values`` as the stored dtype of column ``name``.
+
+    Args:
+      name: a declared column.
+      values: an array over rows.
+
+    Returns:
+      The array in the column's dtype (strings as numpy ``str``).
+    """
     dtype = COLUMNS[name].dtype
     arr = np.asarray(values)
     if dtype == STRING:
@@ -186,10 +195,14 @@ def build_record(n: int, **columns) -> dict[str, np.ndarray]:
 
 
 def schema_table() -> str:
-    """:data:`RECORD` as a Markdown table (name, dtype, shape, units, meaning) for the docs."""
+    """:data:`RECORD` as a Markdown table for the docs.
+
+    Returns:
+      One row per column: name (``(opt.)`` if not required), dtype, shape, units, meaning.
+    """
     lines = ["| column | dtype | shape | units | meaning |", "|---|---|---|---|---|"]
     for c in RECORD:
-        shape = "(N" + "".join(f", {s}" for s in c.shape) + ")"
+        shape = "(N" + ("".join(f", {s}" for s in c.shape) if c.shape else ",") + ")"
         lines.append(f"| `{c.name}`{'' if c.required else ' (opt.)'} | {c.dtype} | {shape} | {c.units or '-'} | {c.meaning} |")
     return "\n".join(lines)
 

@@ -124,6 +124,24 @@ class Scene:
         return qpos
 
 
+def place_hand(scene: Scene, data: mujoco.MjData, root_pos, root_quat, q) -> None:
+    """Kinematics of the hand at a root pose (object frame) and joints ``q``; ``mj_jac``-ready.
+
+    Args:
+      scene: the assembled scene.
+      data: its ``MjData``, overwritten (qpos, mocap pose, kinematics, ``cdof``).
+      root_pos: (3,) hand root position in the object frame.
+      root_quat: (4,) wxyz.
+      q: (dof,) joint vector, ``hand.yaml`` order.
+    """
+    # Hand root and joints placed; a free object stays at its origin pose (qpos0).
+    data.qpos[:] = scene.initial_qpos(q, root_pos=root_pos, root_quat=root_quat)[0]
+    data.mocap_pos[scene.mocap_id] = root_pos
+    data.mocap_quat[scene.mocap_id] = root_quat
+    mujoco.mj_kinematics(scene.model, data)
+    mujoco.mj_comPos(scene.model, data)  # cdof, needed by mj_jac
+
+
 def _name_unnamed_geoms(body: mujoco.MjsBody, prefix: str, counter: list[int]) -> None:
     for g in body.geoms:
         if not g.name:

@@ -19,11 +19,11 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 
+from dexfactory.batching import bucket
 from dexfactory.compile_cache import enable_compile_cache
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import WorldParams
-from dexfactory.sim.schedule import (Phase, Rollout, Schedule, State, bucket, check_schedule, phase_xfrc,
-                                     world_fields)
+from dexfactory.sim.schedule import Phase, Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
 
 _STATE_FIELDS = ("qpos", "qvel", "act", "ctrl", "mocap_pos", "mocap_quat")
 

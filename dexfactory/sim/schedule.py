@@ -219,24 +219,3 @@ def phase_xfrc(scene, phase: Phase, n_worlds: int) -> np.ndarray:
 
 def with_ctrl(state: State, ctrl: np.ndarray) -> State:
     return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
-
-
-def bucket(w: int, minimum: int = 64) -> int:
-    """The padded batch size for ``w`` worlds: the least of 2^k and 3 * 2^(k-2) that fits and
-    is at least ``minimum`` (padding under half the batch, a handful of compiled sizes)."""
-    w = max(int(w), int(minimum), 1)
-    pow2 = 1 << (w - 1).bit_length()
-    return pow2 * 3 // 4 if pow2 >= 4 and pow2 * 3 // 4 >= w else pow2
-
-
-def padded_batches(n: int, minimum: int, maximum: int):
-    """Yield ``(index, keep)`` covering ``n`` rows in batches of one size: the least of
-    ``minimum`` * 4^k that fits, or slices of ``maximum``. ``index`` repeats the last row as
-    padding; the first ``keep`` results of a batch are real. Each distinct size costs a JAX
-    compile, so batches take at most three sizes per call site (4x padding at worst)."""
-    rows = int(minimum)
-    while rows < n and rows < maximum:
-        rows *= 4
-    rows = min(rows, int(maximum))
-    for start in range(0, n, rows):
-        yield np.arange(start, start + rows).clip(max=n - 1), min(rows, n - start)

@@ -74,6 +74,7 @@ from dexfactory.scene.frames import invert_pose, quat_to_mat  # noqa: F401  (re-
 import optax
 import pydantic
 
+from dexfactory.batching import fixed_batches
 from dexfactory.errors import ConfigError
 from dexfactory.validate import metrics
 
@@ -519,10 +520,7 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: ObjectAr
     small = max(8, 1 << max(n - 1, 0).bit_length())
     B = config.batch_size if config.pad_batches else min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
     outs = []
-    for start in range(0, n, B):
-        idx = np.arange(start, min(start + B, n))
-        pad = np.concatenate([idx, np.full(B - len(idx), idx[-1])])
-        keep = len(idx)
+    for pad, keep in fixed_batches(n, B):
         res = _optimise_chunk(
             jnp.asarray(R0[pad], jnp.float32), jnp.asarray(t0[pad], jnp.float32),
             jnp.asarray(lo[pad]), jnp.asarray(hi[pad]),

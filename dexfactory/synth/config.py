@@ -105,7 +105,14 @@ def mjx_align_sizing(n: int) -> dict:
     """``MJX_ALIGN_SIZING`` for a job of ``n`` grasps: the resampling seeds and poses kept per
     (template, object) grow with ``n`` (the power of two nearest n / 12, 2,048 to 8,192), so a
     100K job gets ~4x the candidates a round (and fuller chunks) instead of needing more rounds
-    than ``max_rounds``; jobs up to ~35K keep 2,048 seeds / 1,024 poses."""
+    than ``max_rounds``; jobs up to ~35K keep 2,048 seeds / 1,024 poses.
+
+    Args:
+      n: the job's target grasp count.
+
+    Returns:
+      ``AlignConfig`` fields for an mjx job.
+    """
     seeds = int(min(8192, max(2048, 2 ** round(math.log2(max(n, 1) / 12)))))
     return {**MJX_ALIGN_SIZING, "resample_seeds": seeds, "keep_per_pair": seeds // 2}
 # The scale grid (one scene per scale) is the CPU's 0.05 on a GPU too: a 0.1 grid moved a wrap's
@@ -167,12 +174,27 @@ class SynthConfig(_Strict):
 
     def hashed(self) -> dict:
         """The fields that define the job's output: all but ``host_workers`` (how many processes
-        measure stage 2 changes no result), and not the output dir."""
+        measure stage 2 changes no result), and not the output dir.
+
+        Returns:
+          The JSON-able config whose hash (``data.shards.config_hash``) names the job.
+        """
         return self.model_dump(mode="json", exclude={"host_workers"})
 
 
 def load_config(path: str | Path | None = None, **overrides) -> SynthConfig:
-    """Defaults, or ``path`` (YAML), with ``overrides`` (CLI flags; None = not given) applied."""
+    """Defaults, or ``path`` (YAML), with ``overrides`` (CLI flags; None = not given) applied.
+
+    Args:
+      path: a job config YAML, or None for the defaults.
+      **overrides: field values; None means not given.
+
+    Returns:
+      The :class:`SynthConfig`.
+
+    Raises:
+      ConfigError: the YAML or a field is invalid (the message names file and field).
+    """
     given = {k: v for k, v in overrides.items() if v is not None}
     if path is None:
         try:

@@ -30,7 +30,17 @@ def _contacts(bodies, points, normals) -> list[Contact]:
 
 
 def select_for_growth(rows: dict, max_per_type: int, parent_generation: np.ndarray, max_generation: int) -> np.ndarray:
-    """Row indices of the successes that become templates (see module doc)."""
+    """Row indices of the successes that become templates (see module doc).
+
+    Args:
+      rows: a round's stored columns (``success``, ``grasp_type``, ``object_id``, ``soft_success``, ``q1``).
+      max_per_type: the most grown templates per grasp type.
+      parent_generation: (N,) generation of each row's template.
+      max_generation: rows whose template is at this generation do not grow.
+
+    Returns:
+      Sorted row indices.
+    """
     if not rows or max_per_type <= 0:
         return np.zeros(0, dtype=int)
     success = rows["success"].astype(bool)
@@ -58,8 +68,16 @@ def select_for_growth(rows: dict, max_per_type: int, parent_generation: np.ndarr
 def grow(hand, templates: list, rows: dict, *, round_index: int, config, seed: int = 0) -> list:
     """New templates from one round's stored rows (``rows`` = shard columns of that round).
 
-    ``templates`` are the templates that round used (parents are found by ``template_id``);
-    ``config`` is a :class:`dexfactory.synth.config.GrowthConfig`.
+    Args:
+      hand: the hand (its contact groups check the grown contacts).
+      templates: the templates that round used (parents are found by ``template_id``).
+      rows: the round's stored columns, the record's measured-contact columns included.
+      round_index: the round the rows come from.
+      config: a :class:`dexfactory.synth.config.GrowthConfig`.
+      seed: unused (growth is deterministic); kept for the call's stable signature.
+
+    Returns:
+      The new templates (generation = parent + 1).
     """
     if not rows or len(rows.get("grasp_type", ())) == 0:
         return []

@@ -43,7 +43,17 @@ class HostPool:
 
     def map_rows(self, fn: Callable, scene, rows: tuple, *shared):
         """``fn(scene, *row_slices, *shared)`` over slices of the (N, ...) arrays ``rows``; the
-        slices' outputs (an array or a tuple of arrays) are concatenated in order."""
+        slices' outputs (an array or a tuple of arrays) are concatenated in order.
+
+        Args:
+          fn: the per-slice function.
+          scene: passed to every call.
+          rows: (N, ...) arrays, sliced together.
+          *shared: passed whole to every call.
+
+        Returns:
+          The concatenated output (an array or a tuple of arrays).
+        """
         n = len(rows[0])
         tasks = min(self.workers, n // MIN_ROWS)
         if tasks <= 1:
@@ -60,11 +70,19 @@ class HostPool:
         return np.concatenate(outs)
 
     def close(self) -> None:
+        """Shut the threads down (pending slices cancelled)."""
         if self._executor is not None:
             self._executor.shutdown(cancel_futures=True)
             self._executor = None
 
 
 def default_workers(engine: str) -> int:
-    """All cores for the mjx engine (the host loop is its bottleneck), none for cpu."""
+    """All cores for the mjx engine (the host loop is its bottleneck), none for cpu.
+
+    Args:
+      engine: ``cpu`` or ``mjx``.
+
+    Returns:
+      The worker count (0 = in the calling thread).
+    """
     return len(os.sched_getaffinity(0)) if engine == "mjx" else 0

@@ -172,7 +172,14 @@ HAND_SPECS = {
 
 
 def specs_for(hand_name: str) -> list[Spec]:
-    """SPECS with the hand's HAND_SPECS changes applied."""
+    """SPECS with the hand's HAND_SPECS changes applied.
+
+    Args:
+      hand_name: the hand's name.
+
+    Returns:
+      One :class:`Spec` per grasp type the hand gets.
+    """
     changes = HAND_SPECS.get(hand_name, {})
     return [replace(s, **changes.get(s.feix_id, {})) for s in SPECS]
 
@@ -493,6 +500,16 @@ def pad_frame(hand, b, q, finger, side=False):
 
 
 def build(hand, spec: Spec):
+    """Build one template: place the reference primitive, close the fingers, pose the thumb,
+    read the contacts (module doc).
+
+    Args:
+      hand: the hand (``scene.load_hand``).
+      spec: the grasp type's :class:`Spec`.
+
+    Returns:
+      ``(template, thumb target miss in m or None)``.
+    """
     b = Builder(hand)
     b.set_primitive("sphere", (0.01,), (1.0, 1.0, 1.0), (1, 0, 0, 0))  # far away while posing
     joints = finger_joints(hand, b)

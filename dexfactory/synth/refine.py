@@ -29,8 +29,9 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
+from dexfactory.batching import padded_batches
+from dexfactory.scene.assemble import place_hand
 from dexfactory.sim import Phase, Schedule, State
-from dexfactory.sim.schedule import padded_batches
 from dexfactory.synth.hostpool import HostPool
 from dexfactory.validate.metrics import balanced_contact_forces, q1_epsilon_later, qp_residual
 
@@ -52,7 +53,7 @@ class RefineInputs:
     contact_local: np.ndarray  # (N, C, 3) contact point in that body's frame
     required_bits: np.ndarray  # (N,) bitmask over hand contact groups that must touch
     targets: np.ndarray | None = None  # (N, C, 3) object point of each contact (stage 1); None = project
-    target_normals: np.ndarray | None = None  # (N, C, 3) outward object normals there
+    target_normals: np.ndarray | None = None  # (N, C, 3) contact normals there, from the hand into the object
 
     def __len__(self) -> int:
         return int(self.root_pos.shape[0])
@@ -159,7 +160,14 @@ class _SceneInfo:
 
 
 def scene_info(scene) -> _SceneInfo:
-    """Collider/group/joint indices of a refinement scene."""
+    """Collider/group/joint indices of a refinement scene.
+
+    Args:
+      scene: an assembled scene.
+
+    Returns:
+      Its collider, contact-group, joint and gain tables.
+    """
     m = scene.model
     groups = scene.hand.contact_groups()
     names = list(groups)
@@ -192,7 +200,18 @@ def scene_info(scene) -> _SceneInfo:
 
 
 def group_bits(info: _SceneInfo, names) -> int:
-    """Bitmask of the named contact groups (finger names or "palm")."""
+    """Bitmask of the named contact groups (finger names or "palm").
+
+    Args:
+      info: the scene's tables (:func:`scene_info`).
+      names: contact-group names.
+
+    Returns:
+      The bitmask (bit i = ``info.group_names[i]``).
+
+    Raises:
+      KeyError: a name is not a contact group of the hand.
+    """
     bits = 0
     for name in names:
         if name not in info.group_names:
@@ -201,14 +220,69 @@ def group_bits(info: _SceneInfo, names) -> int:
     return bits
 
 
-def place_hand(scene, data: mujoco.MjData, root_pos, root_quat, q) -> None:
-    """Kinematics of the hand at root pose (object frame) + joints ``q``; mj_jac-ready."""
-    # Hand root and joints placed; a free object stays at its origin pose (qpos0).
-    data.qpos[:] = scene.initial_qpos(q, root_pos=root_pos, root_quat=root_quat)[0]
-    data.mocap_pos[scene.mocap_id] = root_pos
-    data.mocap_quat[scene.mocap_id] = root_quat
-    mujoco.mj_kinematics(scene.model, data)
-    mujoco.mj_comPos(scene.model, data)  # cdof, needed by mj_jac
+def template_local_contacts(scene, template, cache: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """A template's contacts as (scene body id, point in that body's frame) at the template's q.
+
+    Args:
+      scene: a scene of the template's hand.
+      template: a :class:`~dexfactory.synth.templates.Template`.
+      cache: a dict kept across calls (one entry per template and scene layout), or None.
+
+    Returns:
+      ``(bodies (C,), points (C, 3))``.
+    """
+    key = (id(template), scene.model.nbody)
+    if cache is not None and key in cache:
+        return cache[key]
+    m = scene.model
+    d = mujoco.MjData(m)
+    place_hand(scene, d, np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]), np.asarray(template.q))
+    bodies, local = [], []
+    for c in template.contacts:
+        b = scene.body_id(c.body)
+        R = d.xmat[b].reshape(3, 3)
+        bodies.append(b)
+        local.append(R.T @ (np.asarray(c.point, dtype=float) - d.xpos[b]))
+    out = (np.array(bodies, dtype=int), np.array(local, dtype=float).reshape(-1, 3))
+    if cache is not None:
+        cache[key] = out
+    return out
+
+
+def candidate_inputs(scene, templates: list, root_pos: np.ndarray, root_quat: np.ndarray,
+                     targets: np.ndarray | None = None, target_normals: np.ndarray | None = None,
+                     cache: dict | None = None) -> RefineInputs:
+    """Stage-2 inputs of N candidates on ``scene`` (one object and scale): each a template and
+    the hand root pose stage 1 found for it.
+
+    Args:
+      scene: the fixed-object refinement scene.
+      templates: (N,) the template of each candidate.
+      root_pos: (N, 3) hand root positions, object frame.
+      root_quat: (N, 4) wxyz.
+      targets: (N, K, 3) object points of the template contacts (stage 1), or None to project
+        the contacts onto the surface.
+      target_normals: (N, K, 3) contact normals there (from the hand into the object).
+      cache: template contacts per (template, scene layout), see :func:`template_local_contacts`.
+
+    Returns:
+      The :class:`RefineInputs` (contacts padded to ``K``, or to the most any template has).
+    """
+    info = scene_info(scene)
+    n = len(templates)
+    k = targets.shape[1] if targets is not None else max((len(t.contacts) for t in templates), default=1)
+    body = np.full((n, k), -1, dtype=int)
+    local = np.zeros((n, k, 3))
+    q = np.zeros((n, scene.dof))
+    req = np.zeros(n, dtype=np.int64)
+    for row, tpl in enumerate(templates):
+        b, p = template_local_contacts(scene, tpl, cache)
+        body[row, : len(b)] = b
+        local[row, : len(b)] = p
+        q[row] = tpl.q
+        req[row] = group_bits(info, tpl.required_groups)
+    return RefineInputs(root_pos=root_pos, root_quat=root_quat, q=q, contact_body=body, contact_local=local,
+                        required_bits=req, targets=targets, target_normals=target_normals)
 
 
 def _collider_distances(scene, data, info: _SceneInfo, distmax: float, which=None):
@@ -236,7 +310,21 @@ def _collider_distances(scene, data, info: _SceneInfo, distmax: float, which=Non
 
 def spring_wrenches(scene, inputs: RefineInputs, targets: np.ndarray, target_normals: np.ndarray,
                     xpos: np.ndarray, xquat: np.ndarray, xipos: np.ndarray, config) -> np.ndarray:
-    """(N, nbody, 6) xfrc: each template contact pulled to its object point, applied at the body CoM."""
+    """Spring wrenches pulling each template contact to its object point (at the body CoM).
+
+    Args:
+      scene: the refinement scene.
+      inputs: the candidates (contact bodies and body-frame points).
+      targets: (N, C, 3) object points.
+      target_normals: (N, C, 3) contact normals there (either sign: only ``n nᵀ`` is used).
+      xpos: (N, nbody, 3) body positions.
+      xquat: (N, nbody, 4) body orientations.
+      xipos: (N, nbody, 3) body centres of mass.
+      config: the ``RefineConfig`` (gains, force cap).
+
+    Returns:
+      (N, nbody, 6) ``xfrc_applied``.
+    """
     n, c = inputs.contact_body.shape
     valid = inputs.contact_body >= 0
     body = np.where(valid, inputs.contact_body, 0)
@@ -255,6 +343,17 @@ def spring_wrenches(scene, inputs: RefineInputs, targets: np.ndarray, target_nor
 
 
 def contact_points_world(scene, inputs: RefineInputs, xpos, xquat) -> np.ndarray:
+    """Template contact points in the world frame from body poses.
+
+    Args:
+      scene: the refinement scene.
+      inputs: the candidates.
+      xpos: (N, nbody, 3) body positions.
+      xquat: (N, nbody, 4) body orientations.
+
+    Returns:
+      (N, C, 3) points (padding rows at body 0).
+    """
     n = len(inputs)
     body = np.where(inputs.contact_body >= 0, inputs.contact_body, 0)
     rows = np.arange(n)[:, None]
@@ -270,6 +369,17 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None, defer_q1: bo
     this process). The mjx engine pads each batch to a bucket size itself, so any N compiles
     one of a handful of shapes. ``defer_q1`` returns before the Q1 hulls (a metric, not a
     filter) are done, so they compute while the caller validates; ``finish()`` fills them in.
+
+    Args:
+      scene: the fixed-object refinement scene.
+      backend: the sim engine.
+      inputs: the candidates (:func:`candidate_inputs`).
+      config: the ``RefineConfig``.
+      pool: a host pool, or None.
+      defer_q1: return before Q1 is computed.
+
+    Returns:
+      A :class:`RefineResult` over the N candidates.
     """
     pool = pool or HostPool(0)
     m = scene.model
@@ -284,9 +394,9 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None, defer_q1: bo
     rec = {k: v[:, -1] for k, v in out.records.items()}
     if inputs.targets is None:
         start_pts = contact_points_world(scene, inputs, rec["xpos"], rec["xquat"])
-        targets, target_normals = project_to_surface(scene.obj, start_pts.reshape(-1, 3), scene.scale)
+        targets, outward = project_to_surface(scene.obj, start_pts.reshape(-1, 3), scene.scale)
         targets = targets.reshape(start_pts.shape)
-        target_normals = target_normals.reshape(start_pts.shape)
+        target_normals = -outward.reshape(start_pts.shape)  # contact normals point into the object
     else:
         targets, target_normals = inputs.targets, inputs.target_normals
     diverged = out.diverged.copy()
@@ -397,7 +507,21 @@ def _squeeze_pregrasp_rows(scene, root_pos, root_quat, grasp_q, hand_pts, bodies
 def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarray, config, info=None,
             pool=None, defer_q1: bool = False) -> RefineResult:
     """Filters and metrics of refined grasps; squeeze and pregrasp of the survivors (Q1
-    deferred with ``defer_q1``, see ``refine``)."""
+    deferred with ``defer_q1``, see ``refine``).
+
+    Args:
+      scene: the refinement scene.
+      inputs: the candidates.
+      grasp_q: (N, dof) refined joint angles.
+      diverged: (N,) rows whose physics diverged.
+      config: the ``RefineConfig``.
+      info: the scene's tables, or None to compute them.
+      pool: a host pool, or None.
+      defer_q1: return before Q1 is computed.
+
+    Returns:
+      A :class:`RefineResult`.
+    """
     m = scene.model
     info = info or scene_info(scene)
     pool = pool or HostPool(0)

@@ -31,7 +31,14 @@ def _type_name(t: int) -> str:
 
 
 def summarize(manifest: dict) -> dict:
-    """Per-type, per-round and per-(type, category) aggregates plus throughput."""
+    """Per-type, per-round and per-(type, category) aggregates plus throughput.
+
+    Args:
+      manifest: a job's manifest (``data.load_manifest``).
+
+    Returns:
+      The aggregates as a dict (what ``report.md`` shows).
+    """
     per_type = defaultdict(lambda: defaultdict(float))
     per_round = defaultdict(lambda: defaultdict(lambda: defaultdict(float)))
     reasons = defaultdict(int)
@@ -150,7 +157,14 @@ def _plots(summary: dict, out: Path) -> list[str]:
 
 
 def write_report(job_dir: str | Path) -> Path:
-    """Write ``report.md`` and its plots into ``job_dir``; returns the report path."""
+    """Write ``report.md`` and its plots into ``job_dir``.
+
+    Args:
+      job_dir: a job directory with a manifest.
+
+    Returns:
+      The report's path.
+    """
     job_dir = Path(job_dir)
     manifest = load_manifest(job_dir)
     summary = summarize(manifest)

@@ -137,7 +137,14 @@ class Template(pydantic.BaseModel):
 
 
 def template_id(template: Template) -> str:
-    """Stable id ``<hand>/<slug>/g<generation>-<hash8>`` (hash of q and contacts)."""
+    """Stable id ``<hand>/<slug>/g<generation>-<hash8>`` (hash of q and contacts).
+
+    Args:
+      template: the template.
+
+    Returns:
+      The id (stored in the record's ``template_id`` column).
+    """
     payload = json.dumps({"q": [round(x, 6) for x in template.q],
                           "c": [[c.body, [round(x, 6) for x in c.point]] for c in template.contacts]},
                          sort_keys=True)
@@ -234,7 +241,19 @@ class HandGeometry:
 
 
 def check_template(template: Template, hand, source: str, geometry: HandGeometry | None = None) -> None:
-    """Raise :class:`ConfigError` (naming ``source`` and the field) if ``template`` is unusable."""
+    """Raise :class:`ConfigError` (naming ``source`` and the field) if ``template`` is unusable.
+
+    Args:
+      template: the template.
+      hand: the hand it is for.
+      source: what to name in the error (its file).
+      geometry: the hand's :class:`HandGeometry`, reused across calls (None: built here).
+
+    Raises:
+      ConfigError: wrong hand, Feix id or name, q of the wrong length or outside the limits, an
+        unknown contact group or body, a contact off the collider surface, a reference object
+        the hand reaches into.
+    """
     if template.hand != hand.name:
         raise ConfigError(f"{source}: field 'hand' is {template.hand!r} but the template is loaded for "
                           f"hand {hand.name!r}; move it to scenes/templates/{template.hand}/ or fix the field")
@@ -269,7 +288,7 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
         if abs(dist) > CONTACT_TOLERANCE:
             raise ConfigError(f"{source}: field 'contacts.{i}.point' is {dist * 1e3:.1f} mm from the collider "
                               f"surface of body {c.body!r} at q (tolerance {CONTACT_TOLERANCE * 1e3:.0f} mm); "
-                              "regenerate the template (scenes/templates/make_templates.py) or fix the point")
+                              "regenerate the template (dexfactory templates make) or fix the point")
     if template.reference_object is not None:
         # A hand that reaches into the object it was shaped around can only penetrate the
         # objects stage 1 fits it to (Allegro's first large-diameter wrap sank its thumb base
@@ -282,11 +301,21 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
             raise ConfigError(f"{source}: field 'reference_object': body {body!r} reaches "
                               f"{depth[worst] * 1e3:.1f} mm inside the reference {template.reference_object.kind} "
                               f"at q (tolerance {CONTACT_TOLERANCE * 1e3:.0f} mm); move the primitive or the "
-                              "hand in scenes/templates/make_templates.py and regenerate")
+                              "hand in dexfactory/synth/make_templates.py and regenerate (dexfactory templates make)")
 
 
 def read_template(path: str | Path) -> Template:
-    """Parse one template YAML (schema only, no hand checks)."""
+    """Parse one template YAML (schema only, no hand checks).
+
+    Args:
+      path: the YAML file.
+
+    Returns:
+      The :class:`Template`.
+
+    Raises:
+      ConfigError: the YAML does not match the schema (the message names file and field).
+    """
     data = read_yaml(path)
     try:
         return Template.model_validate(data)
@@ -295,6 +324,7 @@ def read_template(path: str | Path) -> Template:
 
 
 def template_paths(hand_name: str, directory: str | Path | None = None) -> list[Path]:
+    """Returns: the template YAML files of a hand (``directory``, default the shipped one), sorted."""
     base = Path(directory) if directory is not None else template_dir(hand_name)
     if not base.is_dir():
         raise UnknownNameError(f"no template directory {base}; hands with templates: "
@@ -306,9 +336,17 @@ def load_templates(hand, types: str | Sequence[int | str] = "all", *, directory:
                    generations: int | None = None) -> list[Template]:
     """Load and check the templates of ``hand`` (a ``Hand``), filtered by grasp ``types``.
 
-    ``types``: ``"all"``, a category (``"power"``...), or ids/names (see ``taxonomy.parse_types``).
-    ``generations``: keep templates with ``generation <= generations`` (None = all).
-    Raises :class:`ConfigError` naming the file and field of the first bad template.
+    Args:
+      hand: the hand.
+      types: ``"all"``, a category (``"power"``...), or ids/names (see ``taxonomy.parse_types``).
+      directory: where the YAML files are (default: ``scenes/templates/<hand>/``).
+      generations: keep templates with ``generation <= generations`` (None = all).
+
+    Returns:
+      The templates, in file order.
+
+    Raises:
+      ConfigError: naming the file and field of the first bad template.
     """
     wanted = {t.id for t in taxonomy.parse_types(types)}
     geo = HandGeometry(hand)
@@ -322,7 +360,16 @@ def load_templates(hand, types: str | Sequence[int | str] = "all", *, directory:
 
 
 def save_template(template: Template, hand=None, directory: str | Path | None = None) -> Path:
-    """Write ``template`` atomically (temp file + rename); checks it against ``hand`` if given."""
+    """Write ``template`` atomically (temp file + rename); checks it against ``hand`` if given.
+
+    Args:
+      template: the template.
+      hand: the hand to check it against, or None.
+      directory: where to write (default: ``scenes/templates/<hand>/``).
+
+    Returns:
+      The written path (:func:`file_name`).
+    """
     base = Path(directory) if directory is not None else template_dir(template.hand)
     base.mkdir(parents=True, exist_ok=True)
     path = base / file_name(template)
@@ -353,6 +400,14 @@ def template_arrays(hand, templates: Sequence[Template], per_geom: int = 26):
     """Padded contact arrays, collider sample points and approach axes for stage 1.
 
     The approach axis is the hand's palm-frame +z (out of the palm) in the root frame.
+
+    Args:
+      hand: the hand.
+      templates: the templates (at least one).
+      per_geom: collider sample points per hand geom.
+
+    Returns:
+      ``align.TemplateArrays`` (contacts padded to the most any template has).
     """
     from dexfactory.synth.align import TemplateArrays, quat_to_mat
 

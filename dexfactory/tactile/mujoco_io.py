@@ -12,9 +12,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from dexfactory.batching import padded_batches
 from dexfactory.errors import AssetError
+from dexfactory.scene.assemble import place_hand
 from dexfactory.tactile.config import TactileConfig
-from dexfactory.tactile.geometry import ObjectArrays, object_arrays
+from dexfactory.tactile.geometry import ObjectArrays, group_counts, object_arrays
 from dexfactory.tactile.render import TactileFrame, render_batch
 
 
@@ -184,3 +186,66 @@ def render_grasps(hand, obj, root_pos, root_quat, q, object_scale=1.0, config: T
         pad_size=np.stack([s.size for s in sensors]), thickness=np.array([s.thickness for s in sensors]),
     )
     return frame.numpy()
+
+
+def set_counts(objects) -> dict[str, int]:
+    """Part counts of the largest object of a set, per group (``min_counts`` of
+    :func:`~dexfactory.tactile.geometry.object_arrays`): padding every object of a job to them
+    makes one tactile compile serve them all.
+
+    Args:
+      objects: the object assets.
+
+    Returns:
+      ``{group: count}`` as :func:`~dexfactory.tactile.geometry.group_counts`.
+    """
+    counts: dict[str, int] = {}
+    for obj in objects:
+        for key, v in group_counts(object_arrays(obj, 1.0)).items():
+            counts[key] = max(counts.get(key, 0), v)
+    return counts
+
+
+def render_scene_grasps(scene, root_pos, root_quat, q, config: TactileConfig,
+                        min_counts: dict[str, int] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Tactile depth and contact maps of N grasps on an assembled scene's object.
+
+    The synthesis job's path: pad poses from the scene's own kinematics (the hand placed by
+    :func:`~dexfactory.scene.assemble.place_hand`, object at the origin), rendered in padded
+    batches of 64, 256 or slices of 1,024 rows, since each new batch size costs a compile and
+    chunk sizes vary. :func:`render_grasps` renders the same maps from the hand model alone.
+
+    Args:
+      scene: the assembled scene (``scene.assemble``) of the hand and the object, any scale.
+      root_pos: (N, 3) hand root positions, object frame.
+      root_quat: (N, 4) wxyz.
+      q: (N, dof) the joint vector to render at (a grasp record's squeeze pose: pads pressed in).
+      config: the tactile grid, threshold and stiffness.
+      min_counts: part counts to pad the object to (:func:`set_counts`), or None.
+
+    Returns:
+      ``(depth (N, S, H, W) float32, contact (N, S, H, W) bool)``, S = the hand's sensors.
+    """
+    sensors = sensor_specs(scene.hand)
+    n = len(q)
+    if n == 0:
+        return (np.zeros((0, len(sensors), config.height, config.width), np.float32),
+                np.zeros((0, len(sensors), config.height, config.width), bool))
+    m = scene.model
+    d = mujoco.MjData(m)
+    pos = np.zeros((n, len(sensors), 3))
+    quat = np.zeros((n, len(sensors), 4))
+    for i in range(n):
+        place_hand(scene, d, root_pos[i], root_quat[i], q[i])
+        pos[i], quat[i] = pad_poses(m, d, sensors)
+    obj = object_arrays(scene.obj, scene.scale, min_counts=min_counts)
+    pad_size = np.stack([s.size for s in sensors])
+    thickness = np.array([s.thickness for s in sensors])
+    depth, contact = [], []
+    for idx, keep in padded_batches(n, 64, 1024):
+        rows = len(idx)
+        frame = render_batch(pos[idx], quat[idx], np.zeros((rows, 3)), np.tile([1.0, 0, 0, 0], (rows, 1)), obj, config,
+                             pad_size=pad_size, thickness=thickness)
+        depth.append(np.asarray(frame.depth)[:keep])
+        contact.append(np.asarray(frame.contact)[:keep])
+    return np.concatenate(depth), np.concatenate(contact)

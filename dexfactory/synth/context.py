@@ -1,0 +1,77 @@
+"""What a synthesis job loads once and every round uses: :class:`JobContext`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from dexfactory.errors import ConfigError
+from dexfactory.randomize import RandomizationPreset, load_preset
+from dexfactory.scene.hands import Hand, load_hand
+from dexfactory.scene.objects import ObjectAsset, load_object_set
+from dexfactory.sim import make_backend
+from dexfactory.synth.config import SynthConfig
+from dexfactory.synth.hostpool import HostPool, default_workers
+from dexfactory.synth.templates import Template, load_templates
+from dexfactory.tactile.config import TactileConfig
+from dexfactory.taxonomy import GraspType, parse_types
+
+
+@dataclass
+class JobContext:
+    """The loaded hand, objects, types, engine and preset of a job, and the caches its chunks share.
+
+    Attributes:
+      config: the job config.
+      hand: the hand.
+      objects: the object set, in set order (``Plan.object_index`` indexes it).
+      types: the requested grasp types.
+      base_templates: the shipped (generation-0) templates of those types.
+      backend: the sim engine (``dexfactory.sim.make_backend``) of stage 2 and validation.
+      preset: the randomisation preset of validation (and the stage-1 scale range).
+      tactile_config: the tactile grid, or None for a job without tactile.
+      host_pool: threads for stage 2's per-candidate geometry.
+      refine_scenes: fixed-object scenes per (object id, scale).
+      validate_scenes: validation scenes (``validate.disturbance_test``'s ``scene_cache``).
+      contact_cache: template contacts in body frames, per (template, scene) (``refine.candidate_inputs``).
+      tactile_counts: part counts every tactile render pads to (None until the first render).
+    """
+
+    config: SynthConfig
+    hand: Hand
+    objects: list[ObjectAsset]
+    types: list[GraspType]
+    base_templates: list[Template]
+    backend: object  # a sim engine (cpu or mjx backend)
+    preset: RandomizationPreset
+    tactile_config: TactileConfig | None = None
+    host_pool: HostPool | None = None
+    refine_scenes: dict = field(default_factory=dict)
+    validate_scenes: dict = field(default_factory=dict)
+    contact_cache: dict = field(default_factory=dict)
+    tactile_counts: dict | None = None
+
+
+def load_context(config: SynthConfig) -> JobContext:
+    """Load hand, objects, templates (of the requested types), engine and preset.
+
+    Args:
+      config: the job config.
+
+    Returns:
+      The job's context (its host pool open; ``run_job`` closes it).
+
+    Raises:
+      ConfigError: the hand has no templates of the requested types.
+    """
+    hand = load_hand(config.hand)
+    objects = load_object_set(config.objects)
+    types = parse_types(config.types)
+    templates = load_templates(hand, config.types, generations=0)
+    if not templates:
+        raise ConfigError(f"--types {config.types!r}: hand {hand.name!r} has no templates of these types; "
+                          f"see scenes/templates/{hand.name}/")
+    backend = make_backend(config.engine, impl=config.impl) if config.engine == "mjx" else make_backend("cpu")
+    workers = config.host_workers if config.host_workers is not None else default_workers(config.engine)
+    return JobContext(config=config, hand=hand, objects=objects, types=types, base_templates=templates,
+                      backend=backend, preset=load_preset(config.randomization),
+                      tactile_config=TactileConfig() if config.tactile else None, host_pool=HostPool(workers))
