@@ -144,7 +144,7 @@ def test_every_bundled_example_matches_its_label(allegro, leap, example_groups):
     hands = {"allegro": allegro, "leap": leap}
     for (hand, obj), group in example_groups.items():
         r = disturbance_test(hands[hand], get_object(obj), group.grasps, replicas=0)
-        expected = np.array([e.expected_success for e in group.entries])
+        expected = np.array(group.expected_success)
         assert np.array_equal(r.success, expected), (hand, obj, r.disp.max(axis=1))
 
 
