@@ -40,7 +40,7 @@ def example_shard(path, hand="allegro"):
     from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
 
     g = [g for g in load_grasp_file(resolve_grasp_file("examples")) if g.hand == hand][0]
-    n = len(g.entries)
+    n = len(g)
     cols = {}
     for name, (dtype, rank) in GRASP_COLUMNS.items():
         shape = (n,) + {0: (), 1: (6,), 3: (4, 2, 2)}[rank]
@@ -48,8 +48,8 @@ def example_shard(path, hand="allegro"):
     for k in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q", "object_scale"):
         cols[k] = np.asarray(getattr(g.grasps, k), np.float32)
     cols.update(hand=np.array([g.hand] * n, dtype=object), object_id=np.array([g.object] * n, dtype=object),
-                grasp_type=np.array([e.grasp_type or 11 for e in g.entries], np.int16),
-                success=np.array([bool(e.expected_success) for e in g.entries]))
+                grasp_type=np.array([t or 11 for t in g.grasp_type], np.int16),
+                success=np.array([bool(e) for e in g.expected_success]))
     write_shard(path, cols)
     return path
 

@@ -23,16 +23,16 @@ def _shard_from_examples(path: Path, hand: str, picks, grasp_type: int = 31) -> 
     from dexfactory.data.shards import GRASP_COLUMNS
     from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
 
-    entries = [e for g in load_grasp_file(resolve_grasp_file("examples")) if g.hand == hand for e in g.entries]
-    entries = [entries[i] for i in picks]
-    n = len(entries)
-    cols = {"hand": np.array([e.hand for e in entries]), "object_id": np.array([e.object for e in entries]),
-            "object_category": np.array([CATEGORY[e.object] for e in entries]),
-            "object_scale": np.array([e.object_scale for e in entries]), "grasp_type": np.full(n, grasp_type),
-            "success": np.array([bool(e.expected_success) for e in entries]),
-            "soft_success": np.array([float(e.expected_success) for e in entries])}
+    rows = [(g, i) for g in load_grasp_file(resolve_grasp_file("examples")) if g.hand == hand for i in range(len(g))]
+    rows = [rows[i] for i in picks]
+    n = len(rows)
+    cols = {"hand": np.array([g.hand for g, _ in rows]), "object_id": np.array([g.object for g, _ in rows]),
+            "object_category": np.array([CATEGORY[g.object] for g, _ in rows]),
+            "object_scale": np.array([g.grasps.object_scale[i] for g, i in rows]), "grasp_type": np.full(n, grasp_type),
+            "success": np.array([bool(g.expected_success[i]) for g, i in rows]),
+            "soft_success": np.array([float(g.expected_success[i]) for g, i in rows])}
     for c in ("root_pos", "root_quat", "pregrasp_q", "grasp_q", "squeeze_q"):
-        cols[c] = np.array([getattr(e, c) for e in entries], float)
+        cols[c] = np.array([getattr(g.grasps, c)[i] for g, i in rows], float)
     for c, (dtype, rank) in GRASP_COLUMNS.items():
         if c not in cols:
             cols[c] = (np.array(["x"] * n) if dtype == "str" else np.zeros((n,) + (1,) * rank, dtype))
