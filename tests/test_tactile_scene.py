@@ -23,6 +23,22 @@ def open_hand(hand) -> np.ndarray:
 
 
 @pytest.mark.parametrize("hand_name", ["allegro", "leap"])
+
+def _pressed_index_record():
+    """The index finger pressed 1.5 mm into the tennis ball, and that configuration as a grasp
+    record (hand root pose in the object frame)."""
+    hand = load_hand("allegro")
+    ball = get_object("tennis_ball")
+    q = open_hand(hand)
+    scene, data = press_scene(hand, ball, "index", 0.0015, q=q)
+    obj_rot = data.xmat[scene.object_body].reshape(3, 3)
+    root = scene.hand_bodies[0]
+    root_pos = (data.xpos[root] - data.xpos[scene.object_body]) @ obj_rot
+    inv, root_quat = np.empty(4), np.empty(4)
+    mujoco.mju_negQuat(inv, data.xquat[scene.object_body])
+    mujoco.mju_mulQuat(root_quat, inv, data.xquat[root])
+    return hand, ball, q, scene, data, root_pos, root_quat
+
 def test_ball_on_the_index_pad_touches_only_the_index_sensor(hand_name):
     hand = load_hand(hand_name)
     ball = get_object("tennis_ball")
@@ -52,18 +68,8 @@ def test_ball_1mm_off_the_pad_gives_no_contact():
 
 
 def test_grasp_records_render_like_the_live_scene(tmp_path):
-    hand = load_hand("allegro")
-    ball = get_object("tennis_ball")
-    q = open_hand(hand)
-    scene, data = press_scene(hand, ball, "index", 0.0015, q=q)
+    hand, ball, q, scene, data, root_pos, root_quat = _pressed_index_record()
     live = render_from_mujoco(scene.model, data, hand, ball)
-    # The same configuration as a grasp record: hand root pose in the object frame.
-    obj_rot = data.xmat[scene.object_body].reshape(3, 3)
-    root = scene.hand_bodies[0]
-    root_pos = (data.xpos[root] - data.xpos[scene.object_body]) @ obj_rot
-    inv, root_quat = np.empty(4), np.empty(4)
-    mujoco.mju_negQuat(inv, data.xquat[scene.object_body])
-    mujoco.mju_mulQuat(root_quat, inv, data.xquat[root])
     stored = render_grasps(hand, ball, root_pos[None], root_quat[None], q[None])
     assert stored.depth.shape == (1, 3, 24, 32)
     np.testing.assert_allclose(stored.depth[0], live.depth, atol=1e-6)
@@ -147,16 +153,7 @@ def test_scene_renderer_of_the_job_matches_render_grasps():
     from dexfactory.tactile import TactileConfig
     from dexfactory.tactile.mujoco_io import render_scene_grasps, set_counts
 
-    hand = load_hand("allegro")
-    ball = get_object("tennis_ball")
-    q = open_hand(hand)
-    scene, data = press_scene(hand, ball, "index", 0.0015, q=q)
-    obj_rot = data.xmat[scene.object_body].reshape(3, 3)
-    root = scene.hand_bodies[0]
-    root_pos = (data.xpos[root] - data.xpos[scene.object_body]) @ obj_rot
-    inv, root_quat = np.empty(4), np.empty(4)
-    mujoco.mju_negQuat(inv, data.xquat[scene.object_body])
-    mujoco.mju_mulQuat(root_quat, inv, data.xquat[root])
+    hand, ball, q, scene, data, root_pos, root_quat = _pressed_index_record()
     fixed = assemble(hand, ball, object_joint="fixed")
     pos, quat, qs = np.stack([root_pos] * 3), np.stack([root_quat] * 3), np.stack([q, q, q])
     depth, contact = render_scene_grasps(fixed, pos, quat, qs, TactileConfig(),
