@@ -34,9 +34,10 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from dexfactory import taxonomy
+from dexfactory.scene.geometry import local_signed_distance
 from dexfactory.scene.hands import load_hand
 from dexfactory.errors import ConfigError
-from dexfactory.synth.templates import (Contact, HandGeometry, ReferenceObject, Template, primitive_distance,
+from dexfactory.synth.templates import (Contact, HandGeometry, ReferenceObject, Template,
                                          read_template, save_template, template_dir)
 
 GAP = 2e-4            # m: fingers stop this far from the primitive
@@ -261,7 +262,7 @@ class Builder:
 
     def sdf(self, points):
         """Signed distance (> 0 outside) of points (N, 3) to the primitive."""
-        return primitive_distance(self.kind, self.size, (np.asarray(points, float) - self.pos) @ self.R)
+        return local_signed_distance(self.kind, np.asarray(self.size, float), (np.asarray(points, float) - self.pos) @ self.R)
 
     def surface_point(self, direction, along=None):
         """Point on the primitive surface in ``direction`` from its centre (capsule: at ``along``)."""
