@@ -22,8 +22,6 @@ def open_hand(hand) -> np.ndarray:
     return np.clip(np.zeros(hand.dof), hand.safe_lower, hand.safe_upper)
 
 
-@pytest.mark.parametrize("hand_name", ["allegro", "leap"])
-
 def _pressed_index_record():
     """The index finger pressed 1.5 mm into the tennis ball, and that configuration as a grasp
     record (hand root pose in the object frame)."""
@@ -39,6 +37,8 @@ def _pressed_index_record():
     mujoco.mju_mulQuat(root_quat, inv, data.xquat[root])
     return hand, ball, q, scene, data, root_pos, root_quat
 
+
+@pytest.mark.parametrize("hand_name", ["allegro", "leap"])
 def test_ball_on_the_index_pad_touches_only_the_index_sensor(hand_name):
     hand = load_hand(hand_name)
     ball = get_object("tennis_ball")
