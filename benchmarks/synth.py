@@ -187,13 +187,16 @@ def main(argv=None) -> int:
     ap.add_argument("--engine", choices=("cpu", "mjx"), default="cpu")
     ap.add_argument("--impl", choices=("jax", "warp"), default=None)
     ap.add_argument("--n", type=int, default=200, help="validated grasps to produce")
-    ap.add_argument("--hand", default="allegro")
-    ap.add_argument("--objects", default="household")
-    ap.add_argument("--types", default="all")
+    ap.add_argument("--config", type=Path, default=None, help="job config YAML (the flags override its fields)")
+    ap.add_argument("--hand", default=None)
+    ap.add_argument("--objects", default=None)
+    ap.add_argument("--types", default=None)
     ap.add_argument("--replicas", type=int, default=None)
     ap.add_argument("--candidates-per-round", type=int, default=None)
     ap.add_argument("--max-chunk", type=int, default=None)
     ap.add_argument("--rounds", type=int, default=None)
+    ap.add_argument("--batch-candidates", type=int, default=None,
+                    help="SynthConfig.batch_candidates (0 = each chunk alone; mjx default 16384)")
     ap.add_argument("--no-tactile", action="store_true")
     ap.add_argument("--job-dir", type=Path, default=None, help="where the shards go (default: a temp dir)")
     ap.add_argument("--out", type=Path, default=None, help="result JSON (default benchmarks/results/synth-<device>.json)")
@@ -207,9 +210,10 @@ def main(argv=None) -> int:
     from dexfactory.synth.pipeline import run_job
     from dexfactory.synth.report import summarize
 
-    cfg = load_config(None, hand=args.hand, objects=args.objects, types=args.types, n=args.n, engine=args.engine,
+    cfg = load_config(args.config, hand=args.hand, objects=args.objects, types=args.types, n=args.n, engine=args.engine,
                       impl=args.impl, replicas=args.replicas, candidates_per_round=args.candidates_per_round,
-                      max_chunk=args.max_chunk, max_rounds=args.rounds, tactile=False if args.no_tactile else None)
+                      max_chunk=args.max_chunk, max_rounds=args.rounds, tactile=False if args.no_tactile else None,
+                      batch_candidates=args.batch_candidates)
     device = device_name(args.engine)
     if args.from_job:
         job_dir = args.from_job

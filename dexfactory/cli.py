@@ -120,6 +120,9 @@ def validate_cmd(
     replicas: int = typer.Option(4, min=0, help="randomised replicas per grasp (soft success)"),
     randomization: str = typer.Option("default", help="randomisation preset name or YAML path"),
     hard: bool = typer.Option(False, help="Dexonomy 'hard' variant: half friction"),
+    full_protocol: bool = typer.Option(False, "--full-protocol",
+                                       help="run every push for its whole 2 s (no early or settle stop), so a late "
+                                            "slip after an apparent settle is caught"),
     sample: int = typer.Option(None, min=1, help="stored grasps only: re-validate this many, spread over the grasp types"),
     grasp_type: str = typer.Option(None, "--type", help="stored grasps only: one grasp type (Feix id or name)"),
     seed: int = typer.Option(0),
@@ -146,8 +149,9 @@ def validate_cmd(
         raise ConfigError(f"{path}: --sample and --type select stored grasps of a synthesis job; a YAML grasp list is run whole")
     groups = load_stored_grasps(path, sample=sample, seed=seed, grasp_type=grasp_type) if stored else load_grasp_file(path)
     backend = make_backend(engine, impl=impl)
-    protocol = ValidationProtocol(hard=hard)
-    table = Table(title=f"six-direction test of {path.name} on {backend.name}" + (" (hard)" if hard else ""))
+    protocol = ValidationProtocol(hard=hard, early_stop=not full_protocol, settle_stop=not full_protocol)
+    table = Table(title=f"six-direction test of {path.name} on {backend.name}" + (" (hard)" if hard else "")
+                  + (" (full protocol)" if full_protocol else ""))
     for col in ("#", "hand", "object", "success", "soft", "max disp (mm)", "max rot (deg)", "worst push", "stored" if stored else "expected"):
         table.add_column(col)
     rows, n_ok, n_agree, n_expected, i = [], 0, 0, 0, 0

@@ -128,3 +128,23 @@ def test_worlds_that_overflow_tight_buffers_run_again_roomy(allegro, tennis_ball
     assert np.allclose(a.records["qpos"], b.records["qpos"], atol=1e-5)
     assert not a.diverged.any()
 
+
+
+def test_a_scene_set_batch_runs_each_members_physics(allegro, example_groups):
+    """MJX-Warp: grasps on two objects in one batch over a scene set (mesh ids, sizes and masses
+    as per-world fields) end where each object's own scene takes them."""
+    if importlib.util.find_spec("warp") is None:
+        pytest.skip("warp-lang is not installed")
+    from dexfactory.protocol import ValidationProtocol
+    from dexfactory.scene.layout import assemble_sets
+    from dexfactory.scene.objects import get_object
+    from dexfactory.validate.disturbance import disturbance_test_many
+
+    items = [(get_object(o), example_groups[("allegro", o)].grasps.take([0])) for o in ("tennis_ball", "baseball")]
+    sets = assemble_sets(allegro, [(obj, 1.0) for obj, _ in items], physics=ValidationProtocol().effective_physics())
+    backend = make_backend("mjx", impl="warp")
+    alone = [disturbance_test(allegro, obj, g, engine=backend, replicas=0) for obj, g in items]
+    together = disturbance_test_many(allegro, items, engine=backend, replicas=0, seeds=[0, 0], scene_sets=sets)
+    for a, t in zip(alone, together):
+        assert np.array_equal(a.success, t.success)
+        assert np.abs(a.disp - t.disp).max() < 1e-6, np.abs(a.disp - t.disp).max()

@@ -361,3 +361,30 @@ def test_dead_type_object_pairs_are_pruned_after_enough_candidates():
     assert dead_types(store, 0, "egg", 512) == {17}
     assert dead_types(store, 1, "mug", 512) == {17}
     assert dead_types(store, 0, "mug", 0) == set()  # pruning off (the cpu default)
+
+
+def test_batched_chunks_give_each_chunk_its_own_results(tmp_path):
+    """``batch_candidates``: chunks refine and validate together, objects of one layout (two
+    balls) in one engine batch over a scene set, yet each chunk's labels are its own run's."""
+    household = yaml.safe_load((tree("scenes") / "objects" / "household.yaml").read_text())
+    household["objects"] = [o for o in household["objects"] if o["id"] in ("tennis_ball", "baseball")]
+    household["name"] = "balls"
+    objects = tmp_path / "balls.yaml"
+    objects.write_text(yaml.safe_dump(household))
+    base = yaml.safe_load(tiny_config(tmp_path).read_text()) | {"objects": str(objects), "types": "11,14",
+                                                                 "max_rounds": 1, "candidates_per_round": 36}
+    runs = {}
+    for batch in (0, 24):
+        cfg = tmp_path / f"job{batch}.yaml"
+        cfg.write_text(yaml.safe_dump(base | {"batch_candidates": batch}))
+        run_job(load_config(cfg), tmp_path / f"out{batch}")
+        runs[batch] = (load_manifest(tmp_path / f"out{batch}"), open_grasps(tmp_path / f"out{batch}"))
+    (m0, g0), (m1, g1) = runs[0], runs[24]
+    assert m0["config_hash"] != m1["config_hash"]
+    assert sorted((s["chunk"], s["rows"]) for s in m0["shards"]) == sorted((s["chunk"], s["rows"]) for s in m1["shards"])
+    assert {s["stats"]["object_id"] for s in m1["shards"]} == {"tennis_ball", "baseball"}  # one set, both members
+    key = lambda g: np.lexsort((g["template_id"], g["object_id"], g["root_pos"][:, 0]))  # noqa: E731
+    i0, i1 = key(g0), key(g1)
+    agree = (g0["success"][i0] == g1["success"][i1]).mean()
+    assert agree >= 0.9, agree  # the baseball runs with the set's mean inertia (solver tolerance only)
+    assert g0["success"].any()

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Pack what a GPU machine without network needs to run benchmarks/synth.py on MJX-Warp, into
 # git-ignored folders at the repository root, in pieces that fit 64 MiB transfers:
-#   .whl/  CPython 3.12 wheels the CUDA image lacks (mujoco-core, mujoco-mjx, trimesh, pydantic)
+#   .whl/  CPython 3.12 wheels the CUDA image lacks (mujoco-core, mujoco-mjx, trimesh, pydantic, py-spy)
 #   .wx/   warp-lang's files without warp-clang.so (Warp's CPU compiler; CUDA kernels compile
 #          through NVRTC inside warp.so) and its examples: one tar.xz (83 MB for 1.20.1, the
 #          wheel is 150 MB) split in 34 MB parts
@@ -17,6 +17,8 @@ plat=(--platform manylinux_2_17_x86_64 --platform manylinux2014_x86_64 --platfor
 get() { python -m pip download -q --no-deps --only-binary=:all: --python-version 3.12 --implementation cp "${plat[@]}" "$@"; }
 rm -rf .whl .wx .wk && mkdir -p .whl .wx .wk
 get -d .whl "mujoco-core==$MUJOCO" "mujoco-mjx==$MUJOCO" trimesh pydantic pydantic-core annotated-types typing-inspection
+# py-spy: run.sh samples the job with it when PYSPY=1 (a static binary; any manylinux tag)
+python -m pip download -q --no-deps --only-binary=:all: -d .whl --platform manylinux_2_5_x86_64 --platform manylinux1_x86_64 py-spy
 tmp=$(mktemp -d)
 get -d "$tmp" "warp-lang==$WARP"
 (cd "$tmp" && mkdir x && cd x && unzip -q ../warp_lang-*.whl && rm -rf warp/bin/warp-clang.so warp/examples warp/tests \

@@ -282,7 +282,7 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
                      "camera": config.control_hz if config.cameras else None, "physics": 1.0 / dt},
         "cameras": {c: {**poses[c].to_json(), "width": config.width, "height": config.height} for c in config.cameras},
         # the draw as applied: the object scale is the grasp's own (object_scale above), not re-drawn
-        "randomization": {k: float(v[0]) for k, v in params.as_dict().items() if k != "object_scale"},
+        "randomization": {k: float(v[0]) for k, v in params.recorded().items()},
         **(metadata or {}),
     }
     return EpisodeData(

@@ -7,7 +7,7 @@ which is how ``none.yaml`` turns everything off.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -63,10 +63,26 @@ class WorldParams:
     camera_pos_noise: np.ndarray  # (W,)
     camera_rot_noise_deg: np.ndarray  # (W,)
     light_intensity: np.ndarray  # (W,)
+    # (W,) int: which member of a ``dexfactory.scene.layout.SceneSet`` a world holds (its object
+    # and scale as model fields); 0 on a plain scene. Not a drawn parameter: not recorded.
+    object_member: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.object_member is None:
+            object.__setattr__(self, "object_member", np.zeros(self.friction.shape[0], dtype=np.int64))
 
     @property
     def n_worlds(self) -> int:
         return int(self.friction.shape[0])
+
+    def with_members(self, members: np.ndarray) -> "WorldParams":
+        """The same worlds holding scene-set members ``members`` ((W,) int)."""
+        return replace(self, object_member=np.asarray(members, dtype=np.int64).reshape(self.n_worlds))
+
+    def recorded(self) -> dict[str, np.ndarray]:
+        """The drawn parameters a grasp record or an episode keeps (not the scale and member,
+        which the record holds as geometry)."""
+        return {k: v for k, v in self.as_dict().items() if k not in ("object_scale", "object_member")}
 
     def take(self, index: np.ndarray) -> "WorldParams":
         """Rows ``index`` of every field (for forking and subsetting worlds)."""
@@ -137,7 +153,7 @@ def draw(
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     base = nominal(n_worlds, friction=friction, object_mass=object_mass).as_dict()
     for name in base:
-        r = getattr(preset, name)
+        r = getattr(preset, name, None)  # object_member is no range
         if r is not None:
             base[name] = rng.uniform(r.min, r.max, size=n_worlds)
     return WorldParams(**base)

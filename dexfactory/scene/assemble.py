@@ -20,6 +20,7 @@ import numpy as np
 import pydantic
 
 from dexfactory.errors import SimulationError
+from dexfactory.scene.objects import add_mesh_asset
 from dexfactory.protocol import PhysicsOptions  # noqa: F401  (the protocol's physics; re-exported)
 
 COLLIDER_GROUP = 3
@@ -159,6 +160,7 @@ def assemble(
     object_joint: Literal["free", "fixed"] = "free",
     physics: PhysicsOptions | None = None,
     object_mass: float | None = None,
+    mesh_pool: "MeshPool | None" = None,
 ) -> Scene:
     """Build one model: mocap-rooted ``hand``, ``obj`` (scaled by ``scale``), optional table.
 
@@ -173,6 +175,9 @@ def assemble(
       object_joint: ``"free"`` (a free joint) or ``"fixed"`` (welded to the world).
       physics: the protocol's :class:`PhysicsOptions` (default: ``dexfactory.protocol``'s).
       object_mass: object mass, kg (default ``physics.object_mass``).
+      mesh_pool: the meshes of several (object, scale) members, all added to the model in one
+        order, ``obj``'s geoms using its own (see :mod:`dexfactory.scene.layout`): every
+        member's model then has the same mesh arrays. None: only ``obj``'s meshes.
 
     Returns:
       A :class:`Scene`: the compiled model and the indices engines and tests use.
@@ -214,7 +219,13 @@ def assemble(
     body = spec.worldbody.add_body(name="object")
     if object_joint == "free":
         body.add_freejoint(name="object_free")
-    geoms = obj.add_to_body(spec, body, scale=scale, name_prefix="object", mass=object_mass or physics.object_mass)
+    own_meshes = None
+    if mesh_pool is not None:
+        for name, vertices in mesh_pool.assets:
+            add_mesh_asset(spec, name, vertices)
+        own_meshes = mesh_pool.names_of(obj, scale)
+    geoms = obj.add_to_body(spec, body, scale=scale, name_prefix="object", mass=object_mass or physics.object_mass,
+                            mesh_names=own_meshes)
     object_geoms = [g.name for g in geoms]
 
     pair_kw = dict(

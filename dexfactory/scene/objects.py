@@ -307,7 +307,8 @@ class ObjectAsset:
 
     # -- MuJoCo ------------------------------------------------------------------------------
 
-    def add_to_body(self, spec: mujoco.MjSpec, body, scale: float = 1.0, name_prefix: str = "object", mass: float | None = None) -> list:
+    def add_to_body(self, spec: mujoco.MjSpec, body, scale: float = 1.0, name_prefix: str = "object", mass: float | None = None,
+                    mesh_names: list[str] | None = None) -> list:
         """Add the scaled parts as collider geoms of ``body`` in ``spec``; return the geoms.
 
         Geoms are named ``<prefix>_geom<i>`` (meshes ``<prefix>_mesh<i>``), sit in group 3 with
@@ -320,6 +321,9 @@ class ObjectAsset:
           scale: uniform scale.
           name_prefix: geom and mesh name prefix.
           mass: body mass, kg (default: the asset's).
+          mesh_names: for each mesh part in order, the name of a mesh asset already in
+            ``spec`` holding its scaled vertices (see :meth:`mesh_assets`), used instead of
+            adding one (a model of several objects shares one mesh pool).
 
         Returns:
           The added ``MjsGeom`` list, in part order.
@@ -338,12 +342,13 @@ class ObjectAsset:
             geom.pos = part.pos * scale
             geom.quat = part.quat
             if part.kind == "mesh":
-                mesh = spec.add_mesh()
-                mesh.name = f"{name_prefix}_mesh{i}"
-                mesh.uservert = (part.vertices * scale).ravel().tolist()
-                mesh.maxhullvert = MAX_HULL_VERTICES
+                if mesh_names is None:
+                    (name, vertices), = self.mesh_assets(scale, name_prefix, parts=[i])
+                    add_mesh_asset(spec, name, vertices)
+                else:
+                    name = mesh_names[sum(p.kind == "mesh" for p in self.parts[:i])]
                 geom.type = mujoco.mjtGeom.mjGEOM_MESH
-                geom.meshname = mesh.name
+                geom.meshname = name
             else:
                 geom.type = {
                     "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
@@ -360,6 +365,21 @@ class ObjectAsset:
             geom.rgba = rgba
             geoms.append(geom)
         return geoms
+
+    def mesh_assets(self, scale: float = 1.0, name_prefix: str = "object", parts=None) -> list[tuple[str, np.ndarray]]:
+        """The mesh assets :meth:`add_to_body` adds: ``(name, scaled vertices)`` per mesh part.
+
+        Args:
+          scale: uniform scale.
+          name_prefix: mesh name prefix (meshes are ``<prefix>_mesh<i>``, i the part index).
+          parts: part indices to consider (default: all).
+
+        Returns:
+          ``[(name, (V, 3) vertices)]`` in part order.
+        """
+        scale = _check_scale(scale)
+        idx = range(len(self.parts)) if parts is None else parts
+        return [(f"{name_prefix}_mesh{i}", self.parts[i].vertices * scale) for i in idx if self.parts[i].kind == "mesh"]
 
     # -- meshes and samples ------------------------------------------------------------------
 
@@ -568,6 +588,20 @@ class ObjectSetConfig(pydantic.BaseModel):
     name: str | None = None
     description: str = ""
     objects: list[dict] = pydantic.Field(min_length=1)
+
+
+def add_mesh_asset(spec: mujoco.MjSpec, name: str, vertices: np.ndarray) -> None:
+    """Add a convex mesh asset (its hull, at most ``MAX_HULL_VERTICES`` vertices) to ``spec``.
+
+    Args:
+      spec: the ``mujoco.MjSpec`` being built.
+      name: the mesh name.
+      vertices: (V, 3) vertices, already scaled.
+    """
+    mesh = spec.add_mesh()
+    mesh.name = name
+    mesh.uservert = np.asarray(vertices, dtype=float).ravel().tolist()
+    mesh.maxhullvert = MAX_HULL_VERTICES
 
 
 def _build_part(cfg: PartConfig, base_dir: Path, where: str, field: str) -> Part:

@@ -327,7 +327,8 @@ class MjxBackend:
         w = state.n_worlds
         mx = self._device_model(m)
         self._release_graphs((id(m), w, roomy))
-        fields = _device_world_fields(scene, params)
+        # MJX lays some arrays out its own way (geom_aabb (ngeom, 2, 3), MuJoCo's (ngeom, 6)).
+        fields = {k: v.reshape((w,) + getattr(mx, k).shape) for k, v in _device_world_fields(scene, params).items()}
         if fields:
             mx = mx.tree_replace(fields)
         d = self._make_data(m, w, roomy)

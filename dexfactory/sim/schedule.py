@@ -187,7 +187,14 @@ def world_fields(scene, params: WorldParams | None) -> dict[str, np.ndarray]:
         return {}
     m = scene.model
     w = params.n_worlds
-    out: dict[str, np.ndarray] = {}
+    # A scene set's worlds each hold one member: its geometry rows, and its nominal values
+    # under the randomisation below (every other field is the same for all members).
+    member_fields = getattr(scene, "member_fields", {})
+    member = np.asarray(params.object_member, dtype=int)
+    out: dict[str, np.ndarray] = {k: v[member] for k, v in member_fields.items()}
+
+    def nominal(name):
+        return out[name].copy() if name in out else np.tile(getattr(m, name)[None], (w,) + (1,) * getattr(m, name).ndim)
 
     friction = np.tile(m.pair_friction[None], (w, 1, 1))
     for pairs in (scene.hand_pairs, scene.table_pairs):
@@ -197,11 +204,11 @@ def world_fields(scene, params: WorldParams | None) -> dict[str, np.ndarray]:
     out["pair_friction"] = friction
 
     ob = scene.object_body
-    body_mass = np.tile(m.body_mass[None], (w, 1))
-    body_inertia = np.tile(m.body_inertia[None], (w, 1, 1))
-    ratio = params.object_mass / max(m.body_mass[ob], 1e-12)
+    body_mass = nominal("body_mass")
+    body_inertia = nominal("body_inertia")
+    ratio = params.object_mass / np.maximum(body_mass[:, ob], 1e-12)
     body_mass[:, ob] = params.object_mass
-    body_inertia[:, ob] = m.body_inertia[ob][None] * ratio[:, None]
+    body_inertia[:, ob] = body_inertia[:, ob] * ratio[:, None]
     out["body_mass"] = body_mass
     out["body_inertia"] = body_inertia
 
@@ -220,7 +227,7 @@ def world_fields(scene, params: WorldParams | None) -> dict[str, np.ndarray]:
 
     if scene.table:
         table = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "table")
-        geom_pos = np.tile(m.geom_pos[None], (w, 1, 1))
+        geom_pos = nominal("geom_pos")
         geom_pos[:, table, 2] += params.table_height
         out["geom_pos"] = geom_pos
     return out

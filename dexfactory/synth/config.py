@@ -87,7 +87,7 @@ QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, near_
 # a host round trip, so a chunk is a whole (object, scale) group of mixed types, and stage 1
 # resamples every pair that aligned and keeps far more poses per pair. Applied to the fields a
 # config or flag does not set.
-MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024, prune_after=512)
+MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024, prune_after=512, batch_candidates=16384)
 MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384,
                         pad_batches=True)
 
@@ -131,6 +131,10 @@ class SynthConfig(_Strict):
                              "none (0 = never; mjx default 512: its chunks mix types, so chunk order cannot skip a dead pair)")
     max_chunk: int = pydantic.Field(64, ge=1, description="most candidates in one shard (small: the per-type probes take whole chunks)")
     chunk_by_type: bool = pydantic.Field(True, description="a chunk holds one grasp type (False: a whole (object, scale) group)")
+    batch_candidates: int = pydantic.Field(
+        0, ge=0, description="run consecutive chunks' stage 2 and validation as one engine batch per scene set (objects of "
+                             "one part layout in one model) once this many candidates have gathered; 0 = each chunk on "
+                             "its own (the cpu default; mjx default 16384)")
     host_workers: int | None = pydantic.Field(
         None, ge=0, description="processes for stage 2's per-candidate geometry; None = every core on mjx, 0 on cpu")
     tactile: bool = True
@@ -171,12 +175,14 @@ class SynthConfig(_Strict):
 
     def hashed(self) -> dict:
         """The fields that define the job's output: all but ``host_workers`` (how many processes
-        measure stage 2 changes no result), and not the output dir.
+        measure stage 2 changes no result) and a zero ``batch_candidates``, and not the output dir.
 
         Returns:
           The JSON-able config whose hash (``data.shards.config_hash``) names the job.
         """
-        return self.model_dump(mode="json", exclude={"host_workers"})
+        # batch_candidates 0 is how every job ran before the field existed: their hashes stay.
+        exclude = {"host_workers"} | ({"batch_candidates"} if self.batch_candidates == 0 else set())
+        return self.model_dump(mode="json", exclude=exclude)
 
 
 def load_config(path: str | Path | None = None, **overrides) -> SynthConfig:

@@ -32,6 +32,8 @@ class JobContext:
       host_pool: threads for stage 2's per-candidate geometry.
       refine_scenes: fixed-object scenes per (object id, scale).
       validate_scenes: validation scenes (``validate.disturbance_test``'s ``scene_cache``).
+      scene_sets: with ``batch_candidates``, the job's scene sets over every (object, grid
+        scale), ``"free"`` (validation) and ``"fixed"`` (stage 2), built at first use.
       contact_cache: template contacts in body frames, per (template, scene) (``refine.candidate_inputs``).
       tactile_counts: part counts every tactile render pads to (None until the first render).
     """
@@ -47,6 +49,7 @@ class JobContext:
     host_pool: HostPool | None = None
     refine_scenes: dict = field(default_factory=dict)
     validate_scenes: dict = field(default_factory=dict)
+    scene_sets: dict = field(default_factory=dict)
     contact_cache: dict = field(default_factory=dict)
     tactile_counts: dict | None = None
 

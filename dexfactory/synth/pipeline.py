@@ -39,12 +39,13 @@ from dexfactory.scene.assemble import assemble
 from dexfactory.synth.config import SynthConfig
 from dexfactory.synth.context import JobContext, load_context
 from dexfactory.synth.growth import grow
-from dexfactory.synth.plan import Plan, chunk_object, chunk_order, dead_types, plan_or_resume, stage_seed
-from dexfactory.synth.refine import REJECT_REASONS, candidate_inputs, refine
+from dexfactory.scene.layout import assemble_sets
+from dexfactory.synth.plan import Plan, chunk_object, chunk_order, dead_types, plan_or_resume, scale_grid, stage_seed
+from dexfactory.synth.refine import REJECT_REASONS, candidate_inputs, refine, refine_many
 from dexfactory.synth.report import write_report
 from dexfactory.synth.rows import CODE_VERSION, grasp_rows
 from dexfactory.tactile.mujoco_io import render_scene_grasps, set_counts
-from dexfactory.validate.disturbance import disturbance_test
+from dexfactory.validate.disturbance import disturbance_test_many
 
 
 # ----------------------------------------------------------------------------------------------
@@ -52,12 +53,32 @@ from dexfactory.validate.disturbance import disturbance_test
 
 
 def _refine_scene(ctx: JobContext, obj, scale: float):
-    """The fixed-object refinement scene of (object, scale), assembled once per job."""
+    """The fixed-object refinement scene of (object, scale), assembled once per job (with
+    ``batch_candidates``, its member scene of the job's fixed-object scene sets)."""
     key = (obj.id, round(scale, 6))
     if key not in ctx.refine_scenes:
-        ctx.refine_scenes[key] = assemble(ctx.hand, obj, scale=scale, object_joint="fixed",
-                                          physics=ctx.config.protocol.physics)
+        if ctx.config.batch_candidates:
+            s = _scene_set(_job_sets(ctx, "fixed"), obj, scale)
+            ctx.refine_scenes[key] = s.members[s.member(obj, scale)]
+        else:
+            ctx.refine_scenes[key] = assemble(ctx.hand, obj, scale=scale, object_joint="fixed",
+                                              physics=ctx.config.protocol.physics)
     return ctx.refine_scenes[key]
+
+
+def _job_sets(ctx: JobContext, joint: str) -> list:
+    """The job's scene sets (``joint`` "free": validation; "fixed": stage 2) over every
+    (object, grid scale), built once."""
+    if joint not in ctx.scene_sets:
+        members = [(obj, float(s)) for obj in ctx.objects for s in scale_grid(ctx)]
+        physics = ctx.config.protocol.effective_physics() if joint == "free" else ctx.config.protocol.physics
+        ctx.scene_sets[joint] = assemble_sets(ctx.hand, members, object_joint=joint, physics=physics)
+    return ctx.scene_sets[joint]
+
+
+def _scene_set(sets: list, obj, scale: float):
+    key = (obj.id, round(float(scale), 6))
+    return next(s for s in sets if key in s.member_ids)
 
 
 def _tactile(ctx: JobContext, scene, ref, acc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -68,6 +89,167 @@ def _tactile(ctx: JobContext, scene, ref, acc: np.ndarray) -> tuple[np.ndarray, 
         ctx.tactile_counts = set_counts(ctx.objects)
     return render_scene_grasps(scene, ref.root_pos[acc], ref.root_quat[acc], ref.squeeze_q[acc], ctx.tactile_config,
                                min_counts=ctx.tactile_counts)
+
+
+@dataclass
+class RefinedChunk:
+    """One chunk after stage 2, waiting for validation (see :func:`validate_chunks`)."""
+
+    chunk: int
+    obj: object
+    scale: float
+    idx: np.ndarray  # the plan rows run (dead pairs' removed)
+    types: np.ndarray  # (len(idx),) Feix ids
+    templates: list
+    skipped: dict  # per type: candidates of dead (type, object) pairs not run
+    ref: object = None  # RefineResult, None for an empty chunk
+    acc: np.ndarray = None  # rows of ``idx`` that passed stage 2
+    timings: dict = None
+    val: object = None  # ValidationResult of ``acc``, once validated
+
+    def grasps(self) -> Grasps:
+        """The stage-2 survivors as :class:`Grasps` (what validation takes)."""
+        r, a = self.ref, self.acc
+        return Grasps(root_pos=r.root_pos[a], root_quat=r.root_quat[a], pregrasp_q=r.pregrasp_q[a], grasp_q=r.grasp_q[a],
+                      squeeze_q=r.squeeze_q[a], object_scale=np.full(len(a), self.scale))
+
+
+def _chunk_work(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set[int]) -> RefinedChunk:
+    idx = plan.chunks[chunk_index]
+    obj = chunk_object(ctx, plan, chunk_index)
+    all_types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
+    dead = np.isin(all_types, sorted(skip_types))
+    skipped = {str(t): int(n) for t, n in zip(*np.unique(all_types[dead], return_counts=True))}
+    live, types = idx[~dead], all_types[~dead]
+    return RefinedChunk(chunk=chunk_index, obj=obj, scale=float(plan.scale[idx[0]]), idx=live, types=types,
+                        templates=[plan.templates[plan.template_index[i]] for i in live], skipped=skipped,
+                        timings={"refine_s": 0.0, "validate_s": 0.0, "tactile_s": 0.0})
+
+
+def _inputs(ctx: JobContext, plan: Plan, work: RefinedChunk):
+    idx = work.idx
+    scene = _refine_scene(ctx, work.obj, work.scale)
+    return scene, candidate_inputs(scene, work.templates, plan.root_pos[idx], plan.root_quat[idx], plan.targets[idx],
+                                   plan.target_normals[idx], cache=ctx.contact_cache)
+
+
+def refine_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set[int] = frozenset()) -> RefinedChunk:
+    """Stage 2 on one chunk (less the candidates of ``skip_types``).
+
+    Args:
+      ctx: the job context.
+      plan: the round's plan.
+      chunk_index: which of ``plan.chunks``.
+      skip_types: Feix ids whose candidates on this chunk's object are not run (pruned pairs).
+
+    Returns:
+      A :class:`RefinedChunk` (``ref`` None when every candidate was skipped).
+    """
+    return refine_chunks(ctx, plan, [(chunk_index, skip_types)])[0]
+
+
+def refine_chunks(ctx: JobContext, plan: Plan, requests: list[tuple[int, set]]) -> list[RefinedChunk]:
+    """Stage 2 on several chunks: each alone, or with ``batch_candidates`` the chunks whose
+    objects share a fixed-object scene set as one engine batch (:func:`refine.refine_many`).
+
+    Args:
+      ctx: the job context.
+      plan: the round's plan.
+      requests: ``(chunk index, Feix ids to skip)`` per chunk.
+
+    Returns:
+      One :class:`RefinedChunk` per request, in order.
+    """
+    works = [_chunk_work(ctx, plan, c, skip) for c, skip in requests]
+    live = [w for w in works if len(w.idx)]  # a chunk of dead pairs only: an empty shard records it
+    if not ctx.config.batch_candidates:
+        for w in live:
+            t = time.perf_counter()
+            scene, inputs = _inputs(ctx, plan, w)
+            w.ref = refine(scene, ctx.backend, inputs, ctx.config.refine, pool=ctx.host_pool, defer_q1=True)
+            w.timings["refine_s"] = time.perf_counter() - t
+    else:
+        groups: dict[int, tuple] = {}
+        for w in live:
+            sset = _scene_set(_job_sets(ctx, "fixed"), w.obj, w.scale)
+            groups.setdefault(id(sset), (sset, []))[1].append(w)
+        for sset, members in groups.values():
+            t = time.perf_counter()
+            items = [_inputs(ctx, plan, w) for w in members]
+            refs = refine_many(sset, ctx.backend, items, ctx.config.refine, pool=ctx.host_pool)
+            seconds = time.perf_counter() - t
+            total = sum(len(w.idx) for w in members)
+            for w, r in zip(members, refs):
+                w.ref = r
+                w.timings["refine_s"] = seconds * len(w.idx) / total  # the batch's time, by candidate share
+    for w in live:
+        w.acc = np.flatnonzero(w.ref.accepted)
+    return works
+
+
+def validate_chunks(ctx: JobContext, plan: Plan, works: list[RefinedChunk]) -> None:
+    """Validate the stage-2 survivors of ``works`` (sets each ``val``), all in one call.
+
+    With ``batch_candidates`` (a GPU job), objects of one part layout share an engine batch
+    through the job's free-object scene sets; each chunk's draws are seeded by its own index
+    either way.
+    The call's seconds are shared out over the chunks by their grasp counts.
+
+    Args:
+      ctx: the job context.
+      plan: the round's plan.
+      works: refined chunks.
+    """
+    cfg = ctx.config
+    todo = [w for w in works if w.ref is not None and len(w.acc)]
+    t = time.perf_counter()
+    if todo:
+        vals = disturbance_test_many(
+            ctx.hand, [(w.obj, w.grasps()) for w in todo], engine=ctx.backend, replicas=cfg.replicas,
+            randomization=ctx.preset, protocol=cfg.protocol, scene_cache=ctx.validate_scenes,
+            seeds=[stage_seed(cfg.seed, plan.round, w.chunk, "validate") % (2**31) for w in todo],
+            scene_sets=_job_sets(ctx, "free") if cfg.batch_candidates else None)
+        for w, v in zip(todo, vals):
+            w.val = v
+    seconds = time.perf_counter() - t
+    total = sum(len(w.acc) for w in todo) or 1
+    for w in works:
+        if w.ref is not None:
+            w.ref.finish()  # Q1 hulls, computed on threads during validation
+            w.timings["validate_s"] = seconds * (len(w.acc) if w in todo else 0) / total
+
+
+def finish_chunk(ctx: JobContext, work: RefinedChunk) -> tuple[dict, dict, dict]:
+    """Tactile maps and grasp-record rows of one validated chunk.
+
+    Args:
+      ctx: the job context.
+      work: the chunk, validated (:func:`validate_chunks`).
+
+    Returns:
+      ``(columns, params, stats)`` for the chunk's shard (``ShardStore.append``).
+    """
+    cfg = ctx.config
+    obj, scale, types, acc, ref, val = work.obj, work.scale, work.types, work.acc, work.ref, work.val
+    if ref is None:
+        empty = {"grasp_type": np.zeros(0, int), "object_category": np.zeros(0, str), "success": np.zeros(0, bool)}
+        stats = chunk_stats(types, np.zeros(0, int), np.zeros(0, int), None, work.timings)
+        return empty, {}, {**stats, "skipped": work.skipped, "steps": 0, "object_id": obj.id, "scale": scale}
+    scene = _refine_scene(ctx, obj, scale)
+    t = time.perf_counter()
+    depth, contact = _tactile(ctx, scene, ref, acc)
+    work.timings["tactile_s"] = time.perf_counter() - t
+    cols = grasp_rows(hand=ctx.hand.name, obj=obj, scale=scale, grasp_type=types[acc],
+                      templates=[work.templates[i] for i in acc], ref=ref.take(acc), val=val, depth=depth,
+                      contact=contact, seed=cfg.seed, replicas=cfg.replicas, model=scene.model)
+    params = dict(val.params) if val else {}
+    stats = chunk_stats(types, ref.reason, acc, val, work.timings)
+    if work.skipped:
+        stats["skipped"] = work.skipped
+    stats["steps"] = int(ref.physics_steps * len(work.idx) + (val.steps if val else 0))
+    stats["object_id"] = obj.id
+    stats["scale"] = scale
+    return cols, params, stats
 
 
 def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set[int] = frozenset()
@@ -83,59 +265,9 @@ def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set
     Returns:
       ``(columns, params, stats)`` for the chunk's shard (``ShardStore.append``).
     """
-    cfg = ctx.config
-    idx = plan.chunks[chunk_index]
-    obj = chunk_object(ctx, plan, chunk_index)
-    all_types = np.array([plan.templates[plan.template_index[i]].feix_id for i in idx], dtype=int)
-    dead = np.isin(all_types, sorted(skip_types))
-    skipped = {str(t): int(n) for t, n in zip(*np.unique(all_types[dead], return_counts=True))}
-    scale = float(plan.scale[idx[0]])
-    idx, types = idx[~dead], all_types[~dead]
-    if not len(idx):  # every candidate belongs to a dead pair: an empty shard records the chunk
-        empty = {"grasp_type": np.zeros(0, int), "object_category": np.zeros(0, str), "success": np.zeros(0, bool)}
-        stats = chunk_stats(types, np.zeros(0, int), np.zeros(0, int), None,
-                            {"refine_s": 0.0, "validate_s": 0.0, "tactile_s": 0.0})
-        return empty, {}, {**stats, "skipped": skipped, "steps": 0, "object_id": obj.id, "scale": scale}
-    scene = _refine_scene(ctx, obj, scale)
-    templates = [plan.templates[plan.template_index[i]] for i in idx]
-    timings = {}
-    t = time.perf_counter()
-    inputs = candidate_inputs(scene, templates, plan.root_pos[idx], plan.root_quat[idx], plan.targets[idx],
-                              plan.target_normals[idx], cache=ctx.contact_cache)
-    ref = refine(scene, ctx.backend, inputs, cfg.refine, pool=ctx.host_pool, defer_q1=True)
-    timings["refine_s"] = time.perf_counter() - t
-    acc = np.flatnonzero(ref.accepted)
-
-    t = time.perf_counter()
-    if len(acc):
-        grasps = Grasps(root_pos=ref.root_pos[acc], root_quat=ref.root_quat[acc],
-                        pregrasp_q=ref.pregrasp_q[acc], grasp_q=ref.grasp_q[acc], squeeze_q=ref.squeeze_q[acc],
-                        object_scale=np.full(len(acc), scale))
-        val = disturbance_test(ctx.hand, obj, grasps, engine=ctx.backend, replicas=cfg.replicas,
-                               randomization=ctx.preset,
-                               seed=stage_seed(cfg.seed, plan.round, chunk_index, "validate") % (2**31),
-                               scene_cache=ctx.validate_scenes, protocol=cfg.protocol)
-        val_steps = val.steps
-    else:
-        val, val_steps = None, 0
-    ref.finish()  # Q1 hulls, computed on threads during validation
-    timings["validate_s"] = time.perf_counter() - t
-
-    t = time.perf_counter()
-    depth, contact = _tactile(ctx, scene, ref, acc)
-    timings["tactile_s"] = time.perf_counter() - t
-
-    cols = grasp_rows(hand=ctx.hand.name, obj=obj, scale=scale, grasp_type=types[acc],
-                      templates=[templates[i] for i in acc], ref=ref.take(acc), val=val, depth=depth,
-                      contact=contact, seed=cfg.seed, replicas=cfg.replicas, model=scene.model)
-    params = dict(val.params) if val else {}
-    stats = chunk_stats(types, ref.reason, acc, val, timings)
-    if skipped:
-        stats["skipped"] = skipped  # per type: candidates of dead (type, object) pairs not run
-    stats["steps"] = int(ref.physics_steps * len(idx) + val_steps)
-    stats["object_id"] = obj.id
-    stats["scale"] = scale
-    return cols, params, stats
+    work = refine_chunk(ctx, plan, chunk_index, skip_types)
+    validate_chunks(ctx, plan, [work])
+    return finish_chunk(ctx, work)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -304,27 +436,45 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                                        "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
                                        "align_seconds": plan.align_seconds,
                                        "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
+                requests: list[tuple[int, set]] = []  # chunks gathering for one engine batch
+
+                def flush() -> None:
+                    # Refine and validate the gathered chunks, then render and store each in order.
+                    nonlocal run_seconds, new_chunks
+                    pending = refine_chunks(ctx, plan, requests)
+                    validate_chunks(ctx, plan, pending)
+                    for w in pending:
+                        tw = time.perf_counter()
+                        cols, params, stats = finish_chunk(ctx, w)
+                        # A chunk's seconds: its stage 2, its share of the batch's validation, its tactile.
+                        stats["seconds"] = w.timings["refine_s"] + w.timings["validate_s"] + (time.perf_counter() - tw)
+                        run_seconds += stats["seconds"]
+                        wall = prior_wall + time.perf_counter() - t_start
+                        store.append(cols, params, round=r, chunk=w.chunk, stats=stats,
+                                     state={"run_seconds": run_seconds, "wall_seconds": wall})
+                        new_chunks += 1
+                        notify("chunk", round=r, chunk=w.chunk, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
+                               success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
+                               target=config.n, candidates=len(plan.chunks[w.chunk]), seconds=round(stats["seconds"], 2),
+                               **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
+                    requests.clear()
+
                 for c in chunk_order(plan, store, r, config.probe_per_type):
                     if (r, c) in done:
                         continue
                     if store.manifest["total_success"] >= config.n:
                         break
-                    t = time.perf_counter()
-                    dead = dead_types(store, r, chunk_object(ctx, plan, c).id, config.prune_after)
-                    cols, params, stats = process_chunk(ctx, plan, c, dead)
-                    stats["seconds"] = time.perf_counter() - t
-                    run_seconds += stats["seconds"]
-                    wall = prior_wall + time.perf_counter() - t_start
-                    store.append(cols, params, round=r, chunk=c, stats=stats,
-                                 state={"run_seconds": run_seconds, "wall_seconds": wall})
-                    new_chunks += 1
-                    notify("chunk", round=r, chunk=c, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
-                           success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
-                           target=config.n, candidates=len(plan.chunks[c]), seconds=round(stats["seconds"], 2),
-                           **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
-                    if interrupt.requested or (stop_after_chunks is not None and new_chunks >= stop_after_chunks):
+                    requests.append((c, dead_types(store, r, chunk_object(ctx, plan, c).id, config.prune_after)))
+                    waiting = sum(len(plan.chunks[c]) for c, _ in requests)
+                    enough = config.batch_candidates == 0 or waiting >= config.batch_candidates
+                    limit = stop_after_chunks is not None and new_chunks + len(requests) >= stop_after_chunks
+                    if enough or limit or interrupt.requested:
+                        flush()
+                    if interrupt.requested or limit:
                         stopped = True
                         break
+                if requests:  # the round's last chunks, or the target reached with a batch gathering
+                    flush()
                 if stopped:
                     break
         finally:

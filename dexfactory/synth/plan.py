@@ -91,7 +91,7 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
         # rescaled about its origin with the hand held, moving contacts by |s'/s - 1| * r
         # (< 1.5 mm for a 6 cm object at a 0.05 step); stage 2 closes that gap.
         step = cfg.refine.scale_step
-        snapped = np.clip(np.round(kept.object_scale / step) * step, lo, hi)
+        snapped = np.clip(np.round(kept.object_scale / step) * step, lo, hi)  # values of scale_grid
         ratio = snapped / kept.object_scale
         targets = kept.contact_points_object() * ratio[:, None, None]
         normals = np.einsum("nji,nkj->nki", R, kept.surface_normals)  # hand frame -> object frame
@@ -211,6 +211,22 @@ def scale_range(ctx: JobContext) -> tuple[float, float]:
         return tuple(float(x) for x in ctx.config.refine.scale_range)
     r = getattr(ctx.preset, "object_scale", None)
     return (float(r.min), float(r.max)) if r is not None else (1.0, 1.0)
+
+
+def scale_grid(ctx: JobContext) -> np.ndarray:
+    """Every object scale a plan can hold: stage 1's scales snapped to ``refine.scale_step``
+    within :func:`scale_range` (one scene per scale; a GPU job's scene sets hold them all).
+
+    Args:
+      ctx: the job context.
+
+    Returns:
+      The sorted scales, rounded as ``Plan.scale`` is.
+    """
+    lo, hi = scale_range(ctx)
+    step = ctx.config.refine.scale_step
+    k = np.arange(np.floor(lo / step), np.ceil(hi / step) + 1)
+    return np.unique(np.round(np.clip(k * step, lo, hi), 6))
 
 
 def balanced_subset(types: np.ndarray, budget: int, rng: np.random.Generator) -> np.ndarray:

@@ -33,7 +33,7 @@ from dexfactory.batching import padded_batches
 from dexfactory.protocol import PhysicsOptions
 from dexfactory.scene.assemble import place_hand
 from dexfactory.scene.frames import quat_to_mat
-from dexfactory.sim import Phase, Schedule, State
+from dexfactory.sim import Phase, Rollout, Schedule, State
 from dexfactory.synth.hostpool import HostPool
 from dexfactory.validate.metrics import balanced_contact_forces, q1_epsilon_later, qp_residual
 
@@ -373,15 +373,108 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None, defer_q1: bo
     Returns:
       A :class:`RefineResult` over the N candidates.
     """
+    result = _drive([_refine_program(scene, inputs, config, pool)],
+                    lambda schedule, state, members: backend.run(scene, schedule, state, record=_RECORD))[0]
+    return result if defer_q1 else result.finish()
+
+
+# What stage 2's rollouts record: joints, and the body poses its springs and measures use.
+_RECORD = ("qpos", "xpos", "xquat", "xipos")
+
+
+def refine_many(scene_set, backend, items, config, pool=None) -> list[RefineResult]:
+    """Stage 2 for several chunks at once: each runs its own :func:`refine` (host geometry on
+    its member's scene), but every physics step of all of them is one engine batch on
+    ``scene_set``, each world holding its chunk's member (:mod:`dexfactory.scene.layout`).
+
+    Args:
+      scene_set: a fixed-object :class:`~dexfactory.scene.layout.SceneSet`.
+      backend: the sim engine.
+      items: ``[(member scene, RefineInputs)]``, member scenes of ``scene_set``.
+      config: the ``RefineConfig``.
+      pool: a host pool, or None.
+
+    Returns:
+      One :class:`RefineResult` per item, Q1 deferred (``finish()`` fills it in).
+    """
+    from dexfactory.randomize import nominal
+
+    programs = [_refine_program(scene, inputs, config, pool) for scene, inputs in items]
+    members = [scene_set.member(scene.obj, scene.scale) for scene, _ in items]
+
+    def run(schedule, state, world_members):
+        params = nominal(state.n_worlds).with_members(world_members)
+        return backend.run(scene_set, schedule, state, params, record=_RECORD)
+
+    return _drive(programs, run, members)
+
+
+def _drive(programs, run, members=None):
+    """Step stage-2 programs in lockstep: each yields ``(schedule, state)``; their requests
+    (the same phases, per-world inputs stacked) run as one ``run(schedule, state, members)``
+    call and each gets its rows' ``Rollout`` back. Returns the programs' results."""
+    members = members or [0] * len(programs)
+    results: list = [None] * len(programs)
+    requests = {}
+    for i, p in enumerate(programs):
+        try:
+            requests[i] = next(p)
+        except StopIteration as stop:  # no physics (never: stage 2 always settles first)
+            results[i] = stop.value
+    while requests:
+        order = sorted(requests)
+        scheds = [requests[i][0] for i in order]
+        states = [requests[i][1] for i in order]
+        sizes = [s.n_worlds for s in states]
+        if len(order) == 1:
+            schedule, state, world_members = scheds[0], states[0], np.full(sizes[0], members[order[0]])
+        else:
+            schedule = Schedule(tuple(_stack_phases([s.phases[k] for s in scheds]) for k in range(len(scheds[0].phases))))
+            state = State(**{f: np.concatenate([getattr(s, f) for s in states]) for f in State.__dataclass_fields__})
+            world_members = np.concatenate([np.full(n, members[i]) for i, n in zip(order, sizes)])
+        out = run(schedule, state, world_members)
+        start = 0
+        for i, n in zip(order, sizes):
+            rows = np.arange(start, start + n)
+            start += n
+            part = out if len(order) == 1 else Rollout(
+                records={k: v[rows] for k, v in out.records.items()}, record_phase=out.record_phase,
+                final=out.final.take(rows), diverged=out.diverged[rows], steps=out.steps, info=out.info)
+            try:
+                requests[i] = programs[i].send(part)
+            except StopIteration as stop:
+                results[i] = stop.value
+                del requests[i]
+    return results
+
+
+def _stack_phases(phases: list[Phase]) -> Phase:
+    """One phase over the stacked worlds of several same-shaped phases (per-world inputs
+    concatenated; the phases must agree in everything else)."""
+    first = phases[0]
+    stacked = {}
+    for k in ("ctrl", "mocap_pos", "object_force", "xfrc"):
+        values = [getattr(p, k) for p in phases]
+        if any(v is not None for v in values):
+            if any(v is None for v in values):
+                raise ValueError(f"stage-2 phases disagree on {k!r}: cannot run them in one batch")
+            stacked[k] = np.concatenate(values)
+    if len({(p.name, p.steps, p.record_every) for p in phases}) > 1:
+        raise ValueError("stage-2 phases of different length cannot run in one batch")
+    return replace(first, **stacked)
+
+
+def _refine_program(scene, inputs: RefineInputs, config, pool=None):
+    """Stage 2 of :func:`refine` as a generator: yields ``(schedule, state)`` for the engine,
+    is sent each ``Rollout``, returns the :class:`RefineResult` (Q1 deferred)."""
     pool = pool or HostPool(0)
     m = scene.model
     info = scene_info(scene)
     qpos0 = scene.initial_qpos(inputs.q)
     state = State.initial(m, qpos0, ctrl=_ctrl_rows(scene, inputs.q),
                           mocap_pos=inputs.root_pos[:, None, :], mocap_quat=inputs.root_quat[:, None, :])
-    record = ("qpos", "xpos", "xquat", "xipos")
     steps = 0
-    out = backend.run(scene, Schedule((Phase("settle", 1),)), state, record=record)
+    out = yield Schedule((Phase("settle", 1),)), state
     steps += 1
     rec = {k: v[:, -1] for k, v in out.records.items()}
     if inputs.targets is None:
@@ -406,7 +499,7 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None, defer_q1: bo
             r = scene.root_qpos_adr
             qpos[:, r : r + 3] += moved  # the welded root moves with its mocap
             state = replace(state, mocap_pos=root_pos[:, None, :].copy(), qpos=qpos)
-        out = backend.run(scene, Schedule((Phase("spring", config.substeps, xfrc=xfrc),)), state, record=record)
+        out = yield Schedule((Phase("spring", config.substeps, xfrc=xfrc),)), state
         steps += config.substeps
         diverged |= out.diverged
         rec = {k: v[:, -1] for k, v in out.records.items()}
@@ -415,14 +508,14 @@ def refine(scene, backend, inputs: RefineInputs, config, pool=None, defer_q1: bo
     q_now = rec["qpos"][:, info.qpos_adr]
     state = _with_ctrl(state, _ctrl_rows(scene, q_now))
     # Recorded like the spring phases (unused here): on mjx the same compiled function serves both.
-    out = backend.run(scene, Schedule((Phase("release", config.substeps),)), state, record=record)
+    out = yield Schedule((Phase("release", config.substeps),)), state
     steps += config.substeps
     diverged |= out.diverged
     grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
     inputs = replace(inputs, root_pos=root_pos)
     result = measure(scene, inputs, grasp_q, diverged, config, info, pool, defer_q1=True)
     result.physics_steps = steps
-    return result if defer_q1 else result.finish()
+    return result
 
 
 def _move_roots(scene, root_pos, root_quat, q, diverged, info: _SceneInfo, config) -> np.ndarray:

@@ -246,6 +246,46 @@ def disturbance_test(
     Returns:
       A :class:`ValidationResult`.
     """
+    return disturbance_test_many(hand, [(obj, grasps)], engine=engine, replicas=replicas,
+                                 randomization=randomization, protocol=protocol, seeds=[seed],
+                                 scene_cache=scene_cache)[0]
+
+
+def disturbance_test_many(
+    hand,
+    items,
+    *,
+    engine: str | Backend = "cpu",
+    replicas: int = 4,
+    randomization="none",
+    protocol: ValidationProtocol | None = None,
+    seeds,
+    scene_cache: dict | None = None,
+    scene_sets=None,
+) -> list[ValidationResult]:
+    """Validate several (object, grasps) items, with as few engine batches as the scenes allow.
+
+    Each item's result is what :func:`disturbance_test` gives it alone with its seed (its
+    randomised draws are its own; worlds do not interact). Without ``scene_sets`` every
+    (object, scale) runs as its own batch; with them, all worlds whose (object, scale) is a
+    member of one :class:`~dexfactory.scene.layout.SceneSet` run as one batch on the set's
+    model, each world holding its member (``WorldParams.object_member``): one device model
+    and one compile for many objects on a GPU engine.
+
+    Args:
+      hand: the ``Hand``.
+      items: ``[(ObjectAsset, Grasps)]``.
+      engine: an engine name or a :class:`dexfactory.sim.Backend`.
+      replicas: K randomised worlds per grasp (0 when the preset varies nothing).
+      randomization: a preset name, path or ``RandomizationPreset``.
+      protocol: the test's numbers (default ``ValidationProtocol()``).
+      seeds: one seed of the randomised draws per item.
+      scene_cache: dict reused across calls for the assembled plain scenes.
+      scene_sets: free-object scene sets covering the items' (object, scale) pairs, or None.
+
+    Returns:
+      One :class:`ValidationResult` per item, in order.
+    """
     import time
 
     t0 = time.perf_counter()
@@ -253,53 +293,81 @@ def disturbance_test(
     backend = make_backend(engine) if isinstance(engine, str) else engine
     preset = _resolve_preset(randomization)
     k = replicas if _varies(preset) else 0
-    n = len(grasps)
     cache = {} if scene_cache is None else scene_cache
     f0 = protocol.effective_physics().friction[0]
     m0 = protocol.physics.object_mass
-    rng = np.random.default_rng(seed)
 
-    success = np.zeros(n, dtype=bool)
-    disp = np.zeros((n, 6))
-    rot = np.zeros((n, 6))
-    rep_success = np.zeros((n, k), dtype=bool)
-    drawn = draw(preset, n * k, rng, friction=f0, object_mass=m0) if k else None
-    if drawn is not None and protocol.hard:
-        drawn = WorldParams(**(drawn.as_dict() | {"friction": drawn.friction * 0.5}))
-    steps = 0
-    for scale in np.unique(grasps.object_scale):
-        idx = np.flatnonzero(grasps.object_scale == scale)
-        scene = _scene_for(hand, obj, float(scale), protocol, cache)
-        # World layout per grasp: [nominal, replica 1..k].
-        world_grasp = np.repeat(idx, 1 + k)
-        params = nominal(len(world_grasp), friction=f0, object_mass=m0)
-        if k:
-            rep_rows = (idx[:, None] * k + np.arange(k)[None]).ravel()
-            is_rep = np.tile(np.arange(1 + k) > 0, len(idx))
-            merged = params.as_dict()
-            for name, values in drawn.as_dict().items():
-                merged[name][is_rep] = values[rep_rows]
-            params = WorldParams(**merged)
-        d, a, s = run_disturbance(scene, grasps.take(world_grasp), params, backend, protocol,
-                                  label_only=np.tile(np.arange(1 + k) > 0, len(idx)))
-        steps += s
-        ok = ((d < protocol.max_translation) & (a < protocol.max_rotation_deg)).all(axis=1).reshape(len(idx), 1 + k)
-        success[idx] = ok[:, 0]
-        disp[idx] = d.reshape(len(idx), 1 + k, 6)[:, 0]
-        rot[idx] = a.reshape(len(idx), 1 + k, 6)[:, 0]
-        if k:
-            rep_success[idx] = ok[:, 1:]
-    soft = rep_success.mean(axis=1) if k else success.astype(float)
-    params_out = {} if drawn is None else {name: v.reshape(n, k) for name, v in drawn.as_dict().items() if name != "object_scale"}
-    return ValidationResult(
-        success=success,
-        soft_success=soft,
-        disp=disp,
-        rot_deg=rot,
-        replica_success=rep_success,
-        params=params_out,
-        engine=backend.name,
-        steps=steps,
-        seconds=time.perf_counter() - t0,
-        info={"impl": backend.impl, "replicas": k},
-    )
+    # Per item: its draws (exactly those of a lone disturbance_test with its seed) and outputs.
+    outs = []
+    for (obj, grasps), seed in zip(items, seeds, strict=True):
+        n = len(grasps)
+        drawn = draw(preset, n * k, np.random.default_rng(seed), friction=f0, object_mass=m0) if k else None
+        if drawn is not None and protocol.hard:
+            drawn = WorldParams(**(drawn.as_dict() | {"friction": drawn.friction * 0.5}))
+        outs.append({"n": n, "drawn": drawn, "success": np.zeros(n, dtype=bool), "disp": np.zeros((n, 6)),
+                     "rot": np.zeros((n, 6)), "rep": np.zeros((n, k), dtype=bool), "steps": 0})
+
+    # Batches: (scene, [(item, grasp rows, member)]) — per (object, scale), or per scene set.
+    batches: dict = {}
+    for i, (obj, grasps) in enumerate(items):
+        for scale in np.unique(grasps.object_scale):
+            idx = np.flatnonzero(grasps.object_scale == scale)
+            target = next((ss for ss in (scene_sets or ()) if (obj.id, round(float(scale), 6)) in ss.member_ids), None)
+            if target is None:
+                scene, member = _scene_for(hand, obj, float(scale), protocol, cache), 0
+            else:
+                scene, member = target, target.member(obj, scale)
+            batches.setdefault(id(scene), (scene, []))[1].append((i, idx, member))
+
+    for scene, parts in batches.values():
+        world_grasps, world_params, members, n_worlds = [], [], [], []
+        for i, idx, member in parts:
+            grasps, drawn = items[i][1], outs[i]["drawn"]
+            # World layout per grasp: [nominal, replica 1..k].
+            params = nominal(len(idx) * (1 + k), friction=f0, object_mass=m0)
+            if k:
+                rep_rows = (idx[:, None] * k + np.arange(k)[None]).ravel()
+                is_rep = np.tile(np.arange(1 + k) > 0, len(idx))
+                merged = params.as_dict()
+                for name, values in drawn.as_dict().items():
+                    merged[name][is_rep] = values[rep_rows]
+                params = WorldParams(**merged)
+            world_grasps.append(grasps.take(np.repeat(idx, 1 + k)))
+            world_params.append(params)
+            members.append(np.full(len(idx) * (1 + k), member))
+            n_worlds.append(len(idx) * (1 + k))
+        all_grasps = world_grasps[0] if len(parts) == 1 else Grasps(**{
+            f: np.concatenate([getattr(g, f) for g in world_grasps]) for f in Grasps.FIELDS})
+        all_params = world_params[0] if len(parts) == 1 else WorldParams(**{
+            f: np.concatenate([getattr(p, f) for p in world_params]) for f in WorldParams.__dataclass_fields__})
+        all_params = all_params.with_members(np.concatenate(members))
+        d, a, steps = run_disturbance(scene, all_grasps, all_params, backend, protocol,
+                                      label_only=np.tile(np.arange(1 + k) > 0, sum(len(idx) for _, idx, _ in parts)))
+        ok_all = ((d < protocol.max_translation) & (a < protocol.max_rotation_deg)).all(axis=1)
+        start = 0
+        total = sum(n_worlds)
+        for (i, idx, _), nw in zip(parts, n_worlds):
+            sl = slice(start, start + nw)
+            start += nw
+            ok = ok_all[sl].reshape(len(idx), 1 + k)
+            o = outs[i]
+            o["success"][idx] = ok[:, 0]
+            o["disp"][idx] = d[sl].reshape(len(idx), 1 + k, 6)[:, 0]
+            o["rot"][idx] = a[sl].reshape(len(idx), 1 + k, 6)[:, 0]
+            if k:
+                o["rep"][idx] = ok[:, 1:]
+            o["steps"] += int(round(steps * nw / total))  # a shared batch's steps, by world share
+
+    seconds = time.perf_counter() - t0
+    results = []
+    for o in outs:
+        n, drawn = o["n"], o["drawn"]
+        soft = o["rep"].mean(axis=1) if k else o["success"].astype(float)
+        params_out = {} if drawn is None else {name: v.reshape(n, k) for name, v in drawn.recorded().items()}
+        results.append(ValidationResult(
+            success=o["success"], soft_success=soft, disp=o["disp"], rot_deg=o["rot"], replica_success=o["rep"],
+            params=params_out, engine=backend.name, steps=o["steps"],
+            seconds=seconds * o["n"] / max(sum(x["n"] for x in outs), 1),
+            info={"impl": backend.impl, "replicas": k},
+        ))
+    return results
