@@ -8,6 +8,13 @@ generates ``--per-type`` grasps of each type on the training objects and reports
 ``--val-per-type`` conditioned grasps per type on the held-out objects with the six-direction
 test (cpu engine). Without ``--data`` it makes the small synthesis run of the notebooks
 (``dexfactory.learn.small``) in ``--work``. Writes benchmarks/results/learn-<device>.json.
+
+With ``--sim-to-real`` it also runs the sim-to-real step: transfer trials of the job's grasps on
+the sim stand-in (``--reality``), a hybrid build from them (``small_hybrid``), the conditioned
+run fine-tuned on the hybrid and, as the control, fine-tuned for the same steps on the sim job
+alone; all three (pretrained, sim-only fine-tune, hybrid fine-tune) generate grasps on the
+held-out objects, replayed on the stand-in under that reality profile: per-type success
+(key ``sim_to_real``).
 """
 
 from __future__ import annotations
@@ -35,6 +42,40 @@ def device_name() -> str:
     return f"cpu-{os.cpu_count()}core"
 
 
+def sim_to_real(args, data: Path, pretrained: Path) -> dict:
+    """Pretrained vs sim-only fine-tune vs hybrid fine-tune, per type on the stand-in's reality profile."""
+    from dexfactory.learn.small import small_hybrid
+
+    t0 = time.perf_counter()
+    hyb = small_hybrid(args.work, data, per_type=args.transfer_per_type, reality=args.reality)
+    t1 = time.perf_counter()
+    ft = load_learn_config(args.finetune_recipe, steps=args.finetune_steps)
+    runs = {"pretrained_sim": pretrained,
+            "finetuned_sim_only": train(data, ft, args.work / "ft-sim", init_from=pretrained, display="plain").run_dir,
+            "finetuned_hybrid": train(hyb["hybrid"], ft, args.work / "ft-hybrid", init_from=pretrained, display="plain").run_dir}
+    t2 = time.perf_counter()
+    reports = {k: evaluate(d, "heldout", per_type=args.s2r_per_type, validate=True, reality=args.reality)
+               for k, d in runs.items()}
+    t3 = time.perf_counter()
+    hybrid_rows = load_grasp_set(hyb["hybrid"])
+    return {
+        "reality": args.reality, "objects": reports["pretrained_sim"].objects,
+        "per_type_and_object": args.s2r_per_type, "finetune_recipe": ft.train.model_dump(),
+        "transfer": {"trials": sum(r.n_real for r in hyb["gaps"] if r.category == "*"),
+                     "per_type": [r.to_json() for r in hyb["gaps"] if r.category == "*"]},
+        "hybrid": {"samples": hyb["manifest"]["n_samples"], "composition": hyb["manifest"]["composition"],
+                   "weights": hyb["manifest"]["weights"], "training_rows": hybrid_rows.sources},
+        "results": {k: {"overall": {"stand_in_success": r.overall["real_success"], "sim_success": r.overall["success"],
+                                    "type_accuracy": r.overall["type_accuracy"]},
+                        "per_type": {str(t): {"name": v["name"], "stand_in_success": v["real_success"],
+                                              "sim_success": v["success"], "type_accuracy": v["type_accuracy"]}
+                                     for t, v in r.per_type.items()}}
+                    for k, r in reports.items()},
+        "seconds": {"transfer_and_mix": round(t1 - t0, 1), "finetune_both": round(t2 - t1, 1),
+                    "evaluate_three": round(t3 - t2, 1)},
+    }
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--work", type=Path, required=True, help="directory for the runs")
@@ -44,6 +85,12 @@ def main() -> None:
     ap.add_argument("--val-per-type", type=int, default=8)
     ap.add_argument("--out", type=Path, help="result JSON [benchmarks/results/learn-<device>.json]")
     ap.add_argument("--notes", default="", help="free text stored with the result (e.g. how loaded the machine was)")
+    ap.add_argument("--sim-to-real", action="store_true", help="also fine-tune on a hybrid and evaluate on the stand-in")
+    ap.add_argument("--reality", default="default", help="reality profile of the stand-in")
+    ap.add_argument("--transfer-per-type", type=int, default=8, help="transfer trials per type for the hybrid")
+    ap.add_argument("--finetune-recipe", default="finetune")
+    ap.add_argument("--finetune-steps", type=int, default=200)
+    ap.add_argument("--s2r-per-type", type=int, default=8, help="grasps per type and held-out object on the stand-in")
     args = ap.parse_args()
 
     t0 = time.perf_counter()
@@ -79,6 +126,7 @@ def main() -> None:
                                                         "overall_success": val.overall["success"],
                                                         "per_type": {str(t): {k: r[k] for k in ("name", "generated", "success", "type_accuracy", "diversity")}
                                                                      for t, r in val.per_type.items()}},
+        "sim_to_real": sim_to_real(args, data, cond.run_dir) if args.sim_to_real else None,
         "train_summary": {"conditioned": cond.metrics, "type_blind": blind.metrics},
         "seconds": {"synth_or_load": round(synth_s, 1), "train_conditioned": round(t2 - t1, 1), "train_blind_and_type_eval": round(t3 - t2, 1),
                     "heldout_validation": round(t4 - t3, 1)},

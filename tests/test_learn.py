@@ -28,6 +28,27 @@ def _cli(*args) -> list[str]:
     return [sys.executable, "-m", "dexfactory.cli", *map(str, args)]
 
 
+def _invoke(*args):
+    """The learning commands in this process (no new interpreter, imports and compiles shared)."""
+    import typer
+    from typer.testing import CliRunner
+
+    from dexfactory.learn import cli as learn_cli
+
+    app = typer.Typer()
+    app.command("finetune")(learn_cli.finetune_cmd)
+    app.command("evaluate")(learn_cli.evaluate_cmd)
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def hybrid(small_run):
+    """The small run's hybrid build (transfer trials on the stand-in + the job's grasps), where notebook 3 builds it."""
+    from dexfactory.learn.small import small_hybrid
+
+    return small_hybrid(small_run)
+
+
 @pytest.fixture(scope="module")
 def runs(small_run):
     """A conditioned and a type-blind run of the same recipe on the small run's grasps, where
@@ -105,43 +126,90 @@ def test_killed_training_resumes_to_the_same_final_metrics(runs, tmp_path):
     assert done == reference
     lines = (out / "metrics.jsonl").read_text().splitlines()
     assert lines == (runs["cond_dir"] / "metrics.jsonl").read_text().splitlines()
-    # The same call on a finished run returns at once, with the same summary.
-    from dexfactory.learn.trainer import train
+    # The same call on a finished run returns at once, with the same summary: no model built, nothing compiled.
+    from dexfactory.learn import trainer
 
-    again = train(runs["data"], _cfg(), out, display="none")
+    def never(*a, **k):
+        raise AssertionError("a finished run built its data or model")
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(trainer, "device_data", never)
+    mp.setattr(trainer, "init_params", never)
+    try:
+        again = trainer.train(runs["data"], _cfg(), out, display="none")
+    finally:
+        mp.undo()
     assert again.resumed_from == _cfg().train.steps and again.metrics == reference
 
 
-def test_evaluate_validates_generated_grasps_on_held_out_objects(runs, tmp_path):
+def test_evaluate_validates_generated_grasps_on_held_out_objects_and_the_stand_in(runs, tmp_path):
     report_path = tmp_path / "eval.json"
-    res = subprocess.run(_cli("evaluate", "--ckpt", runs["cond_dir"], "--per-type", 2, "--out", report_path),
-                         capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stderr
+    res = _invoke("evaluate", "--ckpt", runs["cond_dir"], "--per-type", 2, "--reality", "default", "--out", report_path)
+    assert res.exit_code == 0, res.output
     report = json.loads(report_path.read_text())
     assert report["objects"] == _cfg().train.holdout_objects
     assert set(map(int, report["per_type"])) == set(runs["gs"].types)
+    assert report["settings"]["reality"] == "default" and report["settings"]["station"] == "sim:sim_allegro"
     for r in report["per_type"].values():
         assert r["generated"] == 2 and 0.0 <= r["success"] <= 1.0 and 0.0 <= r["type_accuracy"] <= 1.0
-    assert report["objects"][0] in res.stdout  # the per-type table names the objects
+        assert r["real_success"] in (0.0, 0.5, 1.0)  # two grasps replayed on the stand-in
+    assert report["objects"][0] in res.stdout and "stand-in (default)" in res.stdout  # the per-type table
 
 
-def test_finetune_starts_from_the_pretrained_parameters(runs, tmp_path):
+def test_hybrid_reader_keeps_the_hybrids_per_type_weights_and_provenance(hybrid):
+    from dexfactory.data import open_grasps
+    from dexfactory.learn.dataset import hybrid_grasp_rows
+    from dexfactory.mix.hybrid import HybridSampler
+
+    manifest = hybrid["manifest"]
+    gs = load_grasp_set(hybrid["hybrid"])
+    assert set(gs.sources) == {"sim", "real"} and gs.object_set.endswith("small_objects.yaml")
+    assert gs.weight.sum() == pytest.approx(1.0)
+    # every real row is a trial that held on the stand-in; its grasp is the job row it replayed
+    rows = {r["sample_id"]: r for r in HybridSampler.open(hybrid["hybrid"]).rows}
+    picked, no_pose = hybrid_grasp_rows(list(rows.values()))
+    assert no_pose == 0
+    job = open_grasps(hybrid["transfer"].parent / "job")
+    for i in np.flatnonzero(gs.source == "real"):
+        r = rows[gs.sample_id[i]]
+        assert r["success"] and r["split"] == "train"
+        src = json.loads(r["provenance"])["sim_source"]
+        k = int(src.rpartition("#")[2])
+        assert np.allclose(gs.root_pos[i], job["root_pos"][k]) and np.allclose(gs.grasp_q[i], job["grasp_q"][k])
+    # per type, sim and real rows keep the hybrid's shares (a source with no row kept gives its share away)
+    type_share = {int(t): w["type_share"] for t, w in manifest["weights"].items()}
+    kept = sum(type_share[t] for t in gs.types)
+    for t in gs.types:
+        w = manifest["weights"][str(t)]
+        in_t = gs.grasp_type == t
+        assert gs.weight[in_t].sum() == pytest.approx(type_share[t] / kept)
+        if {"sim", "real"} <= set(gs.source[in_t]):
+            assert gs.weight[in_t & (gs.source == "real")].sum() == pytest.approx(w["real"] * type_share[t] / kept)
+    # success_only: false keeps the trials that dropped the object; 'all' reads every split
+    everything = load_grasp_set(hybrid["hybrid"], success_only=False, split="all")
+    assert len(everything) == len(picked) and sum(everything.source == "real") == sum(r["source"] == "real" for r in rows.values())
+
+
+def test_finetune_on_a_hybrid_starts_from_the_pretrained_parameters(runs, hybrid, small_run):
     from dexfactory.learn.trainer import read_run
 
-    out = tmp_path / "ft"
-    res = subprocess.run(_cli("finetune", "--from", runs["cond_dir"], "--data", runs["data"], "--out", out,
-                              "--steps", 20, "--quiet"), capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stderr
+    out = small_run / "generator-hybrid"  # where notebook 3 fine-tunes (it then finds the run finished)
+    res = _invoke("finetune", "--from", runs["cond_dir"], "--data", hybrid["hybrid"], "--config", "small_finetune",
+                  "--out", out, "--quiet")
+    assert res.exit_code == 0, res.output
     rec = read_run(out)
     assert rec["init_from"] == str((runs["cond_dir"]).resolve()) and rec["model"] == read_run(runs["cond_dir"])["model"]
-    # 20 fine-tuning steps from the pretrained model keep its low joint loss; untrained parameters are far from it.
+    # the pretrained run's held-out object stays out of fine-tuning; rows of both sources trained it
+    assert rec["holdout_objects"] == _cfg().train.holdout_objects
+    assert rec["sources"]["real"] > 0 and rec["sources"]["sim"] > 0
+    # fine-tuning from the pretrained model keeps its low joint loss; untrained parameters are far from it.
     from dexfactory.learn.model import GraspGenerator
     from dexfactory.learn.trainer import device_data, eval_losses, init_params
     from dexfactory.scene.objects import get_object
 
     ft = json.loads((out / "summary.json").read_text())
     gs, cfg = runs["gs"], _cfg()
-    rows = gs.select(gs.objects_mask(rec["holdout_objects"])) if rec["holdout_objects"] else gs  # the run's eval rows
+    rows = gs.select(gs.objects_mask(rec["holdout_objects"]))  # the run's eval rows
     data = device_data(rows, _hand(), [get_object(i, set=gs.object_set) for i in gs.object_ids], cfg.model, 0)
     model = GraspGenerator(cfg.model, _hand().dof)
     untrained = eval_losses(model, init_params(model, data, 0), data, rec["train"]["seed"])
@@ -153,6 +221,7 @@ def test_bad_input_is_one_clear_error(runs, tmp_path):
 
     res = subprocess.run(_cli("train", "--data", tmp_path / "nowhere", "--out", tmp_path / "o"), capture_output=True, text=True)
     assert res.returncode == 2 and "nowhere" in res.stderr and "Traceback" not in res.stderr
+    assert "hybrid build" in res.stderr  # the message lists what --data takes
     with pytest.raises(DataError, match="fields that differ: .*train"):
         train(runs["data"], _cfg(seed=1), runs["cond_dir"], display="none")
     bad = tmp_path / "bad.yaml"
@@ -162,3 +231,16 @@ def test_bad_input_is_one_clear_error(runs, tmp_path):
     with pytest.raises(ConfigError, match="multiple of train.log_every"):
         train(runs["data"], _cfg(checkpoint_every=75), tmp_path / "o2", display="none")
     assert not os.path.exists(tmp_path / "o2" / "checkpoints")
+
+
+def test_unsupported_training_input_is_one_clear_error(hybrid, runs, tmp_path):
+    from dexfactory.learn.trainer import train
+
+    # a transfer directory holds trials, not a training set: the error says to build a hybrid from it
+    with pytest.raises(DataError, match=r"transfer: trials/episodes, not a training set; build a hybrid"):
+        load_grasp_set(hybrid["transfer"])
+    with pytest.raises(DataError, match=r"hybrid split 'holdout' not in the build"):
+        load_grasp_set(hybrid["hybrid"], split="holdout")
+    with pytest.raises(DataError, match="not a grasp set the generator reads"):
+        train(hybrid["transfer"] / "trials.jsonl", _cfg(), tmp_path / "o", display="none")
+    assert not (tmp_path / "o").exists()

@@ -29,9 +29,12 @@ def _run(path: Path, work: Path) -> None:
 
 
 def test_notebooks_run_top_to_bottom(small_run):
-    # In the session's run directory: notebook 1 finds its job complete instead of synthesising again.
+    # In the session's run directory: notebook 1 finds its job complete instead of synthesising again,
+    # notebooks 2 and 3 the runs, trials and hybrid tests/test_learn.py made.
     paths = sorted(NOTEBOOKS.glob("*.ipynb"))
-    assert len(paths) >= 2
+    assert len(paths) >= 3
     for path in paths:
         _run(path, small_run)
     assert (small_run / "generator" / "summary.json").exists()
+    assert (small_run / "hybrid" / "hybrid.json").exists() and (small_run / "transfer" / "gaps.png").exists()
+    assert (small_run / "generator-hybrid" / "summary.json").exists()

@@ -21,7 +21,7 @@ def _train_overrides(steps, batch_size, learning_rate, seed) -> dict:
 
 def _print_summary(summary) -> None:
     m = summary.metrics
-    what = "already trained" if summary.resumed_from >= summary.steps else (
+    what = "complete, nothing to train" if summary.resumed_from >= summary.steps else (
         f"resumed at step {summary.resumed_from}" if summary.resumed_from else "trained")
     console.print(f"{summary.run_dir}: {what}, {summary.steps} steps [{summary.seconds:.0f} s this run]; "
                   f"{m['eval_on']} flow loss {m['eval_flow_loss']:.4f}, joint loss {m['eval_joint_loss']:.4f}; "
@@ -29,7 +29,7 @@ def _print_summary(summary) -> None:
 
 
 def train_cmd(
-    data: Path = typer.Option(..., "--data", help="synthesis job directory (or one grasps-*.h5 shard) to train on"),
+    data: Path = typer.Option(..., "--data", help="synthesis job directory, one grasps-*.h5 shard, or a hybrid build"),
     out: Path = typer.Option(..., "--out", help="run directory (model.json, checkpoints/, metrics.jsonl, summary.json)"),
     config: str = typer.Option("default", "--config", help="recipe name in real_finetune/learn/ or a YAML path"),
     steps: Optional[int] = typer.Option(None, help="training steps [recipe]"),
@@ -51,7 +51,8 @@ def train_cmd(
 
 def finetune_cmd(
     from_run: Path = typer.Option(..., "--from", help="pretrained run directory (written by `dexfactory train`)"),
-    data: Path = typer.Option(..., "--data", help="grasp set to fine-tune on (a hybrid set's grasps or a synthesis job)"),
+    data: Path = typer.Option(..., "--data", help="grasp set to fine-tune on: a hybrid build (`dexfactory mix` --out), "
+                                                  "a synthesis job or one shard"),
     out: Optional[Path] = typer.Option(None, "--out", help="run directory [<from>-finetune]"),
     config: str = typer.Option("finetune", "--config", help="recipe name in real_finetune/learn/ or a YAML path"),
     steps: Optional[int] = typer.Option(None, help="fine-tuning steps [recipe]"),
@@ -80,6 +81,8 @@ def evaluate_cmd(
     replicas: int = typer.Option(0, min=0, help="randomised replicas per grasp (soft success)"),
     randomization: str = typer.Option("default", help="randomisation preset of the replicas"),
     scale: float = typer.Option(1.0, help="object scale the grasps are generated for"),
+    reality: Optional[str] = typer.Option(None, "--reality", help="also replay each grasp on the sim stand-in under "
+                                                                  "this reality profile (e.g. default): sim-to-real success"),
     seed: int = typer.Option(0),
     out: Optional[Path] = typer.Option(None, "--out", help="report JSON [<ckpt>/eval.json]"),
 ) -> None:
@@ -96,19 +99,23 @@ def evaluate_cmd(
     with Progress(console=console, transient=True) as bar:
         task = bar.add_task("generating and validating", total=len(objs))
         report = evaluate(gen, objs, per_type=per_type, types=type_ids, validate=validate, engine=engine, replicas=replicas,
-                          randomization=randomization, scale=scale, seed=seed,
+                          randomization=randomization, scale=scale, seed=seed, reality=reality,
                           on_object=lambda oid, done, total: bar.update(task, completed=done, description=f"done {oid}"))
     table = Table(title=f"{ckpt} on {', '.join(report.objects)} ({per_type} grasps per type and object"
                         + (", type-blind run" if not gen.conditioned else "") + ")")
-    for col in ("type", "generated", "success", "type accuracy", "diversity pos (mm)", "rot (deg)", "joints (rad)"):
+    cols = ["type", "generated", "success"] + ([f"stand-in ({reality})"] if reality else []) + [
+        "type accuracy", "diversity pos (mm)", "rot (deg)", "joints (rad)"]
+    for col in cols:
         table.add_column(col)
     fmt = lambda v: "-" if v is None else f"{100 * v:.0f} %"  # noqa: E731
     for t, r in report.per_type.items():
         d = r["diversity"]
-        table.add_row(f"{t} {r['name']}", str(r["generated"]), fmt(r["success"]), fmt(r["type_accuracy"]),
+        real = [fmt(r["real_success"])] if reality else []
+        table.add_row(f"{t} {r['name']}", str(r["generated"]), fmt(r["success"]), *real, fmt(r["type_accuracy"]),
                       f"{d['pos_mm']:.1f}", f"{d['rot_deg']:.1f}", f"{d['q_rad']:.3f}")
     o = report.overall
-    table.add_row("all", str(o["generated"]), fmt(o["success"]), fmt(o["type_accuracy"]), "", "", "")
+    table.add_row("all", str(o["generated"]), fmt(o["success"]), *([fmt(o["real_success"])] if reality else []),
+                  fmt(o["type_accuracy"]), "", "", "")
     out_console = Console(soft_wrap=True)
     if not out_console.is_terminal:
         out_console.width = 140  # a log or pipe: keep the table's columns whole

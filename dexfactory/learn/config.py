@@ -8,6 +8,7 @@ name from there or a path to their own YAML, and CLI flags override fields.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Literal
 
 import pydantic
 
@@ -49,6 +50,8 @@ class TrainConfig(pydantic.BaseModel):
         None, description="object ids kept out of training for `evaluate` (default: every holdout_every-th object id)")
     holdout_every: int = pydantic.Field(4, ge=2)
     objects: str | None = pydantic.Field(None, description="object set the data's object ids come from (default: the job's)")
+    hybrid_split: Literal["train", "val", "test", "all"] = pydantic.Field(
+        "train", description="split of a hybrid build (`dexfactory mix` output) to train on")
 
 
 class LearnConfig(pydantic.BaseModel):

@@ -1,14 +1,17 @@
 """Training rows for the grasp generator, read through ``dexfactory.data.open_grasps`` by column name.
 
-The interface is deliberately small so that another source (a hybrid dataset's manifest) can
-plug in: anything that yields a :class:`~dexfactory.data.GraspTable` with the columns in
-:data:`COLUMNS` becomes a :class:`GraspSet` through :func:`grasp_set_from_table`. Today
-:func:`load_grasp_set` reads a synthesis job directory or one grasp shard.
+Anything that yields a :class:`~dexfactory.data.GraspTable` (or a mapping) with the columns in
+:data:`COLUMNS` becomes a :class:`GraspSet` through :func:`grasp_set_from_table`.
+:func:`load_grasp_set` reads a synthesis job directory, one grasp shard, or a hybrid build
+(``dexfactory mix`` output, :func:`load_hybrid_grasp_set`): its sim grasps and the real-side
+trials that replayed a grasp, each row weighted as the hybrid's per-type sim/real shares say.
 """
 
 from __future__ import annotations
 
+import json
 import zlib
+from collections import Counter
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
@@ -43,6 +46,10 @@ class GraspSet:
     pregrasp_q: np.ndarray  # (N, dof)
     grasp_q: np.ndarray
     squeeze_q: np.ndarray
+    # A hybrid build's rows also carry these (None for a synthesis job: rows drawn uniformly).
+    weight: np.ndarray | None = None  # (N,) sampling probability of each row (sums to 1)
+    source: np.ndarray | None = None  # (N,) "sim" | "real"
+    sample_id: np.ndarray | None = None  # (N,) the hybrid's sample id (its provenance is in samples.parquet)
 
     def __len__(self) -> int:
         return len(self.grasp_type)
@@ -56,6 +63,11 @@ class GraspSet:
         """Rows by boolean mask or index array (the object list is kept)."""
         per_row = {f.name: getattr(self, f.name)[mask] for f in fields(self) if isinstance(getattr(self, f.name), np.ndarray)}
         return replace(self, **per_row)
+
+    @property
+    def sources(self) -> dict[str, int] | None:
+        """Rows per source (``{"sim": n, "real": m}``) of a hybrid set, else None."""
+        return None if self.source is None else {str(k): int(v) for k, v in sorted(Counter(self.source.tolist()).items())}
 
     def objects_mask(self, ids) -> np.ndarray:
         """Rows made on any of the object ids ``ids``."""
@@ -86,22 +98,160 @@ def grasp_set_from_table(table, *, object_set: str, source: str = "grasps") -> G
                     root_quat=f("root_quat"), pregrasp_q=f("pregrasp_q"), grasp_q=f("grasp_q"), squeeze_q=f("squeeze_q"))
 
 
-def load_grasp_set(path: str | Path, *, objects: str | None = None, success_only: bool = True) -> GraspSet:
-    """Read a synthesis job directory (or one ``grasps-*.h5`` shard) as training rows.
+def data_kind(path: str | Path) -> str:
+    """What ``path`` holds for training: ``"job"`` (a synthesis job or one grasp shard) or
+    ``"hybrid"`` (a ``dexfactory mix`` build).
+
+    Raises:
+      DataError: anything else (a transfer or collection directory, a missing path), naming the fix.
+    """
+    p = Path(path)
+    if p.is_file() and p.suffix == ".h5":
+        return "job"
+    if p.is_dir():
+        from dexfactory.mix.hybrid import MANIFEST  # noqa: PLC0415
+
+        if (p / MANIFEST).exists():
+            return "hybrid"
+        if (p / "manifest.json").exists() or any(p.glob("grasps-*.h5")):
+            return "job"
+        if (p / "trials.jsonl").exists() or (p / "qa_report.json").exists() or (p / "episodes").is_dir():
+            raise DataError(f"{p}: trials/episodes, not a training set; build a hybrid from it first "
+                            f"(`dexfactory mix --sim JOB --real {p} --out HYBRID`) and pass --data HYBRID")
+    raise DataError(f"{p}: not a grasp set the generator reads; pass a synthesis job directory, one grasps-*.h5 "
+                    f"shard, or a hybrid build (a `dexfactory mix` --out with hybrid.json)")
+
+
+def load_grasp_set(path: str | Path, *, objects: str | None = None, success_only: bool = True,
+                   split: str = "train") -> GraspSet:
+    """Read a synthesis job directory, one ``grasps-*.h5`` shard, or a hybrid build as training rows.
 
     Args:
-      path: job directory with ``manifest.json``, or one shard.
+      path: job directory with ``manifest.json``, one shard, or a ``dexfactory mix`` output.
       objects: the object set the rows' ``object_id`` come from; default the job's config
         (``household`` for a lone shard).
-      success_only: keep only grasps that passed the six-direction test.
+      success_only: keep only grasps that passed the six-direction test (a hybrid's real rows:
+        that held on the station).
+      split: a hybrid's split to read (train | val | test | all); ignored for a job.
 
     Returns:
-      The rows as a :class:`GraspSet`.
+      The rows as a :class:`GraspSet` (a hybrid's with ``weight``, ``source``, ``sample_id``).
     """
+    if data_kind(path) == "hybrid":
+        return load_hybrid_grasp_set(path, objects=objects, success_only=success_only, split=split)
     table = open_grasps(path, success=True if success_only else None, columns=COLUMNS)
     if objects is None:
-        objects = str(((table.manifest or {}).get("config") or {}).get("objects") or "household")
+        objects = _job_objects(table)
     return grasp_set_from_table(table, object_set=objects, source=str(path))
+
+
+def _job_objects(table) -> str:
+    return str(((table.manifest or {}).get("config") or {}).get("objects") or "household")
+
+
+def hybrid_grasp_rows(rows: list[dict]) -> tuple[list[tuple[dict, str, int, bool]], int]:
+    """The hybrid sample rows that carry a grasp pose, as (row, job, job row, label), and how many do not.
+
+    A sim row is a job's grasp (label: validated in sim); a real row carries one when it is a
+    transfer trial, whose episode replayed a job's grasp (``sim_source`` ``job#row`` in its
+    provenance; label: held on the station). A teleoperated demo has no grasp in the object
+    frame to learn from and is counted as skipped.
+    """
+    out, skipped = [], 0
+    for r in rows:
+        if r["source"] == "sim":
+            out.append((r, r["path"], int(r["row"]), bool(r["success"])))
+            continue
+        src = str(json.loads(r["provenance"] or "{}").get("sim_source") or "")
+        job, _, row = src.rpartition("#")
+        if not job or not row.isdigit():
+            skipped += 1
+            continue
+        out.append((r, job, int(row), bool(r["success"])))
+    return out, skipped
+
+
+def load_hybrid_grasp_set(path: str | Path, *, objects: str | None = None, success_only: bool = True,
+                          split: str = "train") -> GraspSet:
+    """A hybrid build's grasps as weighted training rows.
+
+    Each type keeps its share of the hybrid, and within a type sim and real rows keep the
+    hybrid's sim/real weights (``hybrid.json`` "weights"), spread evenly over the rows kept; a
+    type whose rows of one source all drop out (``success_only``, teleop demos) gives that
+    source's share to the other. Grasp columns are read from the jobs the rows point into.
+
+    Args:
+      path: a ``dexfactory mix`` output directory.
+      objects: object set of the rows' ids [the jobs' own].
+      success_only: keep sim grasps that validated and real trials that held.
+      split: the hybrid's split (train | val | test | all).
+
+    Returns:
+      A :class:`GraspSet` with ``weight`` (sums to 1), ``source`` and ``sample_id`` per row.
+
+    Raises:
+      DataError: an unknown split, a job a row points to is gone, the rows mix object sets, or
+        no row is left to train on.
+    """
+    from dexfactory.mix.hybrid import HybridSampler  # noqa: PLC0415
+
+    hyb = HybridSampler.open(path)
+    splits = sorted({r["split"] for r in hyb.rows})
+    if split != "all" and split not in splits:
+        raise DataError(f"{path}: hybrid split {split!r} not in the build (splits: {', '.join(splits)}, or 'all'); "
+                        f"set train.hybrid_split")
+    rows = [r for r in hyb.rows if split == "all" or r["split"] == split]
+    picked, no_pose = hybrid_grasp_rows(rows)
+    if success_only:
+        picked = [p for p in picked if p[3]]
+    if not picked:
+        raise DataError(f"{path}: no grasps to train on in split {split!r} ({len(rows)} samples, {no_pose} real demos "
+                        f"without a grasp pose{', success_only drops the failed ones' if success_only else ''}); "
+                        f"build the hybrid with sim jobs or transfer trials, or pass success_only: false")
+    by_job: dict[str, list[int]] = {}
+    for _, job, row, _ in picked:
+        by_job.setdefault(job, []).append(row)
+    cols: dict[str, list] = {c: [] for c in COLUMNS}
+    where: dict[tuple[str, int], int] = {}
+    sets = set()
+    for job, idx in by_job.items():
+        if not Path(job).exists():
+            raise DataError(f"{path}: samples point into {job}, which is gone; rebuild the hybrid (`dexfactory mix`)")
+        table = open_grasps(job, columns=COLUMNS)
+        sets.add(_job_objects(table))
+        uniq = sorted(set(idx))
+        sel = table.select(np.asarray(uniq))
+        for c in COLUMNS:
+            cols[c].append(np.asarray(sel[c]))
+        base = sum(len(v) for v in cols["grasp_type"][:-1])
+        where.update({(job, r): base + k for k, r in enumerate(uniq)})
+    if objects is None:
+        if len(sets) > 1:
+            raise DataError(f"{path}: the hybrid's jobs use different object sets ({', '.join(sorted(sets))}); "
+                            f"pass train.objects")
+        objects = sets.pop()
+    table = {c: np.concatenate(v) for c, v in cols.items()}
+    order = np.array([where[(job, row)] for _, job, row, _ in picked])
+    gs = grasp_set_from_table({c: v[order] for c, v in table.items()}, object_set=objects, source=str(path))
+    source = np.array([p[0]["source"] for p in picked])
+    return replace(gs, weight=hybrid_row_weights(hyb.manifest, gs.grasp_type, source), source=source,
+                   sample_id=np.array([p[0]["sample_id"] for p in picked]))
+
+
+def hybrid_row_weights(manifest: dict, grasp_type: np.ndarray, source: np.ndarray) -> np.ndarray:
+    """Per-row sampling probabilities from a hybrid manifest's per-type shares (see
+    :func:`load_hybrid_grasp_set`)."""
+    weights = manifest["weights"]
+    w = np.zeros(len(grasp_type))
+    for t in np.unique(grasp_type):
+        wt = weights[str(int(t))]
+        in_t = grasp_type == t
+        present = {s for s in ("sim", "real") if np.any(in_t & (source == s))}
+        for s in present:
+            share = wt[s] if len(present) == 2 else 1.0
+            m = in_t & (source == s)
+            w[m] = wt["type_share"] * share / m.sum()
+    return w / w.sum()
 
 
 def object_points(objs, n: int, seed: int) -> np.ndarray:

@@ -134,9 +134,42 @@ def _is_set_name(name: str) -> bool:
     return name in list_object_sets()
 
 
+def station_hardware(hand_name: str) -> str:
+    """The shipped hardware profile of the sim stand-in (driver ``sim``) for a hand.
+
+    Raises:
+      ConfigError: no shipped stand-in profile drives that hand.
+    """
+    from dexfactory.real.profiles import load_hardware  # noqa: PLC0415
+    from dexfactory.resources import tree  # noqa: PLC0415
+
+    names = sorted(p.stem for p in (tree("real_finetune") / "hardware").glob("*.yaml"))
+    for name in names:
+        prof = load_hardware(name)
+        if prof.driver == "sim" and prof.hand == hand_name:
+            return name
+    raise ConfigError(f"real_finetune/hardware/: no sim stand-in profile for hand {hand_name!r} (profiles: "
+                      f"{', '.join(names)}); add one with driver: sim and hand: {hand_name}")
+
+
+def station_success(station, obj, grasps, grasp_type: int, *, scale: float, tag: str) -> np.ndarray:
+    """Replay generated grasps on the sim stand-in (a ``dexfactory.mix.transfer.Station``) as
+    transfer trials: did each hold in all six directions under its reality profile? (N,) bool."""
+    from dexfactory.mix.transfer import TrialGrasp  # noqa: PLC0415
+
+    ok = np.zeros(len(grasps), bool)
+    for i in range(len(grasps)):
+        g = TrialGrasp(trial_id=f"{tag}-{i}", hand=station.hand.name, object_id=obj.id, object_category=obj.category,
+                       object_scale=float(scale), grasp_type=int(grasp_type), root_pos=grasps.root_pos[i],
+                       root_quat=grasps.root_quat[i], pregrasp_q=grasps.pregrasp_q[i], grasp_q=grasps.grasp_q[i],
+                       squeeze_q=grasps.squeeze_q[i], sim_success=False, sim_soft=0.0, source="generated")
+        ok[i] = bool(station.trial(g, None)["real_success"])
+    return ok
+
+
 def evaluate(generator: Generator | str | Path, objects=None, *, per_type: int = 8, types=None, validate: bool = True,
              engine="cpu", replicas: int = 0, randomization: str = "default", scale: float = 1.0, seed: int = 0,
-             on_object=None) -> EvalReport:
+             reality: str | None = None, on_object=None) -> EvalReport:
     """Generate ``per_type`` grasps of each type on each object and score them per type.
 
     Args:
@@ -144,12 +177,15 @@ def evaluate(generator: Generator | str | Path, objects=None, *, per_type: int =
       objects: ``ObjectAsset`` list, or a spec for :func:`resolve_objects` (default held-out).
       types: Feix ids to generate (default the run's).
       validate: run the six-direction test (``engine``, ``replicas`` randomised replicas).
+      reality: also replay every grasp on the sim stand-in under this reality profile
+        (``real_finetune/reality/``, e.g. ``default``) as a transfer trial: the sim-to-real check.
       on_object: called with (object id, done, total) after each object.
 
     Returns:
       An :class:`EvalReport`: per type ``generated``, ``success`` (nominal six-direction pass
-      rate, the GSR analogue; None without ``validate``), ``soft_success``, ``type_accuracy``
-      and ``diversity``; ``overall`` averages over all generated grasps.
+      rate, the GSR analogue; None without ``validate``), ``soft_success``, ``real_success``
+      (held on the stand-in; None without ``reality``), ``type_accuracy`` and ``diversity``;
+      ``overall`` averages over all generated grasps.
     """
     from dexfactory.taxonomy import grasp_type as feix
     from dexfactory.validate import disturbance_test
@@ -158,12 +194,16 @@ def evaluate(generator: Generator | str | Path, objects=None, *, per_type: int =
     objs = objects if isinstance(objects, list) else resolve_objects(objects, gen.record)
     types = [int(t) for t in (types or gen.types)]
     clf = TemplateClassifier(gen.hand, gen.types)
-    rows: dict[int, dict[str, list]] = {t: {"pred": [], "ok": [], "soft": [], "div": []} for t in types}
-    backend = None
+    rows: dict[int, dict[str, list]] = {t: {"pred": [], "ok": [], "soft": [], "div": [], "real": []} for t in types}
+    backend = station = None
     if validate:
         from dexfactory.sim import make_backend
 
         backend = make_backend(engine) if isinstance(engine, str) else engine
+    if reality is not None:
+        from dexfactory.mix.transfer import Station  # noqa: PLC0415
+
+        station = Station(station_hardware(gen.hand.name), reality)
     cache: dict = {}
     for k, obj in enumerate(objs):
         for t in types:
@@ -175,14 +215,19 @@ def evaluate(generator: Generator | str | Path, objects=None, *, per_type: int =
                                        seed=seed + k, scene_cache=cache)
                 rows[t]["ok"].append(res.success)
                 rows[t]["soft"].append(res.soft_success)
+            if station is not None:
+                rows[t]["real"].append(station_success(station, obj, g, t, scale=scale, tag=f"{obj.id}-{t}"))
         cache.clear()
+        if station is not None:
+            station.close()  # one object's rigs at a time
         if on_object:
             on_object(obj.id, k + 1, len(objs))
     report = EvalReport(run=str(gen.run_dir), objects=[o.id for o in objs],
                         settings={"per_type": per_type, "validate": validate, "engine": getattr(backend, "name", None),
                                   "replicas": replicas, "scale": scale, "seed": seed, "conditioned": gen.conditioned,
-                                  "step": gen.step})
-    all_pred, all_true, all_ok = [], [], []
+                                  "step": gen.step, "reality": None if station is None else station.reality.name,
+                                  "station": None if station is None else f"sim:{station.profile.name}"})
+    all_pred, all_true, all_ok, all_real = [], [], [], []
     for t in types:
         pred = np.concatenate(rows[t]["pred"])
         ok = np.concatenate(rows[t]["ok"]) if validate else None
@@ -191,6 +236,7 @@ def evaluate(generator: Generator | str | Path, objects=None, *, per_type: int =
             "name": feix(t).name, "generated": int(len(pred)),
             "success": float(ok.mean()) if validate else None,
             "soft_success": float(np.concatenate(rows[t]["soft"]).mean()) if validate and replicas else None,
+            "real_success": float(np.concatenate(rows[t]["real"]).mean()) if station is not None else None,
             "type_accuracy": float(np.mean(pred == t)),
             "diversity": {k: float(np.mean([d[k] for d in divs])) for k in divs[0]},
         }
@@ -198,9 +244,12 @@ def evaluate(generator: Generator | str | Path, objects=None, *, per_type: int =
         all_true.append(np.full(len(pred), t))
         if validate:
             all_ok.append(ok)
+        if station is not None:
+            all_real.append(np.concatenate(rows[t]["real"]))
     report.overall = {"generated": int(sum(len(p) for p in all_pred)),
                       "type_accuracy": float(np.mean(np.concatenate(all_pred) == np.concatenate(all_true))),
-                      "success": float(np.concatenate(all_ok).mean()) if validate else None}
+                      "success": float(np.concatenate(all_ok).mean()) if validate else None,
+                      "real_success": float(np.concatenate(all_real).mean()) if station is not None else None}
     return report
 
 
@@ -217,4 +266,4 @@ def data_type_accuracy(gs, hand) -> float:
 
 
 __all__ = ["EvalReport", "Generator", "TemplateClassifier", "data_type_accuracy", "diversity", "evaluate",
-           "resolve_objects", "write_report"]
+           "resolve_objects", "station_hardware", "station_success", "write_report"]

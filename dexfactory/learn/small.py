@@ -47,3 +47,45 @@ def small_synth_config(workdir: str | Path, *, objects=OBJECTS, types: str = TYP
                   "resample_pairs": 0, "keep_per_pair": 12},
     } | overrides
     return SynthConfig.model_validate(cfg)
+
+
+# Trials per type of the small run's transfer (a few seconds each on a CPU): enough to put real-side
+# rows of every type in the hybrid, far too few for a gap with a useful interval.
+HYBRID_PER_TYPE = 4
+# With that few trials the default gap policy (10) claims no gap; the small hybrid takes its real
+# weights from gaps measured on 4 trials, to show the gap -> weight path (not to trust the gaps).
+HYBRID_MIN_TRIALS = 4
+
+
+def small_hybrid(work: str | Path, job: str | Path | None = None, *, per_type: int = HYBRID_PER_TYPE,
+                 reality: str = "default", seed: int = 0) -> dict:
+    """The mixing layer on the small run: transfer trials on the sim stand-in, per-type gaps,
+    and a hybrid build of the job's grasps + the trials' episodes (``work/transfer``, ``work/hybrid``).
+
+    Resumable: trials already in ``work/transfer`` are not run again.
+
+    Args:
+      work: the small run's directory.
+      job: the synthesis job [``work/job``].
+      per_type: grasps replayed per type.
+      reality: reality profile of the stand-in (``real_finetune/reality/``).
+      seed: sampling seed of the transfer.
+
+    Returns:
+      ``{"transfer": dir, "hybrid": dir, "gaps": [GapRow], "manifest": hybrid.json}``.
+    """
+    from dexfactory.mix.config import GapPolicy, load_recipe
+    from dexfactory.mix.gaps import ALL, compute_gaps
+    from dexfactory.mix.hybrid import build_hybrid
+    from dexfactory.mix.transfer import run_transfer
+
+    work = Path(work)
+    job = Path(job) if job is not None else work / "job"
+    transfer = work / "transfer"
+    trials = run_transfer(job, transfer, per_type=per_type, hardware="sim_allegro", reality=reality, seed=seed)
+    policy = GapPolicy(min_trials=HYBRID_MIN_TRIALS, per_category_min_trials=HYBRID_MIN_TRIALS)
+    rows = compute_gaps(trials, policy)
+    gaps = {r.grasp_type: r.gap for r in rows if r.category == ALL and r.gap is not None}
+    recipe = load_recipe("hybrid")
+    manifest = build_hybrid([job], [transfer], recipe, work / "hybrid", gaps=gaps)
+    return {"transfer": transfer, "hybrid": work / "hybrid", "gaps": rows, "manifest": manifest}

@@ -63,9 +63,12 @@ def device_data(gs: GraspSet, hand, objs, model_cfg: ModelConfig, seed: int) -> 
     """The arrays a step reads, on the default device: object clouds and per-row inputs/targets."""
     pose, joints = encode_targets(gs, hand)
     type_id = gs.grasp_type if model_cfg.type_conditioning else np.zeros_like(gs.grasp_type)
-    return {"points": jnp.asarray(object_points(objs, model_cfg.points, seed)),
+    data = {"points": jnp.asarray(object_points(objs, model_cfg.points, seed)),
             "row_object": jnp.asarray(gs.row_object), "scale": jnp.asarray(gs.object_scale, jnp.float32),
             "type_id": jnp.asarray(type_id, jnp.int32), "pose": jnp.asarray(pose), "joints": jnp.asarray(joints)}
+    if gs.weight is not None and len(gs):  # a hybrid set: batches drawn with its per-row weights
+        data["weight"] = jnp.asarray(gs.weight / gs.weight.sum(), jnp.float32)
+    return data
 
 
 def make_optimizer(cfg: TrainConfig) -> optax.GradientTransformation:
@@ -94,7 +97,11 @@ def make_step(model: GraspGenerator, tx, cfg: TrainConfig):
     @jax.jit
     def step(params, opt_state, s, data):
         kb, kl = jax.random.split(jax.random.fold_in(root, s))
-        idx = jax.random.randint(kb, (cfg.batch_size,), 0, data["type_id"].shape[0])
+        n = data["type_id"].shape[0]
+        if "weight" in data:
+            idx = jax.random.choice(kb, n, (cfg.batch_size,), p=data["weight"])
+        else:
+            idx = jax.random.randint(kb, (cfg.batch_size,), 0, n)
         batch = {k: (v if k == "points" else v[idx]) for k, v in data.items()}
         (loss, (flow, joint)), grads = jax.value_and_grad(loss_fn, has_aux=True)(params, batch, kl)
         updates, opt_state = tx.update(grads, opt_state, params)
@@ -167,9 +174,12 @@ def _tensorboard(run_dir: Path):
 
 
 def _run_record(gs: GraspSet, cfg: LearnConfig, data_path: str, train_ids, held_ids, init_from) -> dict:
-    return {"format": RUN_FORMAT, "version": 1, "hand": gs.hand, "object_set": gs.object_set, "dof": int(gs.grasp_q.shape[1]),
-            "types": gs.types, "data": data_path, "rows": len(gs), "train_objects": train_ids, "holdout_objects": held_ids,
-            "init_from": init_from, "model": cfg.model.model_dump(), "train": cfg.train.model_dump()}
+    rec = {"format": RUN_FORMAT, "version": 1, "hand": gs.hand, "object_set": gs.object_set, "dof": int(gs.grasp_q.shape[1]),
+           "types": gs.types, "data": data_path, "rows": len(gs), "train_objects": train_ids, "holdout_objects": held_ids,
+           "init_from": init_from, "model": cfg.model.model_dump(), "train": cfg.train.model_dump()}
+    if gs.source is not None:  # a hybrid set: rows per source (sim grasps, real-side trials)
+        rec["sources"] = gs.sources
+    return rec
 
 
 def read_run(run_dir: str | Path) -> dict:
@@ -192,12 +202,14 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
     """Train (or resume training) the generator on ``data`` into the run directory ``out``.
 
     Args:
-      data: a synthesis job directory, one grasp shard, or a :class:`GraspSet`.
+      data: a synthesis job directory, one grasp shard, a hybrid build (``dexfactory mix``
+        output: batches drawn with its per-row weights), or a :class:`GraspSet`.
       config: model and training sections.
       out: run directory; if it holds a run of the same data and config, training resumes
         from its last checkpoint, and a finished run returns at once.
       init_from: a run directory whose parameters start this one (fine-tuning); its model
-        section and hand are used.
+        section and hand are used, and (unless the config names them) its held-out objects
+        stay out of training.
       display: ``"rich"`` progress bar, ``"plain"`` log lines, ``"none"``, or ``"auto"``
         (rich on a terminal, plain lines otherwise).
 
@@ -216,7 +228,8 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
     console = console or Console(stderr=True, soft_wrap=True)
     out = Path(out)
     gs = data if isinstance(data, GraspSet) else load_grasp_set(data, objects=config.train.objects,
-                                                                success_only=config.train.success_only)
+                                                                success_only=config.train.success_only,
+                                                                split=config.train.hybrid_split)
     data_path = "<GraspSet>" if isinstance(data, GraspSet) else str(Path(data).resolve())
     base = None
     if init_from is not None:
@@ -224,6 +237,10 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
         if base["hand"] != gs.hand:
             raise DataError(f"{data_path}: grasps of hand {gs.hand!r}, but {init_from} was trained for {base['hand']!r}")
         config = config.model_copy(update={"model": ModelConfig.model_validate(base["model"])})
+        if config.train.holdout_objects is None:
+            # the pretrained run's held-out objects stay unseen, so both runs are evaluated on the same objects
+            held = [i for i in base["holdout_objects"] if i in gs.object_ids]
+            config = config.model_copy(update={"train": config.train.model_copy(update={"holdout_objects": held})})
     tcfg = config.train
     if tcfg.checkpoint_every % tcfg.log_every:
         raise ConfigError(f"train.checkpoint_every ({tcfg.checkpoint_every}) must be a multiple of train.log_every "
@@ -239,6 +256,12 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
                             f"{', '.join(differ)}); rerun with the original ones to resume, or pass a new --out")
     else:
         atomic_write_json(out / MODEL_FILE, record)
+    summary_path = out / SUMMARY_FILE
+    if summary_path.exists():
+        # summary.json is written after the final checkpoint: the run is complete, nothing to build or compile
+        done = json.loads(summary_path.read_text())
+        if done.get("step") == tcfg.steps:
+            return TrainSummary(out, tcfg.steps, tcfg.steps, done, time.perf_counter() - t0)
 
     hand = load_hand(gs.hand)
     objs = [get_object(i, set=gs.object_set) for i in gs.object_ids]
@@ -259,10 +282,6 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
     if mngr.latest_step() is not None:
         state = restore_state(mngr, jax.eval_shape(lambda: state))
         start = int(state["step"])
-    summary_path = out / SUMMARY_FILE
-    if start >= tcfg.steps and summary_path.exists():
-        mngr.close()
-        return TrainSummary(out, tcfg.steps, start, json.loads(summary_path.read_text()), time.perf_counter() - t0)
     summary_path.unlink(missing_ok=True)
 
     step_fn = make_step(model, tx, tcfg)
