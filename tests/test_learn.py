@@ -9,7 +9,6 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -216,12 +215,17 @@ def test_finetune_on_a_hybrid_starts_from_the_pretrained_parameters(runs, hybrid
     assert ft["eval_joint_loss"] < 0.2 * untrained["eval_joint_loss"]
 
 
-def test_bad_input_is_one_clear_error(runs, tmp_path):
+def test_bad_input_is_one_clear_error(runs, tmp_path, capsys, monkeypatch):
+    from dexfactory import cli
     from dexfactory.learn.trainer import train
 
-    res = subprocess.run(_cli("train", "--data", tmp_path / "nowhere", "--out", tmp_path / "o"), capture_output=True, text=True)
-    assert res.returncode == 2 and "nowhere" in res.stderr and "Traceback" not in res.stderr
-    assert "hybrid build" in res.stderr  # the message lists what --data takes
+    # the CLI's entry point in this process: one message, exit 2
+    monkeypatch.setattr(sys, "argv", ["dexfactory", "train", "--data", str(tmp_path / "nowhere"), "--out", str(tmp_path / "o")])
+    with pytest.raises(SystemExit) as exc:
+        cli.main()
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "nowhere" in err and "Traceback" not in err
+    assert "hybrid build" in err  # the message lists what --data takes
     with pytest.raises(DataError, match="fields that differ: .*train"):
         train(runs["data"], _cfg(seed=1), runs["cond_dir"], display="none")
     bad = tmp_path / "bad.yaml"

@@ -36,5 +36,5 @@ def test_notebooks_run_top_to_bottom(small_run):
     for path in paths:
         _run(path, small_run)
     assert (small_run / "generator" / "summary.json").exists()
-    assert (small_run / "hybrid" / "hybrid.json").exists() and (small_run / "transfer" / "gaps.png").exists()
+    assert (small_run / "hybrid-set" / "hybrid.json").exists() and (small_run / "transfer" / "gaps.png").exists()
     assert (small_run / "generator-hybrid" / "summary.json").exists()

@@ -31,8 +31,10 @@ class Generator:
     """
 
     def __init__(self, run_dir: str | Path):
+        from dexfactory.compile_cache import enable_compile_cache
         from dexfactory.scene.hands import load_hand
 
+        enable_compile_cache()  # the sampler of a model evaluated before is loaded, not compiled
         loaded = restore_run_params(run_dir)
         self.run_dir = Path(run_dir)
         self.params, self.model, self.record, self.step = loaded["params"], loaded["model"], loaded["record"], loaded["step"]

@@ -55,12 +55,14 @@ HYBRID_PER_TYPE = 4
 # With that few trials the default gap policy (10) claims no gap; the small hybrid takes its real
 # weights from gaps measured on 4 trials, to show the gap -> weight path (not to trust the gaps).
 HYBRID_MIN_TRIALS = 4
+# Not "hybrid": a directory named like a recipe in the working directory would shadow the recipe name.
+HYBRID_DIR = "hybrid-set"
 
 
 def small_hybrid(work: str | Path, job: str | Path | None = None, *, per_type: int = HYBRID_PER_TYPE,
                  reality: str = "default", seed: int = 0) -> dict:
     """The mixing layer on the small run: transfer trials on the sim stand-in, per-type gaps,
-    and a hybrid build of the job's grasps + the trials' episodes (``work/transfer``, ``work/hybrid``).
+    and a hybrid build of the job's grasps + the trials' episodes (``work/transfer``, ``work/hybrid-set``).
 
     Resumable: trials already in ``work/transfer`` are not run again.
 
@@ -86,6 +88,6 @@ def small_hybrid(work: str | Path, job: str | Path | None = None, *, per_type: i
     policy = GapPolicy(min_trials=HYBRID_MIN_TRIALS, per_category_min_trials=HYBRID_MIN_TRIALS)
     rows = compute_gaps(trials, policy)
     gaps = {r.grasp_type: r.gap for r in rows if r.category == ALL and r.gap is not None}
-    recipe = load_recipe("hybrid")
-    manifest = build_hybrid([job], [transfer], recipe, work / "hybrid", gaps=gaps)
-    return {"transfer": transfer, "hybrid": work / "hybrid", "gaps": rows, "manifest": manifest}
+    recipe = load_recipe(tree("real_finetune") / "recipes" / "hybrid.yaml")  # the shipped one, whatever the cwd holds
+    manifest = build_hybrid([job], [transfer], recipe, work / HYBRID_DIR, gaps=gaps)
+    return {"transfer": transfer, "hybrid": work / HYBRID_DIR, "gaps": rows, "manifest": manifest}

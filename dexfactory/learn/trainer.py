@@ -221,10 +221,12 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
     """
     from rich.console import Console
 
+    from dexfactory.compile_cache import enable_compile_cache
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
 
     t0 = time.perf_counter()
+    enable_compile_cache()  # a resumed or repeated run (same shapes) loads its step instead of compiling it
     console = console or Console(stderr=True, soft_wrap=True)
     out = Path(out)
     gs = data if isinstance(data, GraspSet) else load_grasp_set(data, objects=config.train.objects,
