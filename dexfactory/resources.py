@@ -28,13 +28,18 @@ def tree(name: str) -> Path:
 def resolve(tree_name: str, name_or_path: str | Path, subdir: str = "", suffix: str = ".yaml") -> Path:
     """Find a named entry of a tree (``resolve("randomization", "default")``) or accept a path.
 
-    A name is looked up as ``<tree>/<subdir>/<name><suffix>`` (or a directory of that name);
-    anything that exists as a path on disk is returned as it is.
+    A bare name (no directory part, no suffix) is looked up first as
+    ``<tree>/<subdir>/<name><suffix>`` (or a directory of that name), so a file or folder of
+    the same name in the working directory does not shadow a shipped entry (write ``./name``
+    for that one); anything else that exists as a path on disk is returned as it is.
     """
     path = Path(name_or_path).expanduser()
-    if path.exists():
-        return path.resolve()
     base = tree(tree_name) / subdir if subdir else tree(tree_name)
+    bare = isinstance(name_or_path, str) and Path(name_or_path).name == name_or_path and not Path(name_or_path).suffix
+    shipped = [base / f"{name_or_path}{suffix}", base / str(name_or_path)] if bare else []
+    for candidate in shipped + [path]:
+        if candidate.exists():
+            return candidate.resolve() if candidate is path else candidate
     for candidate in (base / f"{name_or_path}{suffix}", base / str(name_or_path)):
         if candidate.exists():
             return candidate

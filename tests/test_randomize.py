@@ -39,3 +39,12 @@ def test_min_greater_than_max_is_a_clear_error(tmp_path):
 def test_unknown_preset_lists_known_ones():
     with pytest.raises(UnknownNameError, match="default"):
         load_preset("nonexistent_preset")
+
+
+def test_a_folder_named_like_a_preset_does_not_shadow_it(tmp_path, monkeypatch):
+    from dexfactory.resources import resolve
+
+    (tmp_path / "default").mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert resolve("randomization", "default").name == "default.yaml"  # the shipped preset
+    assert resolve("randomization", "./default") == tmp_path / "default"  # a path says so
