@@ -13,7 +13,6 @@ press, so most frames hold a contact patch.
 from __future__ import annotations
 
 import argparse
-import json
 import re
 import sys
 import time
@@ -22,13 +21,13 @@ from pathlib import Path
 import jax
 import jax.numpy as jnp
 import numpy as np
-from device_info import cpu_model
+from device_info import cpu_model, write_result
 from scipy.spatial.transform import Rotation
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from dexfactory.tactile import Primitive, TactileConfig, object_arrays, render_batch  # noqa: E402
-from dexfactory.tactile.geometry import quat_to_mat  # noqa: E402
+from dexfactory.scene.frames import quat_to_mat  # noqa: E402
 
 N_SENSORS = 3
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -136,10 +135,7 @@ def main(argv=None) -> Path:
         "best_sensor_frames_per_s": best,
         "results": results,
     }
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(report, indent=2))
-    tmp.replace(out)
+    write_result(report, out, indent=2)
     print(f"wrote {out}")
     return out
 

@@ -1,5 +1,5 @@
 """The geometry kernel (dexfactory.scene.geometry): the numpy signed distance and its JAX twin agree,
-and every consumer's hull planes are the kernel's."""
+each kind's line interval ends on the distance's zero set, and every consumer's layout is the kernel's."""
 
 import jax
 import numpy as np
@@ -8,8 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from dexfactory.scene.frames import quat_to_mat
-from dexfactory.scene.geometry import (KIND_CODES, PaddedObjects, hull_planes, object_sdf_jax, pad_parts,
-                                       padded_signed_distance, transform_planes)
+from dexfactory.scene import geometry
+from dexfactory.scene.geometry import (KIND_CODES, PAD_PLANE, GridLines, PaddedObjects, hull_planes, line_interval,
+                                       local_signed_distance, object_sdf_jax, pad_parts, padded_signed_distance)
 from dexfactory.scene.objects import Part, get_object
 
 F_MAX = 32  # 10 random vertices have at most 16 hull faces
@@ -64,13 +65,49 @@ def test_padded_objects_tree_matches_each_objects_layout():
 
 
 @pytest.mark.parametrize("object_id", ["soda_can", "mug"])
-def test_tactile_mesh_planes_are_the_kernels(object_id):
+def test_tactile_groups_are_the_kernels_layout(object_id):
     from dexfactory.tactile import object_arrays
 
     obj = get_object(object_id)
     arrays = object_arrays(obj, 1.1)
+    layout = pad_parts(obj.parts, 1.1)
+    assert list(arrays.groups) == list(KIND_CODES)
+    for kind, group in arrays.groups.items():
+        rows = np.flatnonzero(layout["kind"] == KIND_CODES[kind])
+        assert int(group.valid.sum()) == len(rows)
+        np.testing.assert_allclose(group.pos[: len(rows)], layout["pos"][rows], atol=1e-7)
+        np.testing.assert_allclose(group.size[: len(rows)], layout["size"][rows], atol=1e-7)
+        np.testing.assert_allclose(group.planes[: len(rows)], layout["planes"][rows], rtol=1e-6)
     meshes = [p for p in obj.parts if p.kind == "mesh"]
-    assert len(meshes) == int(arrays.mesh_valid.sum()) > 0
-    for planes, part in zip(arrays.mesh_planes, meshes):
-        want = transform_planes(hull_planes(part.vertices), part.pos, part.quat, 1.1)
-        np.testing.assert_allclose(planes[: len(want)], want, atol=1e-6)
+    assert len(meshes) == int(arrays.groups["mesh"].valid.sum()) > 0
+
+
+@pytest.mark.parametrize("kind", list(KIND_CODES))
+def test_line_interval_ends_lie_on_the_distance_zero_set(kind):
+    """Each kind's line interval (the tactile maps) and its signed distance describe one surface."""
+    rng = np.random.default_rng(KIND_CODES[kind])
+    size = {"sphere": [0.03, 0, 0], "box": [0.03, 0.02, 0.01], "capsule": [0.01, 0.03, 0],
+            "mesh": [0, 0, 0]}[kind]
+    vertices = rng.normal(size=(40, 3)) * [0.03, 0.02, 0.015]
+    planes = hull_planes(vertices) if kind == "mesh" else np.asarray([PAD_PLANE])
+    n = 400
+    o = rng.normal(size=(n, 3)) * 0.03
+    u = rng.normal(size=(n, 3))
+    u /= np.linalg.norm(u, axis=-1, keepdims=True)
+    zero = np.zeros((1, 1))
+    lo, hi = line_interval(kind, np.asarray(size, float), planes, GridLines(o, 0 * o, 0 * o, u, zero, zero))
+    lo, hi = lo[:, 0, 0], hi[:, 0, 0]
+    hit = lo <= hi
+    assert 0.1 < hit.mean() < 0.95
+
+    def sdf(t):
+        return local_signed_distance(kind, size, o + t[:, None] * u, planes)
+
+    np.testing.assert_allclose(sdf(np.where(hit, lo, 0))[hit], 0.0, atol=1e-9)
+    np.testing.assert_allclose(sdf(np.where(hit, hi, 0))[hit], 0.0, atol=1e-9)
+    assert np.all(sdf((lo + hi) / 2)[hit] < 0)
+    # A line that misses stays outside: sample it densely around the object.
+    ts = np.linspace(-0.2, 0.2, 801)
+    outside = np.stack([sdf(np.full(n, t)) for t in ts]).min(axis=0)
+    assert np.all(outside[~hit] > -1e-12)
+    assert set(KIND_CODES) == set(geometry._LINE_INTERVALS), "every kind has a line interval"

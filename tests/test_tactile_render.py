@@ -11,12 +11,13 @@ from dexfactory.tactile import (
     TactileConfig,
     object_arrays,
     render_batch,
-    render_numpy,
     stack_object_arrays,
     to_rgb,
     to_uint8,
 )
-from dexfactory.tactile.geometry import quat_to_mat
+from dexfactory.scene.frames import quat_to_mat
+from dexfactory.scene.objects import ellipsoid_vertices
+from tactile_oracle import render_numpy
 
 IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 R, DELTA = 0.010, 0.001  # sphere radius and press depth
@@ -147,9 +148,9 @@ def test_convex_mesh_cube_matches_the_analytic_box():
     rng = np.random.default_rng(1)
     half = np.array([0.012, 0.008, 0.010])
     box = object_arrays([Primitive("box", half, np.array([0.001, 0.0, -0.002]), random_quats(rng, 1)[0])])
-    part = box.box_quat[0]
+    part = box.groups["box"].quat[0]
     mesh = object_arrays([Primitive("mesh", pos=np.array([0.001, 0.0, -0.002]), quat=part, vertices=CUBE_VERTICES * half)])
-    assert mesh.mesh_planes.shape[1] == 6, "coplanar hull facets are merged into 6 planes"
+    assert mesh.groups["mesh"].planes.shape[1] == 6, "coplanar hull facets are merged into 6 planes"
     obj_pos = rng.normal(size=(8, 3)) * 0.002
     obj_quat = random_quats(rng, 8)
     pad_pos, pad_quat = facing_pads(rng, obj_pos, 3, 0.011)
@@ -167,7 +168,7 @@ def compound():
         Primitive("sphere", np.array([0.012]), np.array([0.01, 0.0, 0.0]), q[0]),
         Primitive("box", np.array([0.010, 0.006, 0.008]), np.array([-0.01, 0.003, 0.0]), q[1]),
         Primitive("capsule", np.array([0.004, 0.010]), np.array([0.0, 0.01, 0.005]), q[2]),
-        Primitive("ellipsoid", np.array([0.010, 0.005, 0.007]), np.array([0.0, -0.01, 0.0]), q[3]),
+        Primitive("mesh", pos=np.array([0.0, -0.01, 0.0]), quat=q[3], vertices=ellipsoid_vertices([0.010, 0.005, 0.007])),
         Primitive("mesh", pos=np.array([0.0, 0.0, -0.01]), quat=q[4], vertices=CUBE_VERTICES * [0.01, 0.007, 0.013]),
     ]
 

@@ -102,8 +102,9 @@ def test_panel_and_cli_write_pngs(tmp_path):
 @pytest.mark.parametrize("object_id", ["mug", "water_bottle", "egg", "juice_box", "screwdriver"])
 def test_depth_agrees_with_the_objects_own_signed_distance(object_id):
     """Independent check against scene.objects' SDF: the surface sits where the depth says."""
+    from dexfactory.scene.frames import quat_to_mat
     from dexfactory.tactile import TactileConfig, object_arrays, render_batch
-    from dexfactory.tactile.geometry import quat_to_mat
+    from dexfactory.tactile.geometry import entry_distance
 
     obj = get_object(object_id)
     scale = 1.1
@@ -114,8 +115,6 @@ def test_depth_agrees_with_the_objects_own_signed_distance(object_id):
     rot = quat_to_mat(quat)  # (n,1,3,3) pad -> world (= object frame: object at the origin)
     # Pads facing the object centre from a random direction, touching its surface there.
     centre = obj.bounds(scale).mean(axis=0)
-    from dexfactory.tactile.reference import entry_distance
-
     arrays = object_arrays(obj, scale)
     pad_pos = np.empty((n, 1, 3))
     for i in range(n):

@@ -3,17 +3,17 @@
 Every stage that asks "how far is this point from the object" comes here: ``scene.objects``
 (:meth:`Part.signed_distance`, surface checks), stage 1 (``synth.align``, the JAX twin under
 ``jax.grad``), stage 2 (``synth.refine``, through ``ObjectAsset.signed_distance``), the template
-checks (``synth.templates``, MuJoCo collider primitives) and the tactile renderer (its mesh
-half-spaces come from :func:`hull_data`, its layout from :func:`pad_parts`).
+checks (``synth.templates``, MuJoCo collider primitives) and the tactile renderer (its layout
+from :func:`pad_parts`, its depth from :func:`line_interval`: where the pad-normal lines enter
+the object, the same surface as the distance's zero set).
 
 Part kinds (``KIND_CODES``): ``sphere`` size ``(r,)``, ``box`` half-extents ``(hx, hy, hz)``,
 ``capsule`` ``(r, half_length)`` about the part z axis, ``mesh`` a convex hull given by its
 face planes. To add a kind: give it a code in ``KIND_CODES``, a branch in
 :func:`local_signed_distance` and in :func:`part_sdf_jax` (``tests/test_geometry.py`` checks the
-two agree), its size in :func:`pad_parts`; then the per-kind facts of ``scene.objects.Part``
-(volume, area, surface samples, trimesh, bounds, MuJoCo geom type) and the tactile line
-interval (``tactile.render``/``tactile.reference``), which intersect lines rather than measure
-distances.
+two agree), its size in :func:`pad_parts`, its line interval in ``_LINE_INTERVALS`` (the
+tactile maps; the same test checks it against the distance); then the per-kind facts of
+``scene.objects.Part`` (volume, area, surface samples, trimesh, bounds, MuJoCo geom type).
 
 Distance of a part-frame point x: sphere ``|x| - r``; box the usual box SDF; capsule
 ``|x - (0, 0, clip(x_z, -h, h))| - r``; mesh ``max_f (n_f . x - d_f)`` (exact inside and straight
@@ -26,6 +26,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import ConvexHull
@@ -34,6 +35,10 @@ from dexfactory.scene.frames import quat_to_mat
 
 KIND_CODES = {"sphere": 0, "box": 1, "capsule": 2, "mesh": 3}
 MAX_HULL_VERTICES = 64
+#: Stand-in for an infinite line parameter (m); finite so that 0 * BIG stays 0.
+BIG = 1.0e6
+#: Below this |cos| a line counts as parallel to a plane / axis.
+PARALLEL_EPS = 1.0e-9
 #: Padding plane (n . x - d with n = 0, d = 1e9): never the max of a mesh distance.
 PAD_PLANE = (0.0, 0.0, 0.0, 1e9)
 
@@ -88,24 +93,6 @@ def hull_planes(vertices: np.ndarray) -> np.ndarray:
       (F, 4) read-only planes ``(nx, ny, nz, d)``, inside where ``n . x - d <= 0``.
     """
     return hull_data(vertices)[0]
-
-
-def transform_planes(planes: np.ndarray, pos: np.ndarray, quat: np.ndarray, scale: float = 1.0) -> np.ndarray:
-    """Planes of a part frame expressed in its parent frame, the geometry scaled about the origin.
-
-    Args:
-      planes: (F, 4) part-frame planes ``(n, d)``.
-      pos: (3,) part origin in the parent frame (unscaled).
-      quat: (4,) wxyz part orientation in the parent frame.
-      scale: uniform scale of the geometry.
-
-    Returns:
-      (F, 4) planes ``(R n, d s + (R n) . (s pos))`` in the parent frame.
-    """
-    planes = np.asarray(planes, dtype=float)
-    n = planes[:, :3] @ quat_to_mat(quat).T
-    d = planes[:, 3] * scale + n @ (np.asarray(pos, dtype=float) * scale)
-    return np.column_stack([n, d])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -365,3 +352,177 @@ def sdf_and_normal_jax(obj: dict, x):
 
     d, g = jax.value_and_grad(lambda y: object_sdf_jax(obj, y))(x)
     return d, g / (jnp.linalg.norm(g) + 1e-12)
+
+
+# ---------------------------------------------------------------------------------------------
+# Line intervals (numpy or JAX): where a family of lines crosses a part
+# ---------------------------------------------------------------------------------------------
+
+
+class GridLines(NamedTuple):
+    """Lines ``o0 + x ax + y ay + t u`` in a part's frame, one per grid point (x, y).
+
+    ``o0``, ``ax``, ``ay``, ``u`` are (..., 3); ``x`` and ``y`` broadcast against (..., 1, 1)
+    to the grid (..., H, W) (a tactile pad: x (S, 1, 1, W), y (S, 1, H, 1)); plain lines are
+    x = y = 0 with shape (1, 1). The origin is affine in (x, y), so a kind's interval needs only
+    these vectors and broadcast sums, never a 3-vector per grid point: under XLA a part's
+    interval fuses into one elementwise pass.
+    """
+
+    o0: object
+    ax: object
+    ay: object
+    u: object
+    x: object
+    y: object
+
+    def origin(self, k: int):
+        """Coordinate k of every line origin, (..., H, W)."""
+        c = lambda a: a[..., k, None, None]  # noqa: E731
+        return c(self.o0) + self.x * c(self.ax) + self.y * c(self.ay)
+
+    def direction(self, k: int):
+        """Coordinate k of the direction, (..., 1, 1)."""
+        return self.u[..., k, None, None]
+
+
+def _safe_inv(v, xp):
+    """1/v where |v| is not tiny (else 0), and the mask of non-parallel entries."""
+    ok = xp.abs(v) > PARALLEL_EPS
+    return xp.where(ok, 1.0 / xp.where(ok, v, 1.0), 0.0), ok
+
+
+def _slab(o, u, half, xp):
+    """Interval of the line o + t u inside |p| <= half (one axis, broadcasting)."""
+    inv, ok = _safe_inv(u, xp)
+    t1 = (-half - o) * inv
+    t2 = (half - o) * inv
+    inside = xp.abs(o) <= half
+    lo = xp.where(ok, xp.minimum(t1, t2), xp.where(inside, -BIG, BIG))
+    hi = xp.where(ok, xp.maximum(t1, t2), xp.where(inside, BIG, -BIG))
+    return lo, hi
+
+
+def _quadric(a, b, c, xp):
+    """Roots interval of a t^2 + 2 b t + c <= 0 (a > 0); empty (lo > hi) when no real root."""
+    disc = b * b - a * c
+    sq = xp.sqrt(xp.maximum(disc, 0.0))
+    inv_a = 1.0 / xp.maximum(a, PARALLEL_EPS)
+    hit = disc >= 0
+    return xp.where(hit, (-b - sq) * inv_a, BIG), xp.where(hit, (-b + sq) * inv_a, -BIG)
+
+
+def _size(size, k):
+    """Size entry k of (..., 3) part sizes as (..., 1, 1), broadcasting against the grid."""
+    return size[..., k, None, None]
+
+
+def _sphere_interval(size, planes, lines: GridLines, xp):
+    """Sphere of radius r: the quadric |o + t u|^2 = r^2, in units of r."""
+    inv_r = 1.0 / _size(size, 0)
+    o = [lines.origin(k) * inv_r for k in range(3)]
+    u = [lines.direction(k) * inv_r for k in range(3)]
+    a = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
+    b = o[0] * u[0] + o[1] * u[1] + o[2] * u[2]
+    c = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] - 1.0
+    return _quadric(a, b, c, xp)
+
+
+def _box_interval(size, planes, lines: GridLines, xp):
+    """Box: the intersection of three slabs."""
+    lo, hi = _slab(lines.origin(0), lines.direction(0), _size(size, 0), xp)
+    for k in (1, 2):
+        k_lo, k_hi = _slab(lines.origin(k), lines.direction(k), _size(size, k), xp)
+        lo, hi = xp.maximum(lo, k_lo), xp.minimum(hi, k_hi)
+    return lo, hi
+
+
+def _capsule_interval(size, planes, lines: GridLines, xp):
+    """Capsule about z: a finite cylinder and two end spheres; convex, so one interval."""
+    (ox, oy, oz), (ux, uy, uz) = [lines.origin(k) for k in range(3)], [lines.direction(k) for k in range(3)]
+    radius, half = _size(size, 0), _size(size, 1)
+    # Finite cylinder: infinite cylinder about z, clipped to |z| <= half.
+    a = ux * ux + uy * uy
+    b = ox * ux + oy * uy
+    c = ox * ox + oy * oy - radius * radius
+    along_axis = a <= PARALLEL_EPS
+    c_lo, c_hi = _quadric(a, b, c, xp)
+    c_lo = xp.where(along_axis, xp.where(c <= 0, -BIG, BIG), c_lo)
+    c_hi = xp.where(along_axis, xp.where(c <= 0, BIG, -BIG), c_hi)
+    s_lo, s_hi = _slab(oz, uz, half, xp)
+    cyl_lo, cyl_hi = xp.maximum(c_lo, s_lo), xp.minimum(c_hi, s_hi)
+    u_sq = ux * ux + uy * uy + uz * uz
+    intervals = [(cyl_lo, cyl_hi)]
+    for sign in (1.0, -1.0):  # end spheres at z = +-half
+        oz_c = oz - sign * half
+        intervals.append(_quadric(u_sq, b + oz_c * uz, c + oz_c * oz_c, xp))
+    lo = xp.full_like(cyl_lo, BIG)
+    hi = xp.full_like(cyl_lo, -BIG)
+    for p_lo, p_hi in intervals:
+        nonempty = p_lo <= p_hi
+        lo = xp.where(nonempty, xp.minimum(lo, p_lo), lo)
+        hi = xp.where(nonempty, xp.maximum(hi, p_hi), hi)
+    return lo, hi
+
+
+def _mesh_interval(size, planes, lines: GridLines, xp):
+    """Convex hull as half-spaces n . p <= d: Cyrus-Beck line clipping.
+
+    Plane f bounds t by (d - n . o) / (n . u), affine in the grid point:
+    (d - n . o0 - x n . ax - y n . ay) / (n . u). Planes facing against u (n . u < 0) bound t
+    from below, the others from above; padding planes (n = 0, d > 0) bound nothing.
+    """
+    n = planes[..., :3]  # (..., F, 3)
+    d = planes[..., 3]  # (..., F)
+    dot = lambda v: (n * v[..., None, :]).sum(-1)  # noqa: E731 (..., F)
+    n_u = dot(lines.u)
+    inv, ok = _safe_inv(n_u, xp)
+    base = d - dot(lines.o0)
+    n_ax, n_ay = dot(lines.ax), dot(lines.ay)
+    entering = n_u < -PARALLEL_EPS
+    exiting = n_u > PARALLEL_EPS
+    shape = np.broadcast_shapes(n_u.shape[:-1] + (1, 1), np.shape(lines.x), np.shape(lines.y))
+    lo = xp.full(shape, -BIG, n_u.dtype)
+    hi = xp.full(shape, BIG, n_u.dtype)
+    # Faces one at a time (unrolled): a running max/min of per-face maps, which XLA fuses into
+    # one pass without the (..., F, H, W) stack a vectorised max over F would allocate.
+    for f in range(n_u.shape[-1]):
+        c = lambda a: a[..., f, None, None]  # noqa: E731 coefficient of face f
+        num = c(base) - c(n_ax) * lines.x - c(n_ay) * lines.y
+        t = num * c(inv)
+        outside_parallel = ~c(ok) & (num < 0)
+        lo = xp.maximum(lo, xp.where(c(entering), t, xp.where(outside_parallel, BIG, -BIG)))
+        hi = xp.minimum(hi, xp.where(c(exiting), t, xp.where(outside_parallel, -BIG, BIG)))
+    return lo, hi
+
+
+#: The line interval of each kind (same keys as ``KIND_CODES``).
+_LINE_INTERVALS = {"sphere": _sphere_interval, "box": _box_interval, "capsule": _capsule_interval,
+                   "mesh": _mesh_interval}
+
+
+def line_interval(kind: str, size, planes, lines: GridLines, xp=np):
+    """Interval ``[lo, hi]`` of line parameters t inside one part, for a grid of lines.
+
+    Exact per kind (quadric roots, slabs, half-space clipping); ``lo > hi`` where a line misses.
+    The tactile renderer's depth maps come from here (``xp=jax.numpy``, traced once per kind);
+    ``tests/test_geometry.py`` checks the interval's ends against :func:`local_signed_distance`.
+
+    Args:
+      kind: a ``KIND_CODES`` name.
+      size: (..., 3) padded sizes (:func:`pad_parts` convention, scaled).
+      planes: (..., F, 4) part-frame face planes (meshes; ignored by other kinds).
+      lines: the lines in the part frame (:class:`GridLines`).
+      xp: the array module, ``numpy`` or ``jax.numpy``.
+
+    Returns:
+      ``(lo, hi)``, each (..., H, W); a miss is ``lo > hi``, unbounded ends are ``+-BIG``.
+
+    Raises:
+      ValueError: an unknown kind.
+    """
+    try:
+        interval = _LINE_INTERVALS[kind]
+    except KeyError:
+        raise ValueError(f"unknown part kind {kind!r}; known: {', '.join(KIND_CODES)}") from None
+    return interval(size, planes, lines, xp)

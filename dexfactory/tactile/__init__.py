@@ -4,9 +4,8 @@ See ``docs/tactile.md`` for the model and the API.
 """
 
 from dexfactory.tactile.config import DEFAULT_STIFFNESS, TactileConfig
-from dexfactory.tactile.geometry import ObjectArrays, Primitive, object_arrays, stack_object_arrays
+from dexfactory.tactile.geometry import PartsByKind, Primitive, object_arrays, stack_object_arrays
 from dexfactory.tactile.render import TactileFrame, render_batch, summarize, to_rgb, to_uint8
-from dexfactory.tactile.reference import render_numpy
 
 
 def __getattr__(name: str):
@@ -20,7 +19,7 @@ def __getattr__(name: str):
 
 __all__ = [
     "DEFAULT_STIFFNESS",
-    "ObjectArrays",
+    "PartsByKind",
     "Primitive",
     "TactileConfig",
     "TactileFrame",
@@ -28,7 +27,6 @@ __all__ = [
     "render_batch",
     "render_from_mujoco",
     "render_grasps",
-    "render_numpy",
     "sensor_specs",
     "stack_object_arrays",
     "summarize",

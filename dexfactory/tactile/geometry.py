@@ -1,36 +1,32 @@
-"""Object geometry as fixed-shape arrays for the tactile renderer: the kernel's parts, grouped by kind.
+"""An object's parts for the tactile renderer: the kernel's padded layout, grouped by kind.
 
-The renderer intersects taxel lines with each part (a line interval per kind, not a distance),
-so it wants the parts grouped by kind, each group a padded array with a validity mask, traced
-once by JAX. The parts and their mesh hull planes are the geometry kernel's
-(:mod:`dexfactory.scene.geometry`); this module only regroups them.
+The renderer asks the geometry kernel (:func:`dexfactory.scene.geometry.line_interval`) where
+each taxel's line enters each part. That function is traced once per part kind, so the parts
+are grouped by kind: one :class:`KindGroup` per ``KIND_CODES`` name, each the rows of that
+kind from :func:`~dexfactory.scene.geometry.pad_parts` (part pose, padded size, part-frame hull
+planes, already multiplied by the object scale) plus a validity mask. Nothing here is per
+kind: a new kind in the kernel gets its group here by itself.
 
-- ``ellip``: spheres and ellipsoids, part pose + radii (3,) (a sphere has equal radii);
-- ``box``: part pose + half-extents (3,);
-- ``caps``: part pose + (radius, half-length) about the part z axis (MuJoCo convention);
-- ``mesh``: convex pieces as half-spaces ``n . p <= d`` in the **object** frame, (M, F, 4),
-  padded with the always-true plane ``0 . p <= 1``.
-
-Everything is already multiplied by the object scale. Parts come from
-``dexfactory.scene.objects.Part`` (or anything with the same fields: kind, size, pos, quat,
-vertices), or from :class:`Primitive`, the same layout for tests and quick experiments.
+Parts come from ``dexfactory.scene.objects.Part`` (or anything with the same fields: kind,
+size, pos, quat, vertices), or from :class:`Primitive`, the same layout for tests and quick
+experiments.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable, NamedTuple, Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
-
 from scipy.spatial import QhullError
 
 from dexfactory.errors import AssetError
-from dexfactory.scene.frames import quat_to_mat  # noqa: F401  (re-exported for the tactile modules)
-from dexfactory.scene.geometry import hull_planes, transform_planes
+from dexfactory.scene.frames import quat_to_mat
+from dexfactory.scene.geometry import (KIND_CODES, MAX_HULL_VERTICES, PAD_PLANE, GridLines, hull_planes,
+                                       line_interval, pad_parts)
 
-#: Plane that every point satisfies (0 . p <= 1): pads mesh groups to a common face count.
-PAD_PLANE = np.array([0.0, 0.0, 0.0, 1.0])
+#: Key of the plane count in :func:`group_counts` / ``min_counts`` (the others are kinds).
+PLANES = "planes"
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,147 +40,122 @@ class Primitive:
     vertices: np.ndarray | None = None
 
 
-class ObjectArrays(NamedTuple):
-    """Padded per-kind arrays of one object (or a batch of objects with a leading axis)."""
+class KindGroup(NamedTuple):
+    """The parts of one kind, padded to N rows (a leading per-world axis when batched)."""
 
-    ellip_pos: np.ndarray  # (Ne, 3) part centre, object frame
-    ellip_quat: np.ndarray  # (Ne, 4) wxyz
-    ellip_radii: np.ndarray  # (Ne, 3)
-    ellip_valid: np.ndarray  # (Ne,) bool
-    box_pos: np.ndarray  # (Nb, 3)
-    box_quat: np.ndarray  # (Nb, 4)
-    box_half: np.ndarray  # (Nb, 3)
-    box_valid: np.ndarray  # (Nb,)
-    caps_pos: np.ndarray  # (Nc, 3)
-    caps_quat: np.ndarray  # (Nc, 4)
-    caps_size: np.ndarray  # (Nc, 2) radius, half-length
-    caps_valid: np.ndarray  # (Nc,)
-    mesh_planes: np.ndarray  # (Nm, F, 4) n (3), d: inside where n . p <= d, object frame
-    mesh_valid: np.ndarray  # (Nm,)
+    pos: np.ndarray  # (N, 3) part origin, object frame
+    quat: np.ndarray  # (N, 4) wxyz, part -> object
+    size: np.ndarray  # (N, 3) pad_parts sizes
+    planes: np.ndarray  # (N, F, 4) part-frame hull planes (meshes), PAD_PLANE elsewhere
+    valid: np.ndarray  # (N,) bool
+
+
+class PartsByKind(NamedTuple):
+    """One object's parts grouped by kernel kind (``{kind: KindGroup}``, ``KIND_CODES`` order).
+
+    A JAX pytree; :func:`stack_object_arrays` gives every array a leading world axis.
+    """
+
+    groups: dict
 
     @property
     def batched(self) -> bool:
         """True when the arrays carry a leading per-world axis."""
-        return np.ndim(self.ellip_valid) == 2
+        return np.ndim(next(iter(self.groups.values())).valid) == 2
 
 
-def _mesh_planes(vertices: np.ndarray, pos: np.ndarray, quat: np.ndarray, scale: float, where: str) -> np.ndarray:
-    """Object-frame half-spaces (F, 4) ``n . p <= d`` of a scaled mesh part: the kernel's hull
-    planes (:func:`dexfactory.scene.geometry.hull_planes`) moved out of the part frame."""
-    vertices = np.asarray(vertices, dtype=np.float64)
-    if vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 4:
-        raise AssetError(f"{where}: vertices must be a (V>=4, 3) array, got shape {vertices.shape}")
-    try:
-        planes = hull_planes(vertices)
-    except QhullError as exc:
-        raise AssetError(
-            f"{where}: vertices do not span a 3-D convex hull (flat or degenerate mesh); "
-            "give the part some thickness or use a box"
-        ) from exc
-    return transform_planes(planes, pos, quat, scale)
-
-
-def _part_fields(part) -> tuple[str, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+def _checked_part(part, where: str) -> Primitive:
+    """The part's fields as a :class:`Primitive` (unit quaternion), or a clear error."""
     kind = str(part.kind)
-    size = np.atleast_1d(np.asarray(part.size, dtype=np.float64))
-    pos = np.asarray(getattr(part, "pos", np.zeros(3)), dtype=np.float64).reshape(3)
+    if kind not in KIND_CODES:
+        raise AssetError(f"{where}: unknown part kind {kind!r}; the geometry kernel knows "
+                         f"{', '.join(KIND_CODES)} (turn other shapes into convex meshes)")
     quat = np.asarray(getattr(part, "quat", (1.0, 0.0, 0.0, 0.0)), dtype=np.float64).reshape(4)
     vertices = getattr(part, "vertices", None)
-    return kind, size, pos, quat, None if vertices is None else np.asarray(vertices, dtype=np.float64)
+    if kind == "mesh":
+        vertices = None if vertices is None else np.asarray(vertices, dtype=np.float64)
+        if vertices is None or vertices.ndim != 2 or vertices.shape[1] != 3 or len(vertices) < 4:
+            raise AssetError(f"{where}: a mesh part needs vertices (V>=4, 3) in the part frame, got "
+                             f"{None if vertices is None else vertices.shape}")
+        if len(vertices) > MAX_HULL_VERTICES:
+            raise AssetError(f"{where}: {len(vertices)} vertices, more than the kernel's {MAX_HULL_VERTICES}; "
+                             "simplify the hull")
+        try:
+            hull_planes(vertices)
+        except QhullError as exc:
+            raise AssetError(
+                f"{where}: vertices do not span a 3-D convex hull (flat or degenerate mesh); "
+                "give the part some thickness or use a box"
+            ) from exc
+    return Primitive(kind, np.atleast_1d(np.asarray(part.size, dtype=np.float64))[:3],
+                     np.asarray(getattr(part, "pos", np.zeros(3)), dtype=np.float64).reshape(3),
+                     quat / np.linalg.norm(quat), vertices)
 
 
-def object_arrays(obj, scale: float = 1.0, *, min_counts: dict[str, int] | None = None) -> ObjectArrays:
-    """Convert an object (``ObjectAsset``, or a sequence of parts) into :class:`ObjectArrays`.
+def object_arrays(obj, scale: float = 1.0, *, min_counts: dict[str, int] | None = None) -> PartsByKind:
+    """Convert an object (``ObjectAsset``, or a sequence of parts) into :class:`PartsByKind`.
 
     ``scale`` multiplies every length (part positions, sizes, vertices) as the object scale
-    randomisation does. ``min_counts`` pads groups (``{"ellip": 2, "mesh": 3, "faces": 40}``)
+    randomisation does. ``min_counts`` pads groups (``{"sphere": 2, "mesh": 3, "planes": 40}``)
     so objects of a batch share shapes; :func:`stack_object_arrays` does this for you.
 
     Args:
       obj: an ``ObjectAsset`` or a sequence of parts (``Part`` or :class:`Primitive`).
       scale: uniform object scale.
-      min_counts: least rows per group and least faces.
+      min_counts: least rows per kind, and least planes per part (``"planes"``).
 
     Returns:
-      The :class:`ObjectArrays` of one object.
+      The :class:`PartsByKind` of one object.
 
     Raises:
       AssetError: an unknown kind, a mesh without vertices or with a flat hull, no parts.
     """
-    parts: Iterable = getattr(obj, "parts", obj)
     name = getattr(obj, "id", "object")
     scale = float(scale)
     if not scale > 0:
         raise AssetError(f"{name}: object scale must be positive, got {scale}")
-    groups: dict[str, list] = {"ellip": [], "box": [], "caps": [], "mesh": []}
-    for index, part in enumerate(parts):
-        kind, size, pos, quat, vertices = _part_fields(part)
-        where = f"{name} part {index} ({kind})"
-        unscaled_pos, pos = pos, pos * scale
-        if kind == "sphere":
-            groups["ellip"].append((pos, quat, np.full(3, size[0] * scale)))
-        elif kind == "ellipsoid":
-            groups["ellip"].append((pos, quat, size[:3] * scale))
-        elif kind == "box":
-            groups["box"].append((pos, quat, size[:3] * scale))
-        elif kind == "capsule":
-            groups["caps"].append((pos, quat, size[:2] * scale))
-        elif kind == "mesh":
-            if vertices is None:
-                raise AssetError(f"{where}: a mesh part needs vertices (V, 3) in the part frame")
-            groups["mesh"].append(_mesh_planes(vertices, unscaled_pos, quat, scale, where))
-        else:
-            raise AssetError(
-                f"{where}: unknown part kind {kind!r}; the tactile renderer supports "
-                "sphere, ellipsoid, box, capsule and mesh (convex pieces)"
-            )
-    if not any(groups.values()):
+    parts = [_checked_part(p, f"{name} part {i} ({p.kind})") for i, p in enumerate(getattr(obj, "parts", obj))]
+    if not parts:
         raise AssetError(f"{name}: the object has no parts to render")
     counts = dict(min_counts or {})
-
-    def pose_group(key: str, width: int):
-        rows = groups[key]
-        n = max(len(rows), counts.get(key, 0))
-        pos = np.zeros((n, 3), np.float32)
-        quat = np.tile(np.array([1, 0, 0, 0], np.float32), (n, 1))
-        size = np.ones((n, width), np.float32)
-        valid = np.zeros(n, bool)
-        for i, (p, q, s) in enumerate(rows):
-            pos[i], quat[i], size[i], valid[i] = p, q / np.linalg.norm(q), s, True
-        return pos, quat, size, valid
-
-    n_mesh = max(len(groups["mesh"]), counts.get("mesh", 0))
-    n_faces = max([len(p) for p in groups["mesh"]] + [counts.get("faces", 0), 1])
-    planes = np.tile(PAD_PLANE.astype(np.float32), (n_mesh, n_faces, 1))
-    mesh_valid = np.zeros(n_mesh, bool)
-    for i, part_planes in enumerate(groups["mesh"]):
-        planes[i, : len(part_planes)] = part_planes
-        mesh_valid[i] = True
-    return ObjectArrays(
-        *pose_group("ellip", 3), *pose_group("box", 3), *pose_group("caps", 2), planes, mesh_valid
-    )
+    layout = pad_parts(parts, scale, name=name)
+    n_planes = max(layout["planes"].shape[1], counts.get(PLANES, 0))
+    groups = {}
+    for kind, code in KIND_CODES.items():
+        rows = np.flatnonzero(layout["kind"] == code)
+        n = max(len(rows), counts.get(kind, 0))
+        planes = np.tile(np.asarray(PAD_PLANE, np.float32), (n, n_planes, 1))
+        planes[: len(rows), : layout["planes"].shape[1]] = layout["planes"][rows]
+        group = KindGroup(
+            pos=np.zeros((n, 3), np.float32),
+            quat=np.tile(np.array([1, 0, 0, 0], np.float32), (n, 1)),
+            size=np.ones((n, 3), np.float32),  # padding rows: finite 1/size
+            planes=planes,
+            valid=np.arange(n) < len(rows),
+        )
+        group.pos[: len(rows)] = layout["pos"][rows]
+        group.quat[: len(rows)] = layout["quat"][rows]
+        group.size[: len(rows)] = layout["size"][rows]
+        groups[kind] = group
+    return PartsByKind(groups)
 
 
-def group_counts(arrays: ObjectArrays) -> dict[str, int]:
-    """Part counts per group and the face count: the shapes ``min_counts`` pads to.
+def group_counts(arrays: PartsByKind) -> dict[str, int]:
+    """Rows per kind and the plane count: the shapes ``min_counts`` pads to.
 
     Args:
       arrays: one object's arrays.
 
     Returns:
-      dict ``ellip``, ``box``, ``caps``, ``mesh``, ``faces`` -> count.
+      dict ``{kind: rows, ..., "planes": F}``.
     """
-    return {
-        "ellip": len(arrays.ellip_valid),
-        "box": len(arrays.box_valid),
-        "caps": len(arrays.caps_valid),
-        "mesh": arrays.mesh_planes.shape[0],
-        "faces": arrays.mesh_planes.shape[1],
-    }
+    counts = {kind: len(g.valid) for kind, g in arrays.groups.items()}
+    counts[PLANES] = next(iter(arrays.groups.values())).planes.shape[1]
+    return counts
 
 
-def stack_object_arrays(objects: Sequence, scales: Sequence[float] | None = None) -> ObjectArrays:
-    """One :class:`ObjectArrays` with a leading world axis from several objects/scales.
+def stack_object_arrays(objects: Sequence, scales: Sequence[float] | None = None) -> PartsByKind:
+    """One :class:`PartsByKind` with a leading world axis from several objects/scales.
 
     Use it when the worlds of a batch hold different objects or object scales (scale
     randomisation); groups are padded to the largest count of the batch.
@@ -194,7 +165,7 @@ def stack_object_arrays(objects: Sequence, scales: Sequence[float] | None = None
       scales: B scales (default 1).
 
     Returns:
-      :class:`ObjectArrays` with a leading (B,) axis.
+      :class:`PartsByKind` with a leading (B,) axis.
     """
     scales = [1.0] * len(objects) if scales is None else list(scales)
     if len(scales) != len(objects):
@@ -202,7 +173,37 @@ def stack_object_arrays(objects: Sequence, scales: Sequence[float] | None = None
     singles = [object_arrays(o, s) for o, s in zip(objects, scales)]
     counts = {k: max(group_counts(a)[k] for a in singles) for k in group_counts(singles[0])}
     padded = [object_arrays(o, s, min_counts=counts) for o, s in zip(objects, scales)]
-    return ObjectArrays(*(np.stack(field_values) for field_values in zip(*padded)))
+    return PartsByKind({kind: KindGroup(*(np.stack(v) for v in zip(*(p.groups[kind] for p in padded))))
+                        for kind in padded[0].groups})
 
 
-_group_counts = group_counts  # earlier private name, still imported by synth.pipeline
+def entry_distance(arrays: PartsByKind, origins, direction) -> np.ndarray:
+    """Line parameter where lines ``origins + t direction`` (object frame) enter the object.
+
+    The kernel's :func:`~dexfactory.scene.geometry.line_interval` in numpy float64, the first
+    entry over the valid parts.
+
+    Args:
+      arrays: one object's :class:`PartsByKind`.
+      origins: (N, 3) line origins, object frame.
+      direction: (3,) unit direction.
+
+    Returns:
+      (N,) entry parameters (may be negative), +inf where a line misses every part.
+    """
+    if arrays.batched:
+        raise ValueError("entry_distance takes the arrays of one object, not a batch")
+    o = np.atleast_2d(np.asarray(origins, float))
+    u = np.asarray(direction, float)
+    first = np.full(len(o), np.inf)
+    zero = np.zeros((1, 1))
+    for kind, g in arrays.groups.items():
+        for i in np.flatnonzero(g.valid):
+            rot = quat_to_mat(np.asarray(g.quat[i], float))  # part -> object
+            o_part = (o - np.asarray(g.pos[i], float)) @ rot
+            lines = GridLines(o_part, np.zeros_like(o_part), np.zeros_like(o_part), np.broadcast_to(u @ rot, o.shape),
+                              zero, zero)
+            lo, hi = line_interval(kind, np.asarray(g.size[i], float), np.asarray(g.planes[i], float), lines)
+            lo, hi = lo[:, 0, 0], hi[:, 0, 0]
+            first = np.where(lo <= hi, np.minimum(first, lo), first)
+    return first

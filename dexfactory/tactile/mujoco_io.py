@@ -16,7 +16,7 @@ from dexfactory.batching import padded_batches
 from dexfactory.errors import AssetError
 from dexfactory.scene.assemble import place_hand
 from dexfactory.tactile.config import TactileConfig
-from dexfactory.tactile.geometry import ObjectArrays, group_counts, object_arrays
+from dexfactory.tactile.geometry import PartsByKind, group_counts, object_arrays
 from dexfactory.tactile.render import TactileFrame, render_batch
 
 
@@ -98,9 +98,9 @@ class _ArraysCache:
 
     def __init__(self, size: int = 16):
         self._size = size
-        self._items: dict[tuple[int, float], tuple[object, ObjectArrays]] = {}
+        self._items: dict[tuple[int, float], tuple[object, PartsByKind]] = {}
 
-    def get(self, obj, scale: float) -> ObjectArrays:
+    def get(self, obj, scale: float) -> PartsByKind:
         key = (id(obj), float(scale))
         hit = self._items.get(key)
         if hit is not None and hit[0] is obj:

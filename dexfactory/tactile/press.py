@@ -10,9 +10,9 @@ import mujoco
 import numpy as np
 
 from dexfactory.errors import AssetError, DexfactoryError
-from dexfactory.tactile.geometry import object_arrays, quat_to_mat
+from dexfactory.scene.frames import quat_to_mat
+from dexfactory.tactile.geometry import entry_distance, object_arrays
 from dexfactory.tactile.mujoco_io import pad_poses, sensor_specs
-from dexfactory.tactile.reference import entry_distance
 
 
 def press_pose(pad_pos, pad_quat, obj, depth: float, *, scale: float = 1.0, obj_quat=(1.0, 0.0, 0.0, 0.0),

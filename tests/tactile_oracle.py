@@ -1,22 +1,26 @@
-"""Plain numpy (float64) reference of the tactile renderer, one world and one part at a time.
+"""Test-only oracle of the tactile renderer: plain numpy (float64), one world and one part at a time.
 
-It exists to test the jitted/vmapped path (``render.render_batch``): same model, written the
-straightforward way — loops over worlds, sensors and parts, each part's line interval computed
-in its own frame (meshes by clipping against each half-space in turn).
+It exists to test the jitted/vmapped path (``dexfactory.tactile.render_batch``, whose line
+intervals are the geometry kernel's ``scene.geometry.line_interval``): the same model written
+the straightforward way, loops over worlds, sensors and parts, each part's line interval
+computed in its own frame with its own per-kind formulas (meshes by clipping against each
+half-space in turn).
 
-Independent of the renderer on purpose: a test oracle that shared the renderer's code (or a
-kernel's line intersection) would check that code against itself. It shares only the inputs,
-:class:`~dexfactory.tactile.geometry.ObjectArrays`, whose parts and hull planes come from the
-geometry kernel (``dexfactory.scene.geometry``); ``tests/test_tactile_scene.py`` checks the
-renderer against the kernel's signed distance as well.
+Independent of the kernel on purpose: an oracle that shared the kernel's line intervals would
+check that code against itself. It shares only the inputs,
+:class:`~dexfactory.tactile.geometry.PartsByKind` (the kernel's padded layout).
+A new part kind needs a case here only for this check (``_INTERVALS``); the package never
+imports this module. ``tests/test_tactile_scene.py`` checks the renderer against the kernel's
+signed distance as well.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from dexfactory.scene.frames import quat_to_mat
 from dexfactory.tactile.config import TactileConfig
-from dexfactory.tactile.geometry import ObjectArrays, quat_to_mat
+from dexfactory.tactile.geometry import PartsByKind
 from dexfactory.tactile.render import TactileFrame
 
 
@@ -87,7 +91,31 @@ def _in_part_frame(o, u, pos, quat):
     return (o - pos) @ rot, u @ rot
 
 
-def depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, config: TactileConfig | None = None,
+#: The oracle's own line interval per kind, from part-frame lines and the padded size/planes.
+_INTERVALS = {
+    "sphere": lambda o, u, size, planes: _ellipsoid(o, u, np.full(3, size[0])),
+    "box": lambda o, u, size, planes: _box(o, u, size),
+    "capsule": lambda o, u, size, planes: _capsule(o, u, size[0], size[1]),
+    "mesh": lambda o, u, size, planes: _convex_planes(o, u, planes),
+}
+
+
+def _intervals(arrays: PartsByKind, o, u):
+    """Every valid part's interval of the lines o + t u (object frame)."""
+    out = []
+    for kind, g in arrays.groups.items():
+        for i in np.flatnonzero(g.valid):
+            out.append(_INTERVALS[kind](*_in_part_frame(o, u, g.pos[i], g.quat[i]), g.size[i], g.planes[i]))
+    return out
+
+
+def _world(arrays: PartsByKind, b: int) -> PartsByKind:
+    """World b's float64 arrays (the arrays themselves when not batched)."""
+    pick = (lambda a: np.asarray(a, float)[b]) if arrays.batched else (lambda a: np.asarray(a, float))
+    return PartsByKind({k: type(g)(*(pick(a) for a in g)) for k, g in arrays.groups.items()})
+
+
+def depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: PartsByKind, config: TactileConfig | None = None,
                 *, pad_size=None, thickness=None) -> np.ndarray:
     """Depth maps (B, S, H, W), float64, for the same inputs as ``render_batch``.
 
@@ -105,7 +133,7 @@ def depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, conf
     W, H = config.width, config.height
     out = np.zeros((n_worlds, n_sensors, H, W))
     for b in range(n_worlds):
-        arr = ObjectArrays(*(np.asarray(a, float)[b] if arrays.batched else np.asarray(a, float) for a in arrays))
+        arr = _world(arrays, b)
         obj_rot = quat_to_mat(obj_quat[b])
         for s in range(n_sensors):
             pad_rot = quat_to_mat(pad_quat[b, s])
@@ -116,15 +144,7 @@ def depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, conf
             world = world + config.surface_offset * pad_rot[:, 2]  # the undeformed gel surface
             o = (world - obj_pos[b]) @ obj_rot  # object frame
             u = pad_rot[:, 2] @ obj_rot
-            intervals = []
-            for i in np.flatnonzero(arr.ellip_valid):
-                intervals.append(_ellipsoid(*_in_part_frame(o, u, arr.ellip_pos[i], arr.ellip_quat[i]), arr.ellip_radii[i]))
-            for i in np.flatnonzero(arr.box_valid):
-                intervals.append(_box(*_in_part_frame(o, u, arr.box_pos[i], arr.box_quat[i]), arr.box_half[i]))
-            for i in np.flatnonzero(arr.caps_valid):
-                intervals.append(_capsule(*_in_part_frame(o, u, arr.caps_pos[i], arr.caps_quat[i]), *arr.caps_size[i]))
-            for i in np.flatnonzero(arr.mesh_valid):
-                intervals.append(_convex_planes(o, u, arr.mesh_planes[i]))
+            intervals = _intervals(arr, o, u)
             T = thicks[s]
             for lo, hi in intervals:
                 reaches = (lo <= hi) & (hi >= -T)
@@ -132,7 +152,7 @@ def depth_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, conf
     return out
 
 
-def render_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, config: TactileConfig | None = None,
+def render_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: PartsByKind, config: TactileConfig | None = None,
                  *, pad_size=None, thickness=None) -> TactileFrame:
     """The whole frame (depth, contact, force, centroid) in numpy float64.
 
@@ -160,34 +180,3 @@ def render_numpy(pad_pos, pad_quat, obj_pos, obj_quat, arrays: ObjectArrays, con
         cy = (weight * ys[:, :, None]).sum(axis=(-2, -1)) / total
     centroid = np.where(in_contact[..., None], np.stack([cx, cy], -1), np.nan)
     return TactileFrame(depth, contact, force, centroid, in_contact)
-
-
-def entry_distance(arrays: ObjectArrays, origins, direction) -> np.ndarray:
-    """Ray parameter where lines ``origins + t direction`` (object frame) enter the object.
-
-    ``origins`` (N, 3), unit ``direction`` (3,); returns (N,) t of the first surface point
-    along the line (may be negative), +inf where the line misses every part.
-
-    Args:
-      arrays: one object's :class:`ObjectArrays`.
-      origins: (N, 3) line origins, object frame.
-      direction: (3,) unit direction.
-
-    Returns:
-      (N,) entry parameters, +inf for misses.
-    """
-    o = np.atleast_2d(np.asarray(origins, float))
-    u = np.asarray(direction, float)
-    arr = ObjectArrays(*(np.asarray(a, float) for a in arrays))
-    if arr.batched:
-        raise ValueError("entry_distance takes the arrays of one object, not a batch")
-    intervals = [
-        *(_ellipsoid(*_in_part_frame(o, u, arr.ellip_pos[i], arr.ellip_quat[i]), arr.ellip_radii[i]) for i in np.flatnonzero(arr.ellip_valid)),
-        *(_box(*_in_part_frame(o, u, arr.box_pos[i], arr.box_quat[i]), arr.box_half[i]) for i in np.flatnonzero(arr.box_valid)),
-        *(_capsule(*_in_part_frame(o, u, arr.caps_pos[i], arr.caps_quat[i]), *arr.caps_size[i]) for i in np.flatnonzero(arr.caps_valid)),
-        *(_convex_planes(o, u, arr.mesh_planes[i]) for i in np.flatnonzero(arr.mesh_valid)),
-    ]
-    first = np.full(len(o), np.inf)
-    for lo, hi in intervals:
-        first = np.where(lo <= hi, np.minimum(first, lo), first)
-    return first
