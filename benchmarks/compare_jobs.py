@@ -1,11 +1,14 @@
 """Compare two synthesis job directories array for array (a refactor's before/after check).
 
     python benchmarks/compare_jobs.py BEFORE_DIR AFTER_DIR [--negated-plan-field target_normals]
+        [--atol tactile_depth=1e-6]
 
 Compares the manifests' shard lists (file, round, chunk, rows, successes, per-pair counts), then
 every dataset of every shard (root columns and ``params/``): names, dtypes, shapes and values,
-exactly (NaN equal to NaN), and the round plans (``plans/round-NN.npz``). Prints one line per
-difference and a summary; exits 1 if anything differs.
+exactly (NaN equal to NaN) unless ``--atol NAME=TOL`` allows a float dataset an absolute
+tolerance, and the round plans (``plans/round-NN.npz``). Prints one line per difference (with
+the largest difference of a float dataset, the count of a bool one) and a summary; exits 1 if
+anything differs.
 """
 
 from __future__ import annotations
@@ -37,8 +40,17 @@ def _same(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.array_equal(a, b))
 
 
-def compare(before: Path, after: Path, ignore_plan: set[str], negated_plan: set[str] = frozenset()) -> list[str]:
+def _how_far(a: np.ndarray, b: np.ndarray) -> str:
+    """The largest difference of two same-shape float arrays, or how many entries differ."""
+    if a.dtype.kind == "f":
+        return f", max |diff| {float(np.nanmax(np.abs(a.astype(float) - b.astype(float)), initial=0.0)):.3g}"
+    return f", {int(np.sum(a != b))} of {a.size} entries"
+
+
+def compare(before: Path, after: Path, ignore_plan: set[str], negated_plan: set[str] = frozenset(),
+            atol: dict[str, float] | None = None) -> list[str]:
     diffs = []
+    atol = atol or {}
     ma, mb = (json.loads((d / "manifest.json").read_text()) for d in (before, after))
     keys = ("file", "round", "chunk", "rows", "success", "counts")
     sa = [{k: s[k] for k in keys} for s in ma["shards"]]
@@ -61,9 +73,15 @@ def compare(before: Path, after: Path, ignore_plan: set[str], negated_plan: set[
             diffs.append(f"{s['file']}: datasets only before {sorted(set(da) - set(db))}, only after {sorted(set(db) - set(da))}")
         for name in sorted(set(da) & set(db)):
             n_arrays += 1
-            if not _same(da[name], db[name]):
-                diffs.append(f"{s['file']}/{name}: {da[name].dtype}{da[name].shape} vs {db[name].dtype}{db[name].shape}"
-                             + ("" if da[name].shape != db[name].shape else " values differ"))
+            a, b = da[name], db[name]
+            if _same(a, b):
+                continue
+            tol = atol.get(name.rsplit("/", 1)[-1])
+            if tol is not None and a.dtype == b.dtype and a.shape == b.shape and a.dtype.kind == "f" \
+                    and np.allclose(a, b, rtol=0.0, atol=tol, equal_nan=True):
+                continue
+            diffs.append(f"{s['file']}/{name}: {a.dtype}{a.shape} vs {b.dtype}{b.shape}"
+                         + ("" if a.shape != b.shape else " values differ" + _how_far(a, b)))
     for pa in sorted((before / "plans").glob("round-*.npz")):
         pb = after / "plans" / pa.name
         if not pb.exists():
@@ -92,8 +110,14 @@ def main() -> None:
                     help="a plan array not to compare (repeatable)")
     ap.add_argument("--negated-plan-field", action="append", default=[],
                     help="a plan array whose sign convention changed: after must equal -before (repeatable)")
+    ap.add_argument("--atol", action="append", default=[], metavar="NAME=TOL",
+                    help="a float shard dataset compared within this absolute tolerance (repeatable)")
     args = ap.parse_args()
-    diffs = compare(args.before, args.after, set(args.ignore_plan_field), set(args.negated_plan_field))
+    try:
+        atol = {k: float(v) for k, v in (item.split("=", 1) for item in args.atol)}
+    except ValueError:
+        ap.error("--atol takes NAME=TOL, e.g. tactile_depth=1e-6")
+    diffs = compare(args.before, args.after, set(args.ignore_plan_field), set(args.negated_plan_field), atol)
     for d in diffs:
         print(d)
     sys.exit(1 if diffs else 0)

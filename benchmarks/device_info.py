@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import platform
 from pathlib import Path
@@ -20,3 +21,23 @@ def cpu_model() -> str:
 
 def cpu_cores() -> int:
     return os.cpu_count() or 1
+
+
+def write_result(report: dict, out: Path, indent: int = 1) -> Path:
+    """Write a benchmark's JSON result whole: a temp file renamed into place, so a run killed
+    mid-write leaves the previous result, never half a file.
+
+    Args:
+      report: the JSON-serialisable result.
+      out: the result path (its folder is created).
+      indent: JSON indentation.
+
+    Returns:
+      ``out``.
+    """
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    tmp.write_text(json.dumps(report, indent=indent))
+    tmp.replace(out)
+    return out

@@ -29,7 +29,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from device_info import cpu_cores, cpu_model
+from device_info import cpu_cores, cpu_model, write_result
 
 
 def device_info() -> dict:
@@ -155,9 +155,7 @@ def main() -> None:
         # Rewritten after every measurement, so a run cut short still leaves its numbers.
         if row is not None:
             results.append(row)
-        tmp = out.with_suffix(".tmp")
-        tmp.write_text(json.dumps({"benchmark": "engines", "scene": scene, "grasps": args.grasps, "device": info, "results": results}, indent=1))
-        tmp.replace(out)
+        write_result({"benchmark": "engines", "scene": scene, "grasps": args.grasps, "device": info, "results": results}, out)
 
     per_engine = {}
     if "=" in args.batch_sizes:

@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from device_info import cpu_cores, cpu_model
+from device_info import cpu_cores, cpu_model, write_result
 
 from dexfactory.data.loaders import EpisodeDataset, GraspDataset, iterate_batches
 from dexfactory.episodes import EpisodeConfig, run_episodes
@@ -60,10 +60,7 @@ def measure_loaders(episodes: Path, job: Path, depth: bool, min_time: float) -> 
 
 
 def _write(report: dict, out: Path) -> Path:
-    out.parent.mkdir(parents=True, exist_ok=True)
-    t = out.with_suffix(".json.tmp")
-    t.write_text(json.dumps(report, indent=2))
-    t.replace(out)
+    write_result(report, out, indent=2)
     print(f"wrote {out}")
     return out
 

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import jax
-from device_info import cpu_model
+from device_info import cpu_model, write_result
 
 from dexfactory.learn.config import load_learn_config
 from dexfactory.learn.dataset import load_grasp_set
@@ -84,9 +84,7 @@ def main() -> None:
                     "heldout_validation": round(t4 - t3, 1)},
     }
     out = args.out or Path(__file__).resolve().parent / "results" / f"learn-{device_name()}.json"
-    tmp = out.with_suffix(".tmp")
-    tmp.write_text(json.dumps(result, indent=1))
-    tmp.replace(out)
+    write_result(result, out)
     print(json.dumps(result["type_accuracy"], indent=1))
     print(f"wrote {out}")
 

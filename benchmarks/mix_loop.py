@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from device_info import cpu_cores, cpu_model  # noqa: E402
+from device_info import cpu_cores, cpu_model, write_result  # noqa: E402
 
 
 def main() -> None:
@@ -32,7 +32,7 @@ def main() -> None:
                                                              "sim_success", "real_success", "gap", "gap_lo", "gap_hi",
                                                              "flag", "priority")} for r in g["rows"] if r["category"] == "*"]}
     path = Path(__file__).resolve().parent / "results" / f"{args.name}.json"
-    path.write_text(json.dumps(out, indent=1))
+    write_result(out, path)
     print(path)
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import jax
 import numpy as np
-from device_info import cpu_model
+from device_info import cpu_model, write_result
 
 from dexfactory.real.retarget import Retargeter
 from dexfactory.real.teleop import ScriptedOperator
@@ -67,8 +67,7 @@ def main() -> None:
               "jax_backend": jax.default_backend(), "control_hz_required": 20.0,
               "results": [run(h, args.episodes) for h in args.hand]}
     out = Path(args.out) / f"retarget-{device}.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=1))
+    write_result(result, out)
     print(json.dumps(result, indent=1))
     print(f"wrote {out}")
 
