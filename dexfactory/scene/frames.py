@@ -95,6 +95,44 @@ def rotate_about(v: np.ndarray, axis: np.ndarray, angle: float) -> np.ndarray:
     return v * np.cos(angle) + np.cross(axis, v) * np.sin(angle) + axis * np.dot(axis, v) * (1 - np.cos(angle))
 
 
+def unit_orthogonal(v: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """The part of ``v`` orthogonal to the unit vector ``n``, normalised.
+
+    Args:
+      v: (3,) vector, not parallel to n.
+      n: (3,) unit vector.
+
+    Returns:
+      (3,) unit vector orthogonal to n.
+    """
+    v = np.asarray(v, dtype=np.float64)
+    w = v - np.dot(v, n) * n
+    return w / np.linalg.norm(w)
+
+
+def frame_from_axes(axis: np.ndarray, hint: np.ndarray, axis_index: int = 2, hint_index: int = 1) -> np.ndarray:
+    """Right-handed rotation (3, 3) whose column ``axis_index`` is ``axis`` and whose column
+    ``hint_index`` is as close to ``hint`` as possible (Gram-Schmidt).
+
+    Args:
+      axis: (3,) direction of the first axis (normalised here).
+      hint: (3,) preferred direction of the second, not parallel to ``axis``.
+      axis_index: column of ``axis`` (0 x, 1 y, 2 z).
+      hint_index: column of the hinted axis, another one.
+
+    Returns:
+      (3, 3) rotation matrix (columns: the frame's axes).
+    """
+    if axis_index == hint_index:
+        raise ValueError("frame_from_axes: axis_index and hint_index must differ")
+    cols = [None, None, None]
+    cols[axis_index] = np.asarray(axis, dtype=np.float64) / np.linalg.norm(axis)
+    cols[hint_index] = unit_orthogonal(hint, cols[axis_index])
+    k = 3 - axis_index - hint_index
+    cols[k] = np.cross(cols[(k + 1) % 3], cols[(k + 2) % 3])  # x = y X z, y = z X x, z = x X y
+    return np.stack(cols, axis=1)
+
+
 def quat_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Shortest-arc rotation (4,) taking direction ``a`` (3,) onto direction ``b`` (3,).
 

@@ -34,6 +34,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from dexfactory import taxonomy
+from dexfactory.scene.frames import frame_from_axes, unit_orthogonal
 from dexfactory.scene.geometry import local_signed_distance
 from dexfactory.scene.hands import load_hand
 from dexfactory.errors import ConfigError
@@ -435,9 +436,10 @@ def primitive_quat(kind, n, along, side, to_root):
     """Orientation of a pad-anchored primitive: box z (side pinch: y) along the pad normal, x along
     the finger; capsule axis along the finger; spheres identity."""
     if kind == "box":
-        return _quat_y_along(n, along) if side else _quat_box_pad(n, np.cross(n, along))
+        # box z along the pad normal (+y towards n x along); a side pinch's thin y along it (+x along)
+        return _frame_quat(n, along, 1, 0) if side else _frame_quat(n, np.cross(n, along), 2, 1)
     if kind == "capsule":
-        return _capsule_quat(_project(along, n))
+        return _capsule_quat(unit_orthogonal(along, n))
     return np.array([1.0, 0.0, 0.0, 0.0])
 
 
@@ -553,7 +555,7 @@ def build(hand, spec: Spec):
         p, n, along = anchor_frame(hand, b, q, anchors, side)
         quat = primitive_quat(spec.kind, n, along, side, to_root)
         if spec.kind == "capsule" and spec.pad_axis is not None:
-            quat = _capsule_quat(_project(to_root(spec.pad_axis), n))
+            quat = _capsule_quat(unit_orthogonal(to_root(spec.pad_axis), n))
 
         slide = _mat(quat)[:, 2] * spec.pad_slide if spec.kind == "capsule" else np.zeros(3)
 
@@ -595,13 +597,13 @@ def build(hand, spec: Spec):
             fingers_touching = [p for p, body in _contacts(hand, b, q) if body not in hand.config.fingers["thumb"].contact_bodies]
             c = np.mean(fingers_touching, axis=0) if fingers_touching else centre + to_root([0, 0, 1])
             target = b.surface_point(centre - c) if spec.kind != "capsule" else \
-                b.surface_point(_project(centre - c, b.R[:, 2]))
+                b.surface_point(unit_orthogonal(centre - c, b.R[:, 2]))
         else:
             direction = to_root([float(v) for v in spec.thumb[4:].split(",")])
             along = None
             if spec.kind == "capsule" and spec.thumb_y is not None:
                 along = float(np.dot(palm_pos + to_root([0, spec.thumb_y, 0]) - centre, b.R[:, 2]))
-                direction = _project(direction, b.R[:, 2])
+                direction = unit_orthogonal(direction, b.R[:, 2])
             target = b.surface_point(direction, along)
         q_thumb, thumb_err = pose_thumb(hand, b, q, thumb_idx, target, touch=spec.thumb_touch)
         q = q_thumb
@@ -643,12 +645,6 @@ def separating_normal(hand, q, body, point, normal, step=2e-3):
     return grad / np.linalg.norm(grad)
 
 
-def _project(v, n):
-    v = np.asarray(v, float)
-    w = v - np.dot(v, n) * n
-    return w / np.linalg.norm(w)
-
-
 def _capsule_quat(axis):
     """Quaternion turning +z onto ``axis``."""
     q = np.zeros(4)
@@ -656,23 +652,11 @@ def _capsule_quat(axis):
     return q
 
 
-def _quat_box_pad(n, y_hint):
-    """Box frame: +z along the pad normal n, +y as close to y_hint as possible."""
-    z = n / np.linalg.norm(n)
-    y = _project(y_hint, z)
-    x = np.cross(y, z)
+def _frame_quat(axis, hint, axis_index, hint_index):
+    """Quaternion of :func:`~dexfactory.scene.frames.frame_from_axes` (MuJoCo's conversion, whose
+    sign the shipped templates were written with)."""
     q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, np.stack([x, y, z], axis=1).reshape(-1))
-    return q
-
-
-def _quat_y_along(n, x_hint):
-    """Box frame: +y along n (the thin axis of a side pinch), +x as close to x_hint as possible."""
-    y = n / np.linalg.norm(n)
-    x = _project(x_hint, y)
-    z = np.cross(x, y)
-    q = np.zeros(4)
-    mujoco.mju_mat2Quat(q, np.stack([x, y, z], axis=1).reshape(-1))
+    mujoco.mju_mat2Quat(q, frame_from_axes(axis, hint, axis_index, hint_index).reshape(-1))
     return q
 
 
