@@ -17,7 +17,6 @@ from typing import Literal
 
 import mujoco
 import numpy as np
-import pydantic
 
 from dexfactory.errors import SimulationError
 from dexfactory.protocol import PhysicsOptions  # noqa: F401  (the protocol's physics; re-exported)

@@ -18,9 +18,9 @@ normal (SDF gradient) there, and ``d_h`` the signed distance of hand collider sa
 signed distance is the geometry kernel's JAX twin (:func:`dexfactory.scene.geometry.object_sdf_jax`:
 sphere / box / capsule analytic, convex mesh = max over face planes), differentiated for normals.
 
-Why L-BFGS and not Dexonomy's Adam: the loss is a small smooth least-squares problem; Adam with
-100-150 steps left ~1 mm contact residuals (the rejection threshold), L-BFGS reaches 1e-6 m in
-~15 iterations.
+Why L-BFGS and not Dexonomy's Adam: the loss is a small smooth least-squares problem, which
+L-BFGS drives far below the rejection threshold in a few iterations (figures: the Tuning notes
+of ``docs/architecture.md``).
 
 Seeds: object surface points (outward normal n_p) x ``in_plane_rotations`` angles about the
 template's approach axis ``a`` (palm +z): R0 turns n_p onto -a (that surface faces the palm), then
@@ -375,8 +375,8 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: PaddedOb
     hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
     # Chunk size: the configured one, every call padded to it (``pad_batches``); unpadded,
     # smaller calls round up (to a power of two up to 64, then to a multiple of 64). The batch
-    # size changes the optimiser's float rounding (by ~1e-5) and with it which poses near a
-    # threshold align: the same job can align a few poses differently at another size.
+    # size changes the optimiser's float rounding and with it which poses near a threshold
+    # align: the same job can align a few poses differently at another size.
     small = max(8, 1 << max(n - 1, 0).bit_length())
     B = config.batch_size if config.pad_batches else min(config.batch_size, small if n <= 64 else -(-n // 64) * 64)
     outs = []
@@ -610,8 +610,8 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     near = (_near_miss_seeds(out, qp, accepted, tidx, oidx, config, partial(rng, "near_miss"))
             if config.near_miss_seeds else None)
     if near is not None:
-        # A template whose closest poses sit just past a threshold (a wrap 1.3 mm off a bottle
-        # whose seeds all faced its cap) is in the right basin: seed around those poses.
+        # A template whose closest poses sit just past a threshold is in the right basin (its
+        # seeds may all have faced the wrong side of the object): seed around those poses.
         R0b, t0b, tb, ob = near
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
                                                     tb, ob, R0b, t0b, lo, hi, config, friction)
