@@ -111,3 +111,17 @@ def test_line_interval_ends_lie_on_the_distance_zero_set(kind):
     outside = np.stack([sdf(np.full(n, t)) for t in ts]).min(axis=0)
     assert np.all(outside[~hit] > -1e-12)
     assert set(KIND_CODES) == set(geometry._LINE_INTERVALS), "every kind has a line interval"
+
+
+@pytest.mark.parametrize("axis_index, hint_index", [(2, 1), (1, 0), (0, 2)])
+def test_frame_from_axes_is_a_rotation_with_the_given_axis(axis_index, hint_index):
+    from dexfactory.scene.frames import frame_from_axes
+
+    rng = np.random.default_rng(axis_index)
+    for axis, hint in zip(rng.normal(size=(20, 3)), rng.normal(size=(20, 3))):
+        R = frame_from_axes(axis, hint, axis_index, hint_index)
+        np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
+        assert np.linalg.det(R) == pytest.approx(1.0)
+        np.testing.assert_allclose(R[:, axis_index], axis / np.linalg.norm(axis), atol=1e-12)
+        # the hinted column is the hint with its component along the axis removed
+        assert np.dot(R[:, hint_index], hint) > 0 and abs(np.dot(R[:, hint_index], R[:, axis_index])) < 1e-12

@@ -474,7 +474,10 @@ def _mesh_interval(size, planes, lines: GridLines, xp):
     """
     n = planes[..., :3]  # (..., F, 3)
     d = planes[..., 3]  # (..., F)
-    dot = lambda v: (n * v[..., None, :]).sum(-1)  # noqa: E731 (..., F)
+    # n . v per face as one contraction, computed once (a sum XLA would fuse into, and redo
+    # for, every grid point); full float32, as GPUs would otherwise round matmuls to TF32.
+    full = {} if xp is np else {"precision": "highest"}
+    dot = lambda v: xp.einsum("...fk,...k->...f", n, v, **full)  # noqa: E731 (..., F)
     n_u = dot(lines.u)
     inv, ok = _safe_inv(n_u, xp)
     base = d - dot(lines.o0)
