@@ -17,7 +17,6 @@ from typing import Literal
 
 import mujoco
 import numpy as np
-import pydantic
 
 from dexfactory.errors import SimulationError
 from dexfactory.scene.objects import add_mesh_asset
