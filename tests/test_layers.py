@@ -20,7 +20,7 @@ ALLOWED = {
     "episodes": {"validate", "tactile", "sim", "scene", "randomize", "data"},
     "real": {"tactile", "sim", "scene", "randomize", "data"},
     "mix": {"real", "validate", "scene", "data"},
-    "learn": {"synth", "validate", "sim", "scene", "data"},
+    "learn": {"mix", "real", "synth", "validate", "sim", "scene", "data"},
 }
 
 
