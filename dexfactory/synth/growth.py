@@ -65,7 +65,7 @@ def select_for_growth(rows: dict, max_per_type: int, parent_generation: np.ndarr
     return np.array(sorted(chosen), dtype=int)
 
 
-def grow(hand, templates: list, rows: dict, *, round_index: int, config, seed: int = 0) -> list:
+def grow(hand, templates: list, rows: dict, *, round_index: int, config) -> list:
     """New templates from one round's stored rows (``rows`` = shard columns of that round).
 
     Args:
@@ -74,7 +74,6 @@ def grow(hand, templates: list, rows: dict, *, round_index: int, config, seed: i
       rows: the round's stored columns, the record's measured-contact columns included.
       round_index: the round the rows come from.
       config: a :class:`dexfactory.synth.config.GrowthConfig`.
-      seed: unused (growth is deterministic); kept for the call's stable signature.
 
     Returns:
       The new templates (generation = parent + 1).

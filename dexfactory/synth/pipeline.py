@@ -322,8 +322,7 @@ def templates_for_round(ctx: JobContext, store: ShardStore, round_index: int) ->
         return templates
     for r in range(round_index):
         rows = _round_rows(store, r)
-        templates = templates + grow(ctx.hand, templates, rows, round_index=r, config=ctx.config.growth,
-                                     seed=stage_seed(ctx.config.seed, r, "grow"))
+        templates = templates + grow(ctx.hand, templates, rows, round_index=r, config=ctx.config.growth)
     return templates
 
 
