@@ -109,6 +109,7 @@ class QAThresholds(_Strict):
     max_residual_mm: float = Field(5.0, gt=0)
     min_finger_contacts: int = Field(3, ge=1)
     max_joint_velocity: float = Field(5.0, gt=0)
+    velocity_window_s: float = Field(0.03, ge=0)        # joint velocity = position change over this window
     max_tactile_dropout: float = Field(0.02, ge=0, le=1)
     min_stable_grasp_s: float = Field(2.0, ge=0)
     contact_gap_s: float = Field(0.1, ge=0)            # contact drop-outs this short do not break the hold

@@ -4,7 +4,7 @@ Rejected when any of (thresholds from ``real_finetune/qa/<name>.yaml``):
 - retargeting residual > 5 mm at any step
 - fewer than 3 fingers in contact during the stable grasp phase (fewer for grasp types that
   use fewer fingers: a tip pinch is thumb + index)
-- a joint-velocity spike > 5 rad/s (from the raw 100 Hz joint stream)
+- a joint-velocity spike > 5 rad/s (raw 100 Hz joint stream, differenced over 30 ms)
 - tactile dropout > 2 % of the frames of any sensor
 - the grasp not held (required contacts) for ≥ 2 s
 - mean jerk above the smoothness threshold
@@ -28,21 +28,60 @@ from dexfactory.errors import DataError
 from dexfactory.real.profiles import QAThresholds
 
 
-def required_fingers(grasp, default: int = 3) -> int:
-    """Fingers (thumb included, palm not) a grasp type uses, capped at the seed's 3."""
+DIGITS = ("thumb", "index", "middle", "ring", "little")     # Feix virtual-finger digits 1-5
+
+
+def grasp_fingers(grasp) -> tuple[str, ...]:
+    """Finger names (thumb included, palm not) that a grasp type's virtual fingers use.
+
+    Args:
+      grasp: Feix id or name.
+
+    Returns:
+      e.g. ``("thumb", "index", "middle")`` for a tripod (virtual fingers 1 and 2-3).
+    """
     from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
 
-    try:
-        g = grasp_type(grasp)
-    except Exception:  # noqa: BLE001 - an unknown label falls back to the seed's rule
-        return default
-    n = 0
-    for vf in g.virtual_fingers:
+    out: list[str] = []
+    for vf in grasp_type(grasp).virtual_fingers:
         if vf == "palm":
             continue
         lo, _, hi = vf.partition("-")
-        n += int(hi or lo) - int(lo) + 1
+        out += DIGITS[int(lo) - 1: int(hi or lo)]
+    return tuple(out)
+
+
+def required_fingers(grasp, default: int = 3) -> int:
+    """Fingers (thumb included, palm not) a grasp type uses, capped at the seed's 3."""
+    try:
+        n = len(grasp_fingers(grasp))
+    except Exception:  # noqa: BLE001 - an unknown label falls back to the seed's rule
+        return default
     return max(1, min(default, n))
+
+
+def windowed_velocity(q: np.ndarray, t: np.ndarray, window_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """|joint velocity| as the position change over ``window_s`` (at least one sample), and its times.
+
+    Differencing single 100 Hz encoder samples turns 4 mrad of noise into ~2.5 rad/s peaks, so a
+    finger moving at the 3 rad/s safety limit reads as a 5 rad/s "spike"; over 30 ms the noise
+    is ~0.19 rad/s while a glitch or a finger snapping shut (tens of ms) still shows.
+
+    Args:
+      q: (n, dof) joint positions.
+      t: (n,) timestamps, s (need not be evenly spaced).
+      window_s: span of each difference, s; 0 = consecutive samples.
+
+    Returns:
+      (|velocity| (m, dof), times (m,)) with each velocity stamped at its window's end.
+    """
+    q, t = np.asarray(q, float), np.asarray(t, float)
+    if len(t) < 2:
+        return np.zeros((0, q.shape[1] if q.ndim == 2 else 0)), np.zeros(0)
+    k = max(1, int(round(window_s / float(np.median(np.diff(t)))))) if window_s > 0 else 1
+    k = min(k, len(t) - 1)
+    vel = np.abs(q[k:] - q[:-k]) / np.maximum(t[k:] - t[:-k], 1e-6)[:, None]
+    return vel, t[k:]
 
 
 def _fill_gaps(flags: np.ndarray, max_gap: int) -> np.ndarray:
@@ -125,11 +164,9 @@ def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> d
         reasons.append(f"grasp held {held_s:.2f} s with >= {need} contacts (< {thresholds.min_stable_grasp_s:g} s)")
     # ---- joint velocity spikes (raw 100 Hz stream where present)
     if raw_q is not None and raw_t is not None and len(raw_t) > 1:
-        vel = np.abs(np.diff(raw_q, axis=0)) / np.maximum(np.diff(raw_t), 1e-6)[:, None]
-        vt = raw_t[1:]
+        vel, vt = windowed_velocity(raw_q, raw_t, thresholds.velocity_window_s)
     else:
-        vel = np.abs(np.diff(q, axis=0)) / dt
-        vt = t[1:]
+        vel, vt = windowed_velocity(q, t, thresholds.velocity_window_s)
     max_vel = float(vel.max()) if vel.size else 0.0
     if max_vel > thresholds.max_joint_velocity:
         i, j = np.unravel_index(int(np.argmax(vel)), vel.shape)

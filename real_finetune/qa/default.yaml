@@ -3,6 +3,7 @@ name: default
 max_residual_mm: 5.0          # retargeting residual at any step
 min_finger_contacts: 3        # during the stable grasp phase
 max_joint_velocity: 5.0       # rad/s spike = teleoperation glitch
+velocity_window_s: 0.03       # velocity over 30 ms: differencing single 100 Hz samples makes ~2.5 rad/s of encoder noise
 max_tactile_dropout: 0.02     # fraction of frames lost per sensor
 min_stable_grasp_s: 2.0       # contact (>= min_finger_contacts) held this long
 contact_gap_s: 0.1            # contact flicker up to this long does not break the hold

@@ -13,7 +13,7 @@ from dexfactory.data.episodes import (
 )
 from dexfactory.real.collect import approach_pose
 from dexfactory.real.profiles import QAThresholds, load_hardware, load_reality
-from dexfactory.real.qa import qa_directory, qa_episode, required_fingers
+from dexfactory.real.qa import grasp_fingers, qa_directory, qa_episode, required_fingers, windowed_velocity
 from dexfactory.real.recorder import Recorder
 from dexfactory.real.retarget import Retargeter
 from dexfactory.real.sim import SimRig
@@ -132,6 +132,12 @@ def good_episode(tmp_path, leap, name="ep-1", **faults):
         contacts[stable[len(stable) // 2]:, 1:] = 0          # fingers lose the object half way
     if "velocity_spike" in faults:
         raw_q[300, 5] += 0.2                                    # 0.2 rad in 10 ms = 20 rad/s
+    if "encoder_noise" in faults:
+        # 4 mrad encoder noise (the default reality) on fingers moving at the 3 rad/s safety limit,
+        # sampled like the twin's 100 Hz stream on 4 ms physics steps (8 / 12 ms apart)
+        raw_t = np.concatenate([[0.0], np.cumsum(np.tile([0.008, 0.012], len(raw_t) // 2))])[: len(raw_t)]
+        raw_q = mid + 0.8 * np.sin(raw_t * 3.0 / 0.8)[:, None]
+        raw_q = raw_q + np.random.default_rng(0).normal(0, 0.004, raw_q.shape)
     if "tactile_dropout" in faults:
         tac_t = np.delete(tac_t, np.arange(20, 40))             # 20 of 165 frames lost
     meta = {"grasp_type": 14, "grasp_name": "Tripod", "object_id": "mug", "object_category": "mug",
@@ -167,8 +173,27 @@ def test_each_injected_fault_is_caught(tmp_path, leap, fault, expected):
     assert len(r["reasons"]) == 1 and r["reasons"][0].startswith(expected), r["reasons"]
 
 
+def test_encoder_noise_is_not_a_velocity_spike(tmp_path, leap):
+    """Encoder noise inflates single-sample velocities by ~2 rad/s (with servo overshoot, past 5 rad/s); over 30 ms it does not."""
+    r = qa_episode(good_episode(tmp_path, leap, encoder_noise=True))
+    assert r["accepted"], r["reasons"]
+    assert 2.5 < r["metrics"]["max_joint_velocity"] < 4.0
+    with h5py.File(r["path"]) as f:
+        raw_q, raw_t = f["extras/raw/joint_position"][()], f["extras/raw/joint_t"][()]
+    assert windowed_velocity(raw_q, raw_t, 0.0)[0].max() > r["metrics"]["max_joint_velocity"] + 1.5   # the noise
+
+
+def test_windowed_velocity_uneven_clock():
+    t = np.cumsum(np.tile([0.008, 0.012], 50))                 # the twin's 100 Hz stream on 4 ms physics steps
+    q = np.stack([2.0 * t, -t], axis=1)
+    vel, vt = windowed_velocity(q, t, 0.03)
+    np.testing.assert_allclose(vel, np.tile([2.0, 1.0], (len(vel), 1)), rtol=1e-9)
+    assert len(vt) == len(t) - 3 and vt[0] == t[3]
+
+
 def test_too_few_contacts_and_required_fingers(tmp_path, leap):
     assert required_fingers(24) == 2 and required_fingers(14) == 3 and required_fingers(3) == 3
+    assert grasp_fingers(14) == ("thumb", "index", "middle") and grasp_fingers(3) == ("index", "middle", "ring", "little")
     path = good_episode(tmp_path, leap)
     with h5py.File(path, "a") as f:
         fc = f["extras/finger_contact"][()]
