@@ -186,8 +186,15 @@ class Retargeter:
             def step(_, q):
                 r = residuals(q, target_mm, q_prev)
                 J = jac(q, target_mm, q_prev)
-                JtJ = J.T @ J
-                dq = jnp.linalg.solve(JtJ + cfg.damping * (jnp.diag(jnp.diag(JtJ)) + jnp.eye(q.shape[0])), -J.T @ r)
+                JtJ, g = J.T @ J, J.T @ r
+                # active set: a joint on its limit that the gradient pushes outwards is held there and
+                # the step solved for the others; clipping a full step instead stalls at the limit
+                # (the coupled step assumed that joint moved), far from the constrained optimum
+                held = ((q <= lower + 1e-6) & (g > 0)) | ((q >= upper - 1e-6) & (g < 0))
+                free = jnp.where(held, 0.0, 1.0)
+                A = JtJ * free[:, None] * free[None, :] + jnp.diag(1.0 - free)
+                A = A + cfg.damping * (jnp.diag(jnp.diag(JtJ)) + jnp.eye(q.shape[0]))
+                dq = jnp.linalg.solve(A, -g * free)
                 return jnp.clip(q + dq, lower, upper)
 
             q = jax.lax.fori_loop(0, cfg.iterations, step, jnp.clip(q_prev, lower, upper))

@@ -124,3 +124,31 @@ def test_config_validation():
         RetargetConfig(collision_margin_mm=10.0)
     with pytest.raises(ConfigError):
         RetargetConfig(ema_alpha=0.0)
+
+
+def test_solver_reaches_the_constrained_optimum_at_joint_limits(allegro):
+    """A closed tripod on the Allegro is out of reach: the solve ends with joints on their limits,
+    and there no small move of any joint (inside the limits) brings the fingertips closer."""
+    from dexfactory.real.teleop import HumanPose, grasp_posture
+
+    r, op = Retargeter(allegro), ScriptedOperator("t")
+    r.calibrate(op.open_keypoints())
+    c = grasp_posture("tripod")
+    closed = op.model.keypoints(HumanPose(c.flex * 1.2, c.abduct, c.opposition))
+    r.reset()
+    for s in np.linspace(0.0, 1.0, 12):
+        r.step(op.model.keypoints(blend(OPEN_POSE, HumanPose(c.flex * 1.2, c.abduct, c.opposition), s)))
+    for _ in range(5):
+        _, residual, q = r.step(closed)
+    target = np.asarray(r.targets(closed))
+    assert residual > 5.0                                    # unreachable: the residual flags it
+    assert ((q <= allegro.safe_lower + 1e-4) | (q >= allegro.safe_upper - 1e-4)).any()
+    moves = [q]
+    for j in range(allegro.dof):
+        for d in (-0.05, 0.05):
+            qq = q.copy()
+            qq[j] = np.clip(qq[j] + d, allegro.safe_lower[j], allegro.safe_upper[j])
+            moves.append(qq)
+    tips = jax.jit(jax.vmap(lambda qq: r.kin.sites(qq, r._tips)))(np.asarray(moves, np.float32))
+    err = np.linalg.norm(np.asarray(tips) - target, axis=-1).mean(axis=1) * 1e3
+    assert np.all(err[1:] > err[0] - 0.3), (np.argmin(err), err.min(), err[0])
