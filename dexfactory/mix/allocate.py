@@ -171,14 +171,18 @@ def write_sessions(cells: list[Cell], out: str | Path, config: AllocationConfig,
             plan = make_plan(tpl, n_demos=total)
             queue = _interleave(sc, by_cat, objs)
             demos, q = [], 0
+            # every session's plan numbers from ep-00001: prefixed, one allocation's sessions can be
+            # mixed (`dexfactory mix` refuses clashing episode ids across --real directories)
+            prefix = f"s{k:02d}-"
             for d in plan.demos:
                 if d.practice:
-                    demos.append(d)
+                    demos.append(DemoSpec(prefix + d.episode_id, d.grasp_type, d.grasp_name, d.object_id,
+                                          d.object_category, d.operator_id, d.block, True))
                     continue
                 c, obj = queue[q]
                 q += 1
-                demos.append(DemoSpec(d.episode_id, c.grasp_type, c.grasp_name, obj.id, obj.category, d.operator_id,
-                                      d.block, False))
+                demos.append(DemoSpec(prefix + d.episode_id, c.grasp_type, c.grasp_name, obj.id, obj.category,
+                                      d.operator_id, d.block, False))
             plan = SessionPlan(plan.name, plan.hand, plan.grasp_types, plan.objects, plan.demos_per_hour,
                                plan.blocks, demos, plan.split_targets)
             yml = out / f"session-{k:02d}.yaml"

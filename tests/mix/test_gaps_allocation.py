@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dexfactory.errors import ConfigError
-from dexfactory.mix.allocate import allocate, proportional
+from dexfactory.mix.allocate import allocate, proportional, write_sessions
 from dexfactory.mix.config import AllocationConfig, GapPolicy
 from dexfactory.mix.gaps import ALL, compute_gaps, gap_interval, wilson
 
@@ -81,3 +81,17 @@ def test_allocation_is_proportional_to_gap_times_uncertainty_with_floor_and_cap(
 def test_proportional_water_fills_around_caps():
     got = proportional(np.array([8.0, 1.0, 1.0]), 100, np.array([50, 100, 100]))
     assert got.tolist() == [50, 25, 25]
+
+
+def test_sessions_of_one_allocation_have_distinct_episode_ids(tmp_path):
+    """Six types with a gap make two sessions (at most five types each); mixing both is allowed."""
+    from dexfactory.real.sessions import SessionPlan
+
+    rows = [t for i, g in enumerate((6, 9, 20, 24, 4, 27)) for t in trials("allegro", g, "pen", 10, 1.0, 0.3, i)]
+    cells = allocate(compute_gaps(rows, GapPolicy()), AllocationConfig(budget=18))
+    paths = [p for p in write_sessions(cells, tmp_path, AllocationConfig(budget=18)) if p.suffix == ".json"]
+    plans = [SessionPlan.load(p) for p in paths]
+    assert len(plans) == 2
+    ids = [d.episode_id for p in plans for d in p.demos]
+    assert len(ids) == len(set(ids))
+    assert sum(not d.practice for p in plans for d in p.demos) == 18
