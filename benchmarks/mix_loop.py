@@ -2,7 +2,9 @@
 re-select) as a JSON result: the per-type gap tables each `dexfactory gaps` report wrote.
 
 Usage: python benchmarks/mix_loop.py --name mix-loop-cpu STAGE=REPORT_DIR ... (each REPORT_DIR
-holds a gaps.json from `dexfactory gaps`).
+holds a gaps.json from `dexfactory gaps`) [--qa LABEL=EPISODES_DIR ...] (the QA summary of a
+`dexfactory real collect` / `real qa` directory: episodes, accepted, rejection reasons)
+[--wall STEP=SECONDS ...] (wall time of each loop step, as timed by the caller).
 """
 
 from __future__ import annotations
@@ -21,9 +23,23 @@ def main() -> None:
     ap.add_argument("--name", default="mix-loop-cpu")
     ap.add_argument("--note", default="")
     ap.add_argument("stages", nargs="+", help="stage=report_dir")
+    ap.add_argument("--qa", action="append", default=[], help="label=episodes_dir with a qa_report.json")
+    ap.add_argument("--wall", action="append", default=[], help="step=seconds")
     args = ap.parse_args()
     out = {"benchmark": "mix_loop", "device": {"cpu": cpu_model(), "cores": cpu_cores()}, "note": args.note,
-           "stages": {}}
+           "stages": {}, "qa": {}, "wall_s": {}}
+    for item in args.qa:
+        label, _, d = item.partition("=")
+        r = json.loads((Path(d) / "qa_report.json").read_text())
+        s = r["summary"]
+        out["qa"][label] = {"directory": d, "episodes": s["episodes"], "accepted": s["accepted"],
+                            "rejected": s["rejected"], "reason_counts": s["reason_counts"],
+                            "max_residual_mm": [min(e["metrics"]["max_residual_mm"] for e in r["episodes"]),
+                                                max(e["metrics"]["max_residual_mm"] for e in r["episodes"])]
+                            if r["episodes"] else None}
+    for item in args.wall:
+        step, _, sec = item.partition("=")
+        out["wall_s"][step] = float(sec)
     for item in args.stages:
         stage, _, d = item.partition("=")
         g = json.loads((Path(d) / "gaps.json").read_text())
