@@ -162,6 +162,24 @@ def replay_times(g: TrialGrasp, protocol, max_velocity: float, headroom: float =
     return t_close, t_squeeze
 
 
+def clamped_deg(g: TrialGrasp, limits) -> float:
+    """How far (deg) the grasp's close and squeeze targets lie outside the station's safe range.
+
+    The safety layer clamps them there, so a grasp validated at the full joint range arrives
+    this much short; a pinch that needs its last degrees of squeeze then slips.
+
+    Args:
+      g: the grasp.
+      limits: the station's ``SafetyLimits`` (``safe_lower``/``safe_upper``, rad).
+
+    Returns:
+      The largest excess over joints and both targets, degrees (0 when all are inside).
+    """
+    q = np.stack([g.grasp_q, g.squeeze_q])
+    excess = np.maximum(limits.safe_lower - q, 0.0) + np.maximum(q - limits.safe_upper, 0.0)
+    return float(np.degrees(excess.max()))
+
+
 def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_hz: float, log: dict | None = None) -> dict:
     """Close the grasp in the fixture, let go, and hold with gravity along ``direction``.
 
@@ -308,7 +326,7 @@ class Station:
                "sim_success": g.sim_success, "sim_soft": g.sim_soft, "real_success": fail is None,
                "fail_direction": fail, "disp": disp, "rot_deg": rot, "diverged": diverged,
                "station": f"sim:{self.profile.name}", "reality": self.reality.name, "source": g.source,
-               "episode": None, "qa_accepted": None, "qa_reasons": []}
+               "episode": None, "qa_accepted": None, "qa_reasons": [], "clamped_deg": clamped_deg(g, rig.limits)}
         if log is not None and log["t"]:
             bounds = NormBounds.from_hand(self.hand)
             episodes_dir.mkdir(parents=True, exist_ok=True)

@@ -62,6 +62,7 @@ def test_ideal_profile_replays_grasps_as_sim_labelled_them(replay):
         assert Path(r["episode"]).exists() and isinstance(r["qa_accepted"], bool)
     assert all(r["qa_accepted"] for r in held)
     assert (replay["out"] / "trials.parquet").exists()
+    assert all(r["clamped_deg"] >= 0.0 for r in rows)
 
 
 def test_transfer_resumes_without_rerunning_trials(replay):
@@ -192,3 +193,21 @@ def test_cli_names_the_recipe_field_and_exits_2(replay, tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "bad.yaml" in r.stderr and "field 'types'" in r.stderr and "not_a_grasp" in r.stderr
     assert not (tmp_path / "h" / "hybrid.json").exists()
+
+
+def test_clamped_deg_is_the_targets_excess_over_the_safe_range(allegro):
+    """What the 5 deg safety margin takes from a grasp: its worst close/squeeze target past the range."""
+    from dexfactory.mix.transfer import TrialGrasp, clamped_deg
+    from dexfactory.real.profiles import load_hardware
+    from dexfactory.real.safety import SafetyLimits
+
+    limits = SafetyLimits.from_profile(load_hardware("sim_allegro"), allegro.lower, allegro.upper)
+    inside = 0.5 * (limits.safe_lower + limits.safe_upper)
+    squeeze = inside.copy()
+    squeeze[1] = limits.safe_upper[1] + np.radians(2.5)          # a pinch pressing past the safe stop
+    grasp = inside.copy()
+    grasp[12] = limits.safe_lower[12] - np.radians(1.0)
+    g = TrialGrasp("t", "allegro", "pen", "pen", 1.0, 24, np.zeros(3), np.array([1.0, 0, 0, 0]),
+                   inside, grasp, squeeze, True, 1.0, "job#0")
+    assert clamped_deg(g, limits) == pytest.approx(2.5)
+    assert clamped_deg(TrialGrasp(*[*g.__dict__.values()][:9], inside, inside, True, 1.0, "job#0"), limits) == 0.0
