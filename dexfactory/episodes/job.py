@@ -11,6 +11,7 @@ job's source, config and every finished episode. A rerun skips the episodes alre
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import time
@@ -113,23 +114,56 @@ def episode_name(i: int) -> str:
     return f"ep-{i:05d}.h5"
 
 
+def tactile_counts(object_set: str, object_ids) -> dict[str, int]:
+    """The largest tactile part counts over ``object_ids``: one tactile-renderer shape for the job.
+
+    Args:
+      object_set: the objects' set.
+      object_ids: the objects the job rolls out.
+
+    Returns:
+      ``object_arrays`` ``min_counts`` (padding rows are masked: frames are unchanged).
+    """
+    from dexfactory.scene.objects import get_object
+    from dexfactory.tactile import object_arrays
+    from dexfactory.tactile.geometry import group_counts
+
+    out: dict[str, int] = {}
+    for object_id in sorted(set(map(str, object_ids))):
+        for k, v in group_counts(object_arrays(get_object(object_id, set=object_set))).items():
+            out[k] = max(out.get(k, 0), v)
+    return out
+
+
 # ------------------------------------------------------------------ worker (one process per core)
 _WORKER_CACHE: dict = {}
+#: Scenes (each with a GL context) a worker keeps; tasks come sorted by object, so few are needed.
+_WORKER_SCENES = 4
 
 
-def _scene(hand_name: str, object_set: str, object_id: str, scale: float, timestep: float):
-    """The tabletop scene of (object, scale), built once per worker."""
+def _scene(hand_name: str, object_set: str, object_id: str, scale: float, config: EpisodeConfig):
+    """The tabletop scene of (object, scale) and its frame renderer (None without cameras), built once per worker."""
+    from dexfactory.episodes.rollout import FrameRenderer
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import get_object
     from dexfactory.validate.lift import tabletop_physics, tabletop_scene
 
-    key = (hand_name, object_set, object_id, round(scale, 6), timestep)
+    key = (hand_name, object_set, object_id, round(scale, 6), config.timestep, config.width, config.height,
+           bool(config.cameras))
     if key not in _WORKER_CACHE:
-        if len(_WORKER_CACHE) > 32:
-            _WORKER_CACHE.clear()
+        while len(_WORKER_CACHE) >= _WORKER_SCENES:  # oldest first (dicts keep insertion order)
+            _, old_renderer = _WORKER_CACHE.pop(next(iter(_WORKER_CACHE)))
+            if old_renderer is not None:
+                old_renderer.close()
         hand = load_hand(hand_name)
-        _WORKER_CACHE[key] = tabletop_scene(hand, get_object(object_id, set=object_set), scale,
-                                            tabletop_physics(timestep=timestep))
+        scene = tabletop_scene(hand, get_object(object_id, set=object_set), scale, tabletop_physics(timestep=config.timestep))
+        renderer = None
+        if config.cameras:
+            model = copy.deepcopy(scene.model)  # the offscreen buffer size is the context's, not the scene's
+            model.vis.global_.offwidth = max(model.vis.global_.offwidth, config.width)
+            model.vis.global_.offheight = max(model.vis.global_.offheight, config.height)
+            renderer = FrameRenderer(model, config.width, config.height)
+        _WORKER_CACHE[key] = (scene, renderer)
     return _WORKER_CACHE[key]
 
 
@@ -143,7 +177,7 @@ def roll_and_write(task: dict) -> dict:
     t0 = time.perf_counter()
     config = EpisodeConfig.model_validate(task["config"])
     g = task["grasp"]
-    scene = _scene(task["hand"], task["object_set"], g["object_id"], float(g["object_scale"]), config.timestep)
+    scene, renderer = _scene(task["hand"], task["object_set"], g["object_id"], float(g["object_scale"]), config)
     grasp = Grasps(*(np.asarray(g[k], float)[None] for k in GRASP_FIELDS[:5]), object_scale=float(g["object_scale"]))
     grasp.root_quat /= np.linalg.norm(grasp.root_quat, axis=1, keepdims=True)
     rng = np.random.default_rng([config.seed, task["index"]])
@@ -153,7 +187,8 @@ def roll_and_write(task: dict) -> dict:
             "episode_seed": [config.seed, task["index"]], "randomization_preset": config.randomization,
             "grasp": {"run": task["run"], "id": task["grasp_id"], "validated": True,
                       **{k: g[k] for k in PROVENANCE_FIELDS if k in g}}}
-    data = roll_episode(scene, grasp, params, config, rng, meta)
+    data = roll_episode(scene, grasp, params, config, rng, meta, renderer=renderer,
+                        tactile_counts=task.get("tactile_counts"))
     path = Path(task["path"])
     bounds = NormBounds.from_hand(scene.hand)
     try:
@@ -236,6 +271,7 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
         stale.unlink()
     done = {p.name for p in list_episodes(out)}
     plan = plan_episodes(src.rows["grasp_type"], n, config.seed)
+    counts = tactile_counts(src.object_set, src.rows["object_id"][plan]) if len(plan) else {}
     tasks = []
     for i, row in enumerate(plan):
         name = episode_name(i)
@@ -244,7 +280,9 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
         g = {k: _plain(v[row]) for k, v in src.rows.items() if k not in ("tactile_depth", "tactile_contact")}
         tasks.append({"index": i, "path": str(out / name), "grasp": g, "grasp_id": src.ids[row], "run": run_text,
                       "hand": src.hand, "object_set": src.object_set, "config": config.model_dump(mode="json"),
-                      "grasp_name": feix(int(g["grasp_type"])).name})
+                      "grasp_name": feix(int(g["grasp_type"])).name, "tactile_counts": counts})
+    # grouped by object: a worker reuses its scene and renderer (an episode does not depend on the order)
+    tasks.sort(key=lambda t: (t["grasp"]["object_id"], round(float(t["grasp"]["object_scale"]), 6), t["index"]))
     summary = EpisodesSummary(out, n, 0, n - len(tasks))
     if progress:
         progress("start", {"total": n, "skipped": summary.skipped, "todo": len(tasks)})

@@ -128,47 +128,97 @@ def _visual_setup(scene, model: mujoco.MjModel, light_intensity: float, width: i
     return opt
 
 
-class _Cameras:
-    """RGB (+ depth) of every camera through one headless ``mujoco.Renderer`` per episode model."""
+class FrameRenderer:
+    """Headless RGB + depth of free cameras: one GL context and one upload of a scene's meshes.
 
-    def __init__(self, model, poses: dict[str, CameraPose], opt, width: int, height: int, depth: bool):
-        self.poses, self.opt, self.depth = poses, opt, depth
+    Built once per scene and reused across its episodes (``mujoco.Renderer`` binds one model,
+    and every episode renders its own randomised copy of the scene's model): the episode's model
+    goes to ``mjv_updateScene`` per frame. One scene update feeds both passes: RGB, then depth in
+    ``mujoco.Renderer``'s segmentation pass (flat colours, no multisample depth blending at
+    silhouettes; a depth read off the RGB pass would put flying pixels at every edge).
+    """
+
+    def __init__(self, model: mujoco.MjModel, width: int, height: int):
+        self.width, self.height = width, height
         try:
-            self.renderer = mujoco.Renderer(model, height, width)
+            self._gl = mujoco.GLContext(width, height)
+            self._gl.make_current()
+            self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150.value)
         except Exception as exc:  # noqa: BLE001 - no GL context: one clear message
             raise SimulationError(f"cannot render headless ({exc}); install EGL or OSMesa (libegl1 / libosmesa6) "
                                   "and set MUJOCO_GL=egl or MUJOCO_GL=osmesa") from exc
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN.value, self._con)
+        self._con.readDepthMap = mujoco.mjtDepthMap.mjDEPTH_ZEROFAR  # reversed Z, as mujoco.Renderer reads it
+        self._scene = mujoco.MjvScene(model, maxgeom=10000)
+        # shadows and reflections cost several times the frame on a software GL
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        self._scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+        self._rect = mujoco.MjrRect(0, 0, width, height)
+        self._rgb = np.empty((height, width, 3), np.uint8)
+        self._depth = np.empty((height, width), np.float32)
+
+    def render(self, model, data, cam: mujoco.MjvCamera, opt: mujoco.MjvOption, rgb_out: np.ndarray,
+               depth_out: np.ndarray | None) -> None:
+        """Render ``data`` of ``model`` from ``cam`` into ``rgb_out`` (H, W, 3) and ``depth_out`` (H, W) uint16 mm."""
+        self._gl.make_current()
+        mujoco.mjv_updateScene(model, data, opt, None, cam, mujoco.mjtCatBit.mjCAT_ALL.value, self._scene)
+        mujoco.mjr_render(self._rect, self._scene, self._con)
+        mujoco.mjr_readPixels(self._rgb, None, self._rect, self._con)
+        rgb_out[:] = self._rgb[::-1]  # GL rows run bottom-up
+        if depth_out is not None:
+            flags = self._scene.flags
+            flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 1
+            try:
+                mujoco.mjr_render(self._rect, self._scene, self._con)
+                mujoco.mjr_readPixels(None, self._depth, self._rect, self._con)
+            finally:
+                flags[mujoco.mjtRndFlag.mjRND_SEGMENT] = flags[mujoco.mjtRndFlag.mjRND_IDCOLOR] = 0
+            depth_out[:] = depth_mm(self._depth[::-1], model)
+
+    def close(self) -> None:
+        if self._con is not None:
+            self._gl.make_current()
+            self._con.free()
+            self._gl.free()
+        self._con = None
+
+
+def depth_mm(buffer: np.ndarray, model: mujoco.MjModel) -> np.ndarray:
+    """Reversed-Z depth buffer values -> uint16 mm, 0 beyond ``MAX_DEPTH_M`` (no reading).
+
+    The metric conversion is ``mujoco.Renderer``'s (float32 planes, float64 division, float32
+    result), so frames match its depth rendering.
+    """
+    extent = model.stat.extent
+    znear, zfar = np.float32(model.vis.map.znear * extent), np.float32(model.vis.map.zfar * extent)
+    c_coef = -(zfar + znear) / (zfar - znear)
+    d_coef = -(np.float32(2) * zfar * znear) / (zfar - znear)
+    c_coef = np.float32(-0.5) * c_coef - np.float32(0.5)
+    d_coef = np.float32(-0.5) * d_coef
+    d = (d_coef / (buffer.astype(np.float64) + c_coef)).astype(np.float32)
+    return np.where(d < MAX_DEPTH_M, np.clip(np.rint(d * 1000.0), 0, 65535), 0).astype(np.uint16)
+
+
+class _Cameras:
+    """Every camera of one episode through a (shared) :class:`FrameRenderer`."""
+
+    def __init__(self, renderer: FrameRenderer, model, poses: dict[str, CameraPose], opt, depth: bool):
+        self.renderer, self.model, self.poses, self.opt, self.depth = renderer, model, poses, opt, depth
         self.cam = mujoco.MjvCamera()
         self.cam.type = mujoco.mjtCamera.mjCAMERA_FREE
 
-    def _update(self, data, pose: CameraPose, lookat_base) -> None:
-        self.cam.lookat[:] = pose.lookat + lookat_base
-        self.cam.distance, self.cam.azimuth, self.cam.elevation = pose.distance, pose.azimuth, pose.elevation
-        self.renderer.update_scene(data, self.cam, self.opt)
-        # shadows and reflections cost several times the frame on a software GL
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
-        self.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-
-    def capture(self, data, grasp_zone: np.ndarray) -> tuple[dict, dict]:
-        rgb, depth = {}, {}
+    def capture(self, data, grasp_zone: np.ndarray, images: dict, depth: dict, k: int) -> None:
+        """Write frame ``k`` of every camera into ``images[c][k]`` (and ``depth[c][k]``)."""
         for name, pose in self.poses.items():
-            base = grasp_zone if name == "wrist" else 0.0
-            self._update(data, pose, base)
-            rgb[name] = self.renderer.render().copy()
-            if self.depth:
-                self.renderer.enable_depth_rendering()
-                self._update(data, pose, base)
-                d = self.renderer.render()
-                self.renderer.disable_depth_rendering()
-                depth[name] = np.where(d < MAX_DEPTH_M, np.clip(np.rint(d * 1000.0), 0, 65535), 0).astype(np.uint16)
-        return rgb, depth
-
-    def close(self) -> None:
-        self.renderer.close()
+            self.cam.lookat[:] = pose.lookat + (grasp_zone if name == "wrist" else 0.0)
+            self.cam.distance, self.cam.azimuth, self.cam.elevation = pose.distance, pose.azimuth, pose.elevation
+            self.renderer.render(self.model, data, self.cam, self.opt, images[name][k],
+                                 depth[name][k] if self.depth else None)
 
 
 def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfig, rng: np.random.Generator,
-                 metadata: dict | None = None) -> EpisodeData:
+                 metadata: dict | None = None, *, renderer: FrameRenderer | None = None,
+                 tactile_counts: dict[str, int] | None = None) -> EpisodeData:
     """Roll out one episode of ``grasp`` on ``scene`` (built at the grasp's scale) under ``params``.
 
     Args:
@@ -178,6 +228,10 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
       config: timeline, rates, cameras, success rule.
       rng: the episode's generator (camera jitter).
       metadata: extra metadata merged into the episode's.
+      renderer: a :class:`FrameRenderer` of ``scene`` at the config's image size, reused across
+        episodes (default: one made and closed here).
+      tactile_counts: ``object_arrays`` ``min_counts`` (e.g. the largest over the job's objects) so
+        that the tactile renderer compiles once for all objects; padding does not change a frame.
 
     Returns:
       The episode on the control timeline (joint values in radians), with ``metadata["success"]``:
@@ -187,10 +241,9 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
     model = apply_world_params(scene, params)
     data = mujoco.MjData(model)
     mujoco.mj_setConst(model, data)  # body masses changed: subtree masses, inverse weights (uses data as scratch)
-    place = tabletop_placement(hand, obj, grasp, scene.scale)
-    lift_z = np.array([0.0, 0.0, float(params.table_height[0])])  # the table top moved by the draw
-    obj_pos, obj_quat = place.obj_pos[0] + lift_z, place.obj_quat[0]
-    mocap_grasp, mocap_quat = place.mocap_pos[0, 0] + lift_z, place.mocap_quat[0, 0]
+    place = tabletop_placement(hand, obj, grasp, scene.scale, table_height=params.table_height[0])
+    obj_pos, obj_quat = place.obj_pos[0], place.obj_quat[0]
+    mocap_grasp, mocap_quat = place.mocap_pos[0, 0], place.mocap_quat[0, 0]
     q_knots, m_knots = episode_targets(config, grasp, mocap_grasp)
     qpos = scene.initial_qpos(grasp.pregrasp_q, obj_pos, obj_quat, root_pos=m_knots[0][1], root_quat=mocap_quat)[0]
     data.qpos[:] = qpos
@@ -202,7 +255,10 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
 
     opt = _visual_setup(scene, model, float(params.light_intensity[0]), config.width, config.height)
     poses = camera_poses(config, params, obj_pos, rng)
-    cameras = _Cameras(model, poses, opt, config.width, config.height, config.depth) if config.cameras else None
+    own_renderer = renderer is None and bool(config.cameras)
+    if own_renderer:
+        renderer = FrameRenderer(model, config.width, config.height)
+    cameras = _Cameras(renderer, model, poses, opt, config.depth) if config.cameras else None
     sensors = sensor_specs(hand)
     palm_pos = np.asarray(hand.config.palm_frame.pos, float)
     palm_rot = np.zeros(9)
@@ -217,8 +273,8 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
     phase_of = np.array([next(i for i, p in enumerate(PHASES) if t < bounds[p][1] - 1e-9) for t in ticks], np.int8)
     joint_t, joint_q, joint_tau = [], [], []
     tac_t, tac_pos, tac_quat, tac_obj_pos, tac_obj_quat = [], [], [], [], []
-    images = {c: [] for c in config.cameras}
-    depth = {c: [] for c in config.cameras} if config.depth else {}
+    images = {c: np.empty((T, config.height, config.width, 3), np.uint8) for c in config.cameras}
+    depth = {c: np.empty((T, config.height, config.width), np.uint16) for c in config.cameras} if config.depth else {}
     actions = np.zeros((T, hand.dof))
     object_pose = np.zeros((T, 7))
     root_pos = np.zeros((T, 3))
@@ -230,11 +286,7 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
             if cameras is not None:
                 rot = data.xmat[root_body].reshape(3, 3)
                 zone = data.xpos[root_body] + rot @ (palm_pos + 0.06 * palm_normal)
-                rgb, dep = cameras.capture(data, zone)
-                for c in config.cameras:
-                    images[c].append(rgb[c])
-                    if config.depth:
-                        depth[c].append(dep[c])
+                cameras.capture(data, zone, images, depth, k)
             actions[k] = _piecewise(ticks[k], q_knots)
             data.ctrl[act] = actions[k]
             for s in range(sub):
@@ -256,8 +308,8 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
                 raise SimulationError(f"object {obj.id} (scale {scene.scale:.3f}): physics diverged at t = "
                                       f"{(k + 1) / config.control_hz:.2f} s (non-finite state)")
     finally:
-        if cameras is not None:
-            cameras.close()
+        if own_renderer:
+            renderer.close()
 
     # Success: the object within lift_tolerance of its lift target over the whole hold.
     rise = object_pose[:, 2] - obj_pos[2]
@@ -265,7 +317,7 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
     held = bool(np.all(rise[hold] >= config.lift_height - config.lift_tolerance))
 
     frame = render_batch(np.stack(tac_pos), np.stack(tac_quat), np.stack(tac_obj_pos), np.stack(tac_obj_quat),
-                         object_arrays(obj, scene.scale), config.tactile,
+                         object_arrays(obj, scene.scale, min_counts=tactile_counts), config.tactile,
                          pad_size=np.stack([s.size for s in sensors]), thickness=np.array([s.thickness for s in sensors]))
     tac_depth = np.asarray(frame.depth)  # (F, S, H, W)
     tac_t = np.asarray(tac_t)
@@ -291,8 +343,8 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
         joint_torques=interpolate_to(ticks, jt, np.asarray(joint_tau)),
         actions=actions,
         metadata=meta,
-        images={c: np.stack(v) for c, v in images.items()},
-        depth={c: np.stack(v) for c, v in depth.items()},
+        images=images,
+        depth=depth,
         tactile=tactile,
         extras={
             "phase": phase_of,

@@ -1,7 +1,8 @@
 """The tabletop lift test: the second physical test of the protocol.
 
-Gravity on, a table top at z = 0. The grasp (hand root pose in the object frame) is turned as
-a whole so the palm faces down, and the object rests on the table in that orientation with
+Gravity on, a table top at z = 0 (raised by a draw's ``table_height``). The grasp (hand root
+pose in the object frame) is turned as a whole so the palm faces down, and the object rests on
+the table in that orientation with
 its lowest point on the table top: every grasp is approached from above, as a tabletop pick
 would be, whatever side of the object it holds. The hand closes
 (pregrasp -> grasp -> squeeze, 0.4 s each), lifts 10 cm in 1 s by moving its mocap root, and
@@ -52,7 +53,7 @@ def tabletop_scene(hand, obj, scale: float, physics):
     return assemble(hand, obj, scale=float(scale), table=True, physics=physics)
 
 
-def tabletop_placement(hand, obj, grasps: Grasps, scale: float) -> TabletopPlacement:
+def tabletop_placement(hand, obj, grasps: Grasps, scale: float, table_height=0.0) -> TabletopPlacement:
     """Turn each grasp palm-down and rest the object on the table in that orientation.
 
     Args:
@@ -60,6 +61,7 @@ def tabletop_placement(hand, obj, grasps: Grasps, scale: float) -> TabletopPlace
       obj: the object asset.
       grasps: grasps in the object frame, all at ``scale``.
       scale: the object scale (its lowest point touches the table top).
+      table_height: m the table top is raised (``WorldParams.table_height``, scalar or one per grasp).
 
     Returns:
       Object poses and the matching hand root (mocap) poses, one row per grasp.
@@ -67,6 +69,7 @@ def tabletop_placement(hand, obj, grasps: Grasps, scale: float) -> TabletopPlace
     verts = np.asarray(obj.trimesh(scale=float(scale)).vertices)
     palm_axis = np.array(hand.config.palm_frame.quat)
     n = len(grasps)
+    table_z = np.broadcast_to(np.asarray(table_height, float), (n,))
     out = TabletopPlacement(np.zeros((n, 3)), np.zeros((n, 4)), np.zeros((n, 1, 3)), np.zeros((n, 1, 4)))
     for i in range(n):
         # World rotation turning the palm normal (object frame) to point down.
@@ -77,6 +80,8 @@ def tabletop_placement(hand, obj, grasps: Grasps, scale: float) -> TabletopPlace
         out.obj_pos[i] = [0.0, 0.0, -z_low + 1e-4]
         out.mocap_pos[i, 0] = out.obj_pos[i] + rotate(turn, grasps.root_pos[i])
         out.mocap_quat[i, 0] = quat_mul(turn, grasps.root_quat[i])
+    out.obj_pos[:, 2] += table_z
+    out.mocap_pos[:, 0, 2] += table_z
     return out
 
 
@@ -120,12 +125,12 @@ def lift_test(
         idx = np.flatnonzero(grasps.object_scale == scale)
         g = grasps.take(idx)
         scene = tabletop_scene(hand, obj, scale, physics)
-        place = tabletop_placement(hand, obj, g, scale)
+        p = nominal(len(idx), friction=physics.friction[0], object_mass=obj.mass) if params is None else params.take(idx)
+        place = tabletop_placement(hand, obj, g, scale, table_height=p.table_height)  # the draw moves the table
         obj_pos, obj_quat, mocap_pos, mocap_quat = place.obj_pos, place.obj_quat, place.mocap_pos, place.mocap_quat
         qpos = scene.initial_qpos(g.pregrasp_q, obj_pos, obj_quat, root_pos=mocap_pos[:, 0], root_quat=mocap_quat[:, 0])
         a = scene.object_qpos_adr
         state = State.initial(scene.model, qpos, ctrl=g.pregrasp_q, mocap_pos=mocap_pos, mocap_quat=mocap_quat)
-        p = nominal(len(idx), friction=physics.friction[0], object_mass=obj.mass) if params is None else params.take(idx)
         sched = Schedule(
             (
                 Phase("grasp", protocol.grasp_steps, ctrl=g.grasp_q),
