@@ -2,6 +2,12 @@
 
     python benchmarks/episodes.py --from runs/quickstart [--n 8] [--workers 2] [--width 640 --height 480]
     python benchmarks/episodes.py --from runs/quickstart --loaders-only DIR   # loaders over DIR's episodes
+    python benchmarks/episodes.py --from runs/quickstart --measured DIR [--time-log T] [--load-log L]
+
+``--measured`` records a finished ``dexfactory episodes`` run instead of rolling out: its rate
+from ``episodes.json`` (each run's episodes and seconds), its CPU time from a ``/usr/bin/time -v``
+log of the command, the load average from a file of ``uptime`` lines taken during it, then the
+loaders over its episodes.
 
 Rolls out ``--n`` episodes of the job's validated grasps into a fresh directory with the given
 image size and cameras (default: 640x480 overview + wrist, RGB + depth, full phases, preset
@@ -79,6 +85,60 @@ def loaders_only(args) -> Path:
     return _write(report, args.out or RESULTS / f"episodes-loaders-cpu-{cpu_cores()}core.json")
 
 
+def _time_log_cpu_s(path: Path) -> float | None:
+    """User + system seconds from a ``/usr/bin/time -v`` log (the command and its workers; summed
+    over every run appended to the log, as a resumed job appends)."""
+    total, seen = 0.0, False
+    for line in path.read_text().splitlines():
+        key, _, value = line.strip().partition(": ")
+        if key in ("User time (seconds)", "System time (seconds)"):
+            total, seen = total + float(value), True
+    return total if seen else None
+
+
+def _load_log(path: Path) -> dict:
+    """Min / mean / max of the 1-minute load average over ``uptime`` lines."""
+    loads = [float(line.split("load average:")[1].split(",")[0]) for line in path.read_text().splitlines()
+             if "load average:" in line]
+    if not loads:
+        return {}
+    return {"samples": len(loads), "min": min(loads), "mean": round(sum(loads) / len(loads), 2), "max": max(loads)}
+
+
+def measured(args) -> Path:
+    """The report of an episode directory written by ``dexfactory episodes`` (no rollout here)."""
+    job = json.loads((args.measured / "episodes.json").read_text())
+    cfg = EpisodeConfig.model_validate(job["config"])
+    runs = job.get("runs", [])
+    written = sum(r["written"] for r in runs)
+    wall = sum(r["seconds"] for r in runs)
+    files = sorted(args.measured.glob("ep-*.h5"))
+    size_mb = sum(p.stat().st_size for p in files) / 1e6
+    seconds = [e["seconds"] for e in job["episodes"].values()]
+    cpu_s = _time_log_cpu_s(args.time_log) if args.time_log else None
+    loaders = measure_loaders(args.measured, args.source, cfg.depth, args.min_time)
+    report = {
+        "benchmark": "episodes",
+        "device": {"cpu_model": cpu_model(), "cpu_cores": cpu_cores(), "load_average_after": os.getloadavg(),
+                   "load_average_during": _load_log(args.load_log) if args.load_log else None},
+        "source": job["source"], "episodes": str(args.measured), "config": cfg.model_dump(mode="json"),
+        "runs": runs,
+        "episodes_written": written, "episodes_on_disk": len(files),
+        "episodes_successful": sum(1 for e in job["episodes"].values() if e["success"]),
+        "steps_per_episode": cfg.n_steps,
+        "wall_s": round(wall, 1),
+        "episodes_per_minute": round(60.0 * written / wall, 3) if wall > 0 else 0.0,
+        "worker_seconds_per_episode_mean": round(sum(seconds) / len(seconds), 1) if seconds else None,
+        "episode_mb_mean": round(size_mb / max(1, len(files)), 2),
+        "cpu_s_per_episode": round(cpu_s / written, 1) if cpu_s and written else None,
+        "episodes_per_minute_if_cores_idle": round(60.0 * cpu_cores() * written / cpu_s, 3) if cpu_s else None,
+        "loader": loaders,
+    }
+    print(json.dumps({k: report[k] for k in ("episodes_per_minute", "cpu_s_per_episode", "loader")}, indent=1))
+    slug = f"cpu-{cpu_cores()}core-{cfg.width}x{cfg.height}-{len(cfg.cameras)}cam-{written}ep"
+    return _write(report, args.out or RESULTS / f"episodes-{slug}.json")
+
+
 def main(argv=None) -> Path:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--from", dest="source", type=Path, required=True, help="synthesis job directory")
@@ -91,10 +151,15 @@ def main(argv=None) -> Path:
     ap.add_argument("--keep", type=Path, default=None, help="write the episodes here (kept) instead of a temp dir")
     ap.add_argument("--min-time", type=float, default=5.0, help="s of loader batches per measurement")
     ap.add_argument("--loaders-only", type=Path, default=None, help="time the loaders over this episode directory only")
+    ap.add_argument("--measured", type=Path, default=None, help="report this finished episode directory")
+    ap.add_argument("--time-log", type=Path, default=None, help="with --measured: /usr/bin/time -v log of the run")
+    ap.add_argument("--load-log", type=Path, default=None, help="with --measured: uptime lines taken during the run")
     ap.add_argument("--out", type=Path, default=None, help="JSON to write")
     args = ap.parse_args(argv)
     if args.loaders_only is not None:
         return loaders_only(args)
+    if args.measured is not None:
+        return measured(args)
 
     cfg = EpisodeConfig(width=args.width, height=args.height, cameras=args.cameras.split(","), depth=not args.no_depth)
     tmp = None

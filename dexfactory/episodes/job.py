@@ -4,9 +4,11 @@ Episode ``i`` is ``ep-iiiii.h5``: the i-th grasp of a fixed round-robin order ov
 (each type's validated grasps shuffled by the seed; grasps repeat with fresh draws once all
 are used), rolled out with randomisation draw ``default_rng([seed, i])``. The order does not
 depend on N, so a resumed or extended job makes the same episodes. Episodes run in a process
-pool (one episode per task: plain MuJoCo, one core each); each is written atomically by the
+pool (one episode per task: plain MuJoCo, one core each), sorted by object so that a worker
+builds each scene, frame renderer and tactile compile once; each is written atomically by the
 episode writer, and ``episodes.json`` (rewritten atomically after each one) records the
-job's source, config and every finished episode. A rerun skips the episodes already on disk.
+job's source, config, every finished episode and each run's rate (``runs``: start, workers,
+episodes written, seconds). A rerun skips the episodes already on disk.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import time
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
+from datetime import datetime, timezone
 from multiprocessing import get_context
 from pathlib import Path
 
@@ -287,8 +290,16 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
     if progress:
         progress("start", {"total": n, "skipped": summary.skipped, "todo": len(tasks)})
 
+    workers = workers or os.cpu_count() or 1
+    # this run's rate, kept current so that a killed run still records it
+    run_log = {"started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"), "workers": workers,
+               "todo": len(tasks), "written": 0, "seconds": 0.0}
+    job.setdefault("runs", []).append(run_log)
+
     def finished(result: dict) -> None:
         job["episodes"][result["file"]] = result
+        run_log["written"] += 1
+        run_log["seconds"] = round(time.perf_counter() - t0, 1)
         _write_job(out, job)
         summary.written += 1
         if progress:
@@ -300,7 +311,6 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
             progress("failed", {"file": Path(task["path"]).name, "error": str(exc)})
 
     _write_job(out, job)
-    workers = workers or os.cpu_count() or 1
     if workers == 1 or len(tasks) <= 1:
         for task in tasks:
             try:
