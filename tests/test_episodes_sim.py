@@ -139,6 +139,25 @@ def test_rerun_skips_done_episodes_and_refuses_another_config(sim_set):
         run_episodes(job, out, N, cfg.model_copy(update={"seed": 7}), workers=1)
 
 
+def test_a_killed_run_resumes_to_the_same_episode(sim_set, tmp_path):
+    """A kill mid-write leaves a .partial (never a finished-looking file); the rerun redoes that episode only."""
+    from dexfactory.data.episodes import PARTIAL_SUFFIX, read_episode
+
+    job, out, cfg, _ = sim_set
+    killed = tmp_path / "killed"
+    shutil.copytree(out, killed)
+    lost = sorted(killed.glob("ep-*.h5"))[1]
+    lost.unlink()
+    lost.with_name(lost.name + PARTIAL_SUFFIX).write_bytes(b"\x89HDF half-written")
+    again = run_episodes(job, killed, N, cfg, workers=1)
+    assert again.written == 1 and again.skipped == N - 1 and not list(killed.glob("*" + PARTIAL_SUFFIX))
+    a, b = read_episode(out / lost.name), read_episode(lost)
+    np.testing.assert_array_equal(a.joint_positions, b.joint_positions)
+    np.testing.assert_array_equal(a.images["overview"], b.images["overview"])
+    runs = json.loads((killed / "episodes.json").read_text())["runs"]
+    assert [r["written"] for r in runs][-2:] == [0, 1] and runs[-1]["seconds"] > 0
+
+
 def _cli(*args):
     import typer
 
