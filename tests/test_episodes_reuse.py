@@ -38,7 +38,7 @@ def _reference_frames(model, data, cam, opt, width, height):
     return rgb, np.where(d < MAX_DEPTH_M, np.clip(np.rint(d * 1000.0), 0, 65535), 0).astype(np.uint16)
 
 
-def test_shared_frame_renderer_matches_a_fresh_renderer_per_episode(cube_scene):
+def test_shared_frame_renderer_matches_a_fresh_renderer_per_episode(cube_scene, example_groups):
     import mujoco
 
     from dexfactory.episodes.rollout import CAMERA_VIEWS, FrameRenderer, _visual_setup, apply_world_params
@@ -65,6 +65,13 @@ def test_shared_frame_renderer_matches_a_fresh_renderer_per_episode(cube_scene):
             np.testing.assert_array_equal(rgb, ref_rgb)
             np.testing.assert_array_equal(depth, ref_depth)
             assert (depth > 0).mean() > 0.3 and rgb.std() > 5  # the table and cube are in view
+        from dexfactory.episodes.rollout import roll_episode
+        from dexfactory.errors import SimulationError
+
+        grasp = example_groups[("leap", "cube_5cm")].grasps.take([0])
+        with pytest.raises(SimulationError, match="renderer is 48x36"):  # a renderer of another size
+            roll_episode(cube_scene, grasp, params, EpisodeConfig(width=32, height=24), np.random.default_rng(0),
+                         renderer=renderer)
     finally:
         if renderer is not None:
             renderer.close()

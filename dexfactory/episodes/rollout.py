@@ -255,6 +255,9 @@ def roll_episode(scene, grasp: Grasps, params: WorldParams, config: EpisodeConfi
 
     opt = _visual_setup(scene, model, float(params.light_intensity[0]), config.width, config.height)
     poses = camera_poses(config, params, obj_pos, rng)
+    if renderer is not None and (renderer.width, renderer.height) != (config.width, config.height):
+        raise SimulationError(f"renderer is {renderer.width}x{renderer.height}, the episode config "
+                              f"{config.width}x{config.height}: pass a FrameRenderer of the config's size")
     own_renderer = renderer is None and bool(config.cameras)
     if own_renderer:
         renderer = FrameRenderer(model, config.width, config.height)
