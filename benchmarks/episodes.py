@@ -85,15 +85,16 @@ def loaders_only(args) -> Path:
     return _write(report, args.out or RESULTS / f"episodes-loaders-cpu-{cpu_cores()}core.json")
 
 
-def _time_log_cpu_s(path: Path) -> float | None:
-    """User + system seconds from a ``/usr/bin/time -v`` log (the command and its workers; summed
-    over every run appended to the log, as a resumed job appends)."""
-    total, seen = 0.0, False
+def _time_log_cpu_s(path: Path) -> tuple[float, int]:
+    """User + system seconds from a ``/usr/bin/time -v`` log (the command and its workers) and the
+    number of commands it covers (a resumed job appends one entry per run)."""
+    total, entries = 0.0, 0
     for line in path.read_text().splitlines():
         key, _, value = line.strip().partition(": ")
         if key in ("User time (seconds)", "System time (seconds)"):
-            total, seen = total + float(value), True
-    return total if seen else None
+            total += float(value)
+            entries += key.startswith("User")
+    return total, entries
 
 
 def _load_log(path: Path) -> dict:
@@ -115,7 +116,11 @@ def measured(args) -> Path:
     files = sorted(args.measured.glob("ep-*.h5"))
     size_mb = sum(p.stat().st_size for p in files) / 1e6
     seconds = [e["seconds"] for e in job["episodes"].values()]
-    cpu_s = _time_log_cpu_s(args.time_log) if args.time_log else None
+    cpu_s, cpu_written = None, 0
+    if args.time_log:
+        # a run killed together with its time process leaves no entry: the log covers the last runs
+        cpu_s, entries = _time_log_cpu_s(args.time_log)
+        cpu_written = sum(r["written"] for r in runs[len(runs) - entries:]) if entries else 0
     loaders = measure_loaders(args.measured, args.source, cfg.depth, args.min_time)
     report = {
         "benchmark": "episodes",
@@ -130,8 +135,9 @@ def measured(args) -> Path:
         "episodes_per_minute": round(60.0 * written / wall, 3) if wall > 0 else 0.0,
         "worker_seconds_per_episode_mean": round(sum(seconds) / len(seconds), 1) if seconds else None,
         "episode_mb_mean": round(size_mb / max(1, len(files)), 2),
-        "cpu_s_per_episode": round(cpu_s / written, 1) if cpu_s and written else None,
-        "episodes_per_minute_if_cores_idle": round(60.0 * cpu_cores() * written / cpu_s, 3) if cpu_s else None,
+        "cpu_s": round(cpu_s, 1) if cpu_s else None, "cpu_s_covers_episodes": cpu_written,
+        "cpu_s_per_episode": round(cpu_s / cpu_written, 1) if cpu_s and cpu_written else None,
+        "episodes_per_minute_if_cores_idle": round(60.0 * cpu_cores() * cpu_written / cpu_s, 3) if cpu_s else None,
         "loader": loaders,
     }
     print(json.dumps({k: report[k] for k in ("episodes_per_minute", "cpu_s_per_episode", "loader")}, indent=1))
