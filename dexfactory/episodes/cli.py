@@ -24,7 +24,6 @@ def episodes(
 ) -> None:
     """Roll out validated grasps as full sim episodes (approach, pre-grasp, grasp, lift, hold, place)."""
     from dexfactory.episodes.config import EpisodeConfig
-    from dexfactory.episodes.job import run_episodes
 
     console = Console(soft_wrap=True)
     overrides = dict(cameras=cameras.split(",") if cameras else None, width=width, height=height, depth=depth,

@@ -85,7 +85,7 @@ def rank(job: str | Path, candidates: np.ndarray, policy: str, trials: list[dict
         raise DataError(f"unknown selection policy {policy!r}; use sim or hybrid")
     f_seen, t_seen, c_seen, ok = trial_features(trials or [])
     if len(ok) == 0:
-        raise DataError(f"no real trials that name their sim grasp; run `dexfactory transfer` first")
+        raise DataError("no real trials that name their sim grasp; run `dexfactory transfer` first")
     f_cand = grasp_features(table, candidates)
     both = np.concatenate([f_seen, f_cand])
     mu, sd = both.mean(0), both.std(0) + 1e-9

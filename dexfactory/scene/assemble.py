@@ -159,7 +159,7 @@ def assemble(
     object_joint: Literal["free", "fixed"] = "free",
     physics: PhysicsOptions | None = None,
     object_mass: float | None = None,
-    mesh_pool: "MeshPool | None" = None,
+    mesh_pool=None,
 ) -> Scene:
     """Build one model: mocap-rooted ``hand``, ``obj`` (scaled by ``scale``), optional table.
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dexfactory.data import open_grasps, write_shard
+from dexfactory.data import write_shard
 from dexfactory.errors import ConfigError, DataError
 from dexfactory.mix.config import Recipe
 from dexfactory.mix.hybrid import HybridSampler, build_hybrid
