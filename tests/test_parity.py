@@ -131,20 +131,25 @@ def test_worlds_that_overflow_tight_buffers_run_again_roomy(allegro, tennis_ball
 
 
 def test_a_scene_set_batch_runs_each_members_physics(allegro, example_groups):
-    """MJX-Warp: grasps on two objects in one batch over a scene set (mesh ids, sizes and masses
-    as per-world fields) end where each object's own scene takes them."""
+    """MJX-Warp: grasps on several objects in one call, two of them in one batch over a scene set
+    (sizes and masses as per-world fields), end where each object's own scene takes them."""
     if importlib.util.find_spec("warp") is None:
         pytest.skip("warp-lang is not installed")
     from dexfactory.protocol import ValidationProtocol
-    from dexfactory.scene.layout import assemble_sets
+    from dexfactory.scene.layout import PER_WORLD_FIELDS, assemble_sets
     from dexfactory.scene.objects import get_object
     from dexfactory.validate.disturbance import disturbance_test_many
 
-    items = [(get_object(o), example_groups[("allegro", o)].grasps.take([0])) for o in ("tennis_ball", "baseball")]
-    sets = assemble_sets(allegro, [(obj, 1.0) for obj, _ in items], physics=ValidationProtocol().effective_physics())
+    g = example_groups[("allegro", "tennis_ball")].grasps.take([0])
     backend = make_backend("mjx", impl="warp")
+    # Two primitive members share a set (sizes, masses per world); two mesh objects of one
+    # layout do not on MJX-Warp (mesh ids are no per-world field there): sets of their own.
+    items = [(get_object(o), g) for o in ("tennis_ball", "baseball", "soda_can", "soup_can")]
+    sets = assemble_sets(allegro, [(obj, 1.0) for obj, _ in items], physics=ValidationProtocol().effective_physics(),
+                         per_world=PER_WORLD_FIELDS - backend.fixed_model_fields)
+    assert sorted(len(s.members) for s in sets) == [1, 1, 2]
     alone = [disturbance_test(allegro, obj, g, engine=backend, replicas=0) for obj, g in items]
-    together = disturbance_test_many(allegro, items, engine=backend, replicas=0, seeds=[0, 0], scene_sets=sets)
+    together = disturbance_test_many(allegro, items, engine=backend, replicas=0, seeds=[0] * len(items), scene_sets=sets)
     for a, t in zip(alone, together):
         assert np.array_equal(a.success, t.success)
         assert np.abs(a.disp - t.disp).max() < 1e-6, np.abs(a.disp - t.disp).max()

@@ -145,13 +145,16 @@ class SceneSet(Scene):
         return self.member_ids[key]
 
 
-def assemble_set(hand, members: Sequence[tuple[object, float]], **assemble_kw) -> SceneSet:
+def assemble_set(hand, members: Sequence[tuple[object, float]], per_world: frozenset = PER_WORLD_FIELDS,
+                 **assemble_kw) -> SceneSet:
     """Assemble ``members`` ((object, scale) pairs) as one :class:`SceneSet`.
 
     Args:
       hand: the ``Hand``.
       members: (ObjectAsset, scale) pairs that can share a model (:func:`assemble_sets` finds
         such groups).
+      per_world: the fields members may differ in (default ``PER_WORLD_FIELDS``; an engine's
+        ``fixed_model_fields`` come off it).
       **assemble_kw: :func:`~dexfactory.scene.assemble.assemble`'s options (``object_joint``,
         ``table``, ``physics``, ``object_mass``), the same for every member.
 
@@ -186,7 +189,7 @@ def assemble_set(hand, members: Sequence[tuple[object, float]], **assemble_kw) -
         for name, value in ref.items():
             other = arrays[name]
             if other.shape != value.shape or (name not in _NOT_PHYSICS and not np.array_equal(other, value)):
-                if other.shape != value.shape or name not in PER_WORLD_FIELDS:
+                if other.shape != value.shape or name not in per_world:
                     raise SimulationError(f"scene set: {obj.id} at scale {scale} differs from {members[0][0].id} "
                                           f"in model.{name}, which is not a per-world field: not one set")
                 differ.add(name)
@@ -200,7 +203,8 @@ def assemble_set(hand, members: Sequence[tuple[object, float]], **assemble_kw) -
                     members=tuple(scenes), member_fields=fields, member_ids=ids)
 
 
-def assemble_sets(hand, members: Sequence[tuple[object, float]], **assemble_kw) -> list[SceneSet]:
+def assemble_sets(hand, members: Sequence[tuple[object, float]], per_world: frozenset = PER_WORLD_FIELDS,
+                  **assemble_kw) -> list[SceneSet]:
     """Group ``members`` into as few :class:`SceneSet` as their models allow, and assemble them.
 
     Members join one set when their part layout (:func:`layout_key`) and every model array
@@ -210,6 +214,8 @@ def assemble_sets(hand, members: Sequence[tuple[object, float]], **assemble_kw) 
     Args:
       hand: the ``Hand``.
       members: (ObjectAsset, scale) pairs, each once.
+      per_world: as :func:`assemble_set`; without ``geom_dataid`` a member with a mesh part
+        gets a set of its own (its meshes are its geometry).
       **assemble_kw: as :func:`assemble_set`.
 
     Returns:
@@ -218,5 +224,6 @@ def assemble_sets(hand, members: Sequence[tuple[object, float]], **assemble_kw) 
     groups: dict[tuple, list] = {}
     for obj, scale in members:
         alone = assemble(hand, obj, scale=scale, **assemble_kw)
-        groups.setdefault((layout_key(obj), _signature(alone.model)), []).append((obj, scale))
-    return [assemble_set(hand, group, **assemble_kw) for group in groups.values()]
+        own = (obj.id, _scale_key(scale)) if "geom_dataid" not in per_world and "mesh" in layout_key(obj) else None
+        groups.setdefault((layout_key(obj), _signature(alone.model), own), []).append((obj, scale))
+    return [assemble_set(hand, group, per_world=per_world, **assemble_kw) for group in groups.values()]

@@ -34,12 +34,15 @@ class Backend(Protocol):
         worlds finish (the disturbance test's early stop runs only then).
       compact_below: with early stop, stopped worlds leave the batch once the live ones are
         fewer than this fraction of it (1.0: at once; lower keeps batch sizes, and compiles, few).
+      fixed_model_fields: model fields this engine cannot vary per world, so scene-set members
+        that differ in one need models of their own (``dexfactory.scene.layout``).
     """
 
     name: str
     impl: str | None
     cheap_resize: bool
     compact_below: float
+    fixed_model_fields: frozenset
 
     def run(self, scene, schedule: "Schedule", state: "State", params: "WorldParams | None" = None,
             record: tuple[str, ...] = ("qpos",)) -> "Rollout":

@@ -27,6 +27,7 @@ class CpuBackend:
     impl = "mujoco.batch"
     cheap_resize = True  # any batch size runs without compiling
     compact_below = 1.0  # drop stopped worlds at once: every running world costs CPU time
+    fixed_model_fields = frozenset()  # Batch.expand gives any model field one value per world
 
     def __init__(self, nthread: int = 0):
         self.nthread = nthread or (os.cpu_count() or 1)

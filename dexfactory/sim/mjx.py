@@ -142,6 +142,9 @@ class MjxBackend:
     GPU is present, else jax."""
 
     name = "mjx"
+    # Mesh ids are static in MJX's Model, and MJX-Warp's kernels reject them vmapped: each mesh
+    # (object, scale) keeps a model of its own; sizes, poses and masses vary per world.
+    fixed_model_fields = frozenset({"geom_dataid"})
 
     def __init__(self, impl: str | None = None, naconmax_per_world: int | None = None, njmax: int | None = None,
                  min_bucket: int | None = None):

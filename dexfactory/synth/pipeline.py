@@ -39,7 +39,7 @@ from dexfactory.scene.assemble import assemble
 from dexfactory.synth.config import SynthConfig
 from dexfactory.synth.context import JobContext, load_context
 from dexfactory.synth.growth import grow
-from dexfactory.scene.layout import assemble_sets
+from dexfactory.scene.layout import PER_WORLD_FIELDS, assemble_sets
 from dexfactory.synth.plan import Plan, chunk_object, chunk_order, dead_types, plan_or_resume, scale_grid, stage_seed
 from dexfactory.synth.refine import REJECT_REASONS, candidate_inputs, refine, refine_many
 from dexfactory.synth.report import write_report
@@ -72,7 +72,8 @@ def _job_sets(ctx: JobContext, joint: str) -> list:
     if joint not in ctx.scene_sets:
         members = [(obj, float(s)) for obj in ctx.objects for s in scale_grid(ctx)]
         physics = ctx.config.protocol.effective_physics() if joint == "free" else ctx.config.protocol.physics
-        ctx.scene_sets[joint] = assemble_sets(ctx.hand, members, object_joint=joint, physics=physics)
+        ctx.scene_sets[joint] = assemble_sets(ctx.hand, members, object_joint=joint, physics=physics,
+                                              per_world=PER_WORLD_FIELDS - ctx.backend.fixed_model_fields)
     return ctx.scene_sets[joint]
 
 
