@@ -84,12 +84,12 @@ def test_tactile_padding_to_the_jobs_part_counts_leaves_frames_unchanged():
     from dexfactory.tactile.geometry import group_counts
 
     counts = tactile_counts("household", ["tennis_ball", "cube_5cm", "tennis_ball"])
-    assert counts == {"ellip": 1, "box": 1, "caps": 0, "mesh": 0, "faces": 1}
+    assert counts == {"sphere": 1, "box": 1, "capsule": 0, "mesh": 0, "planes": 1}
     cfg = EpisodeConfig().tactile.model_copy(update={"width": 8, "height": 6})
     ball = get_object("tennis_ball")
     padded = object_arrays(ball, 1.0, min_counts=counts)
     assert group_counts(padded) != group_counts(object_arrays(ball, 1.0))  # a box row was added
-    top = float(padded.ellip_radii[0, 2]) + 0.0015  # a pad 1.5 mm into the ball's top (either facing)
+    top = float(padded.groups["sphere"].size[0, 0]) + 0.0015  # a pad 1.5 mm into the ball's top (either facing)
     pad_pos = np.array([[[0.0, 0.0, top], [0.0, 0.0, top], [0.2, 0.0, 0.0]]] * 2)
     pad_quat = np.array([[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0]]] * 2)
     obj_pos, obj_quat = np.zeros((2, 3)), np.tile([1.0, 0.0, 0.0, 0.0], (2, 1))
