@@ -145,6 +145,21 @@ class SceneSet(Scene):
         return self.member_ids[key]
 
 
+def find_set(sets, obj, scale: float) -> "SceneSet | None":
+    """The set among ``sets`` that has ``obj`` at ``scale`` as a member, or None.
+
+    Args:
+      sets: scene sets (e.g. :func:`assemble_sets`' result).
+      obj: an ``ObjectAsset`` (or its id).
+      scale: the object scale.
+
+    Returns:
+      That set, or None when no set holds the pair.
+    """
+    key = (getattr(obj, "id", obj), _scale_key(scale))
+    return next((s for s in sets if key in s.member_ids), None)
+
+
 def assemble_set(hand, members: Sequence[tuple[object, float]], per_world: frozenset = PER_WORLD_FIELDS,
                  **assemble_kw) -> SceneSet:
     """Assemble ``members`` ((object, scale) pairs) as one :class:`SceneSet`.

@@ -39,7 +39,7 @@ from dexfactory.scene.assemble import assemble
 from dexfactory.synth.config import SynthConfig
 from dexfactory.synth.context import JobContext, load_context
 from dexfactory.synth.growth import grow
-from dexfactory.scene.layout import PER_WORLD_FIELDS, assemble_sets
+from dexfactory.scene.layout import PER_WORLD_FIELDS, assemble_sets, find_set
 from dexfactory.synth.plan import Plan, chunk_object, chunk_order, dead_types, plan_or_resume, scale_grid, stage_seed
 from dexfactory.synth.refine import REJECT_REASONS, candidate_inputs, refine, refine_many
 from dexfactory.synth.report import write_report
@@ -58,7 +58,7 @@ def _refine_scene(ctx: JobContext, obj, scale: float):
     key = (obj.id, round(scale, 6))
     if key not in ctx.refine_scenes:
         if ctx.config.batch_candidates:
-            s = _scene_set(_job_sets(ctx, "fixed"), obj, scale)
+            s = find_set(_job_sets(ctx, "fixed"), obj, scale)
             ctx.refine_scenes[key] = s.members[s.member(obj, scale)]
         else:
             ctx.refine_scenes[key] = assemble(ctx.hand, obj, scale=scale, object_joint="fixed",
@@ -75,11 +75,6 @@ def _job_sets(ctx: JobContext, joint: str) -> list:
         ctx.scene_sets[joint] = assemble_sets(ctx.hand, members, object_joint=joint, physics=physics,
                                               per_world=PER_WORLD_FIELDS - ctx.backend.fixed_model_fields)
     return ctx.scene_sets[joint]
-
-
-def _scene_set(sets: list, obj, scale: float):
-    key = (obj.id, round(float(scale), 6))
-    return next(s for s in sets if key in s.member_ids)
 
 
 def _tactile(ctx: JobContext, scene, ref, acc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -172,7 +167,7 @@ def refine_chunks(ctx: JobContext, plan: Plan, requests: list[tuple[int, set]]) 
     else:
         groups: dict[int, tuple] = {}
         for w in live:
-            sset = _scene_set(_job_sets(ctx, "fixed"), w.obj, w.scale)
+            sset = find_set(_job_sets(ctx, "fixed"), w.obj, w.scale)
             groups.setdefault(id(sset), (sset, []))[1].append(w)
         for sset, members in groups.values():
             t = time.perf_counter()
@@ -217,7 +212,7 @@ def validate_chunks(ctx: JobContext, plan: Plan, works: list[RefinedChunk]) -> N
     for w in works:
         if w.ref is not None:
             w.ref.finish()  # Q1 hulls, computed on threads during validation
-            w.timings["validate_s"] = seconds * (len(w.acc) if w in todo else 0) / total
+            w.timings["validate_s"] = seconds * len(w.acc) / total  # no survivors: 0
 
 
 def finish_chunk(ctx: JobContext, work: RefinedChunk) -> tuple[dict, dict, dict]:

@@ -28,6 +28,7 @@ from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_pr
 from dexfactory.protocol import ValidationProtocol
 from dexfactory.scene.assemble import Scene, assemble
 from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
+from dexfactory.scene.layout import find_set
 from dexfactory.sim import Backend, Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
@@ -312,7 +313,7 @@ def disturbance_test_many(
     for i, (obj, grasps) in enumerate(items):
         for scale in np.unique(grasps.object_scale):
             idx = np.flatnonzero(grasps.object_scale == scale)
-            target = next((ss for ss in (scene_sets or ()) if (obj.id, round(float(scale), 6)) in ss.member_ids), None)
+            target = find_set(scene_sets or (), obj, scale)
             if target is None:
                 scene, member = _scene_for(hand, obj, float(scale), protocol, cache), 0
             else:
