@@ -11,8 +11,8 @@ from dexfactory.scene.hands import load_hand
 from dexfactory.scene.objects import load_object_set
 from dexfactory.sim import make_backend
 from dexfactory.synth.config import RefineConfig
-from dexfactory.synth.refine import (ACCEPTED, MISSING_CONTACT, PENETRATION, RefineInputs, _clear_approach, _collider_distances,
-                                     place_hand, group_bits, refine, scene_info)
+from dexfactory.synth.refine import (ACCEPTED, JOINT_LIMITS, MISSING_CONTACT, PENETRATION, RefineInputs, _clear_approach, _collider_distances,
+                                     place_hand, group_bits, measure, refine, scene_info)
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +124,7 @@ def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
         assert forces[1] > forces[0] + 0.5, forces
         place_hand(scene, d, inputs.root_pos[i], inputs.root_quat[i], res.pregrasp_q[i])
         dist, _, _ = _collider_distances(scene, d, info, 0.05, which=info.tip_collider)
-        at_limit = np.isclose(res.pregrasp_q[i], info.lower) | np.isclose(res.pregrasp_q[i], info.upper)
+        at_limit = np.isclose(res.pregrasp_q[i], info.safe_lower) | np.isclose(res.pregrasp_q[i], info.safe_upper)
         assert dist[info.tip_collider].min() >= 0.04 - 1e-6 or at_limit.any()
         assert res.pregrasp_clearance[i] == pytest.approx(dist[info.tip_collider].min(), abs=1e-6)
         # Never less clear than the grasp itself (a linearised opening step can overshoot into the object).
@@ -132,6 +132,25 @@ def test_squeeze_presses_and_pregrasp_clears(pinch, refined):
         at_grasp, _, _ = _collider_distances(scene, d, info, 0.05, which=info.tip_collider)
         assert res.pregrasp_clearance[i] >= at_grasp[info.tip_collider].min() - 1e-9
         assert np.all(res.pregrasp_q[i] >= info.lower - 1e-9) and np.all(res.pregrasp_q[i] <= info.upper + 1e-9)
+
+
+def test_stored_targets_stay_in_the_range_a_station_commands(pinch, refined):
+    # A real station clamps targets to the safe range (the hand's margin inside the stops); a
+    # squeeze stored past it would lose its press there (the pinch gaps of the mixing layer).
+    inputs, res = refined
+    hand = pinch["hand"]
+    for q in (res.grasp_q, res.squeeze_q, res.pregrasp_q):
+        assert np.all(q >= hand.safe_lower - 1e-12) and np.all(q <= hand.safe_upper + 1e-12)
+    # A pose in the margin is measured at the clamped pose; one past the stops is rejected.
+    j = 12  # the thumb joint the fixture bends
+    q = np.tile(res.grasp_q[0], (2, 1))  # the refined pinch of the first candidate, which is at offset 0
+    q[0, j] = 0.5 * (hand.safe_upper[j] + hand.upper[j])
+    q[1, j] = hand.upper[j] + np.radians(2.0)
+    two = _inputs(pinch, [[0, 0, 0], [0, 0, 0]])
+    out = measure(pinch["scene"], two, q, np.zeros(2, bool), RefineConfig())
+    assert out.grasp_q[0, j] == pytest.approx(hand.safe_upper[j])
+    assert out.reason[1] == JOINT_LIMITS
+    assert np.all(out.squeeze_q <= hand.safe_upper + 1e-12)
 
 
 def test_host_pool_gives_the_same_refinement(pinch, refined, monkeypatch):

@@ -8,7 +8,9 @@ gain 500 N/m, tangential 100 N/m, 20 updates x 10 steps). The position targets f
 (``ctrl`` = last recorded q), so the springs, not the actuators, shape the grasp. The same code
 runs on either engine: only ``Backend.run`` executes physics.
 
-After the last update each candidate is measured (hand-collider / object distances with
+After the last update each candidate's joints are clamped to the hand's safe range (what a
+real station commands: ``hand.safe_lower/upper``, the safety margin inside the stops; a pose
+past the stops themselves is rejected), then it is measured (hand-collider / object distances with
 ``mj_geomDistance``) and rejected on joint limits, penetration, a required contact group not
 within 2 mm, or a contact-force QP residual above 1e-3. Survivors get
 
@@ -147,8 +149,10 @@ class _SceneInfo:
     dof_adr: np.ndarray
     qpos_adr: np.ndarray
     kp: np.ndarray  # (dof,)
-    lower: np.ndarray
+    lower: np.ndarray  # the joints' stops: a pose past them is rejected
     upper: np.ndarray
+    safe_lower: np.ndarray  # the range a station commands (the hand's safety margin inside the stops)
+    safe_upper: np.ndarray
 
 
 def scene_info(scene) -> _SceneInfo:
@@ -188,6 +192,7 @@ def scene_info(scene) -> _SceneInfo:
         dof_adr=np.asarray(scene.hand_dof_adr, dtype=int), qpos_adr=np.asarray(scene.hand_qpos_adr, dtype=int),
         kp=np.asarray(scene.nominal_kp, dtype=float)[np.asarray(scene.actuator_ids)],
         lower=np.asarray(scene.hand.lower, dtype=float), upper=np.asarray(scene.hand.upper, dtype=float),
+        safe_lower=np.asarray(scene.hand.safe_lower, dtype=float), safe_upper=np.asarray(scene.hand.safe_upper, dtype=float),
     )
 
 
@@ -615,6 +620,9 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     reason = np.where(diverged, DIVERGED, ACCEPTED)
     tol = np.radians(0.5)  # MuJoCo joint limits are soft: a joint resting on one may sit a hair beyond it
     limits_bad = ((grasp_q < info.lower - tol) | (grasp_q > info.upper + tol)).any(axis=1)
+    # Stored joints are position targets, and a real station clamps targets to the safe range:
+    # measure (and validate) the grasp it can command, not the last degrees before the stops.
+    grasp_q = np.clip(grasp_q, info.safe_lower, info.safe_upper)
     dist, hand_pts, obj_pts = pool.map_rows(_distance_rows, scene,
                                             (inputs.root_pos, inputs.root_quat, grasp_q, np.asarray(diverged, bool)), info)
     reason[(reason == ACCEPTED) & limits_bad] = JOINT_LIMITS
@@ -749,7 +757,7 @@ def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, c
         mujoco.mj_jac(m, data, jacp, None, hand_pts[j], int(bodies[j]))
         tau += jacp.T @ f[j]
     dq = tau[info.dof_adr] / np.maximum(info.kp, 1e-9)
-    return np.clip(q + dq, info.lower, info.upper)
+    return np.clip(q + dq, info.safe_lower, info.safe_upper)
 
 
 def _tip_clearance(scene, data, info: _SceneInfo, root_pos, root_quat, q, target: float):
@@ -794,7 +802,7 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
         step = dq[info.dof_adr]
         if not np.any(step):
             break
-        q_new = np.clip(q + step, info.lower, info.upper)
+        q_new = np.clip(q + step, info.safe_lower, info.safe_upper)
         if np.allclose(q_new, q, atol=1e-6):
             break
         q = q_new
