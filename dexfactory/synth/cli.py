@@ -6,6 +6,7 @@ Wire into the main CLI either as a command (``app.command("synth")(synth)``) or 
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Optional
 
@@ -30,13 +31,16 @@ def synth(
     config: Optional[Path] = typer.Option(None, "--config", help="job config YAML (flags override its fields)"),
     tactile: Optional[bool] = typer.Option(None, "--tactile/--no-tactile", help="render tactile maps [on]"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
+    ray: Optional[str] = typer.Option(None, "--ray", help="run over a Ray cluster: auto | HOST:PORT | local[:N] "
+                                                           "(same rows as without; pip install 'dexfactory[ray]')"),
+    ray_gpus: Optional[float] = typer.Option(None, "--ray-gpus", help="GPUs per Ray worker [1 for mjx on a GPU cluster, else 0]"),
 ) -> None:
     """Synthesise validated, taxonomy-labelled grasps into columnar HDF5 shards + a report."""
     from rich.console import Console
 
     console = Console(stderr=True, soft_wrap=True)  # paths in messages stay whole off a TTY
     try:
-        _run(out, config, quiet, console, hand=hand, objects=objects, types=types, n=n, engine=engine, impl=impl,
+        _run(out, config, quiet, console, ray, ray_gpus, hand=hand, objects=objects, types=types, n=n, engine=engine, impl=impl,
              randomization=randomization, replicas=replicas, seed=seed, max_rounds=max_rounds,
              candidates_per_round=candidates_per_round, tactile=tactile)
     except DexfactoryError as exc:
@@ -44,15 +48,27 @@ def synth(
         raise typer.Exit(2) from None
 
 
-def _run(out, config_path, quiet, console, **overrides) -> None:
+def _run(out, config_path, quiet, console, ray_address=None, ray_gpus=None, **overrides) -> None:
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     from dexfactory.synth.config import load_config
     from dexfactory.synth.pipeline import run_job
 
     cfg = load_config(config_path, **overrides)
+    executor = None
+    if ray_address:
+        from dexfactory.synth.distributed import RayExecutor, ray_config
+
+        cfg = ray_config(cfg)
+
+        def cluster(event, **info):
+            console.print(f"ray: {info['workers']} workers on {info['nodes']} node(s) ({info['cpus']:g} CPUs, "
+                          f"{info['gpus']:g} GPUs); waves of {cfg.batch_candidates} candidates")
+
+        executor = RayExecutor(cfg, ray_address, gpus_per_worker=ray_gpus, notify=cluster)
+    run = functools.partial(run_job, executor=executor)
     if quiet:
-        summary = run_job(cfg, out)
+        summary = run(cfg, out)
     else:
         columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                    TextColumn("{task.fields[status]}"))
@@ -74,7 +90,7 @@ def _run(out, config_path, quiet, console, **overrides) -> None:
                 elif event == "done":
                     bar.update(task, completed=min(info["total_success"], cfg.n), status="report written")
 
-            summary = run_job(cfg, out, progress=progress)
+            summary = run(cfg, out, progress=progress)
     console.print(f"{summary.total_success} validated grasps ({summary.total_rows} refined) in {out} "
                   f"[{summary.seconds:.0f} s this run]; report: {Path(out) / 'report.md'}")
     if summary.interrupted:

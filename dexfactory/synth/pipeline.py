@@ -248,6 +248,28 @@ def finish_chunk(ctx: JobContext, work: RefinedChunk) -> tuple[dict, dict, dict]
     return cols, params, stats
 
 
+def run_wave(ctx: JobContext, plan: Plan, requests: list[tuple[int, set]]):
+    """Refine and validate gathered chunks together, then render each: what one flush of the
+    job computes, wherever it runs (here, or in a worker of :mod:`dexfactory.synth.distributed`).
+
+    Args:
+      ctx: the job context.
+      plan: the round's plan.
+      requests: ``(chunk index, Feix ids to skip)`` per chunk.
+
+    Yields:
+      ``(chunk index, columns, params, stats)`` per chunk, in request order, as each is rendered.
+    """
+    pending = refine_chunks(ctx, plan, requests)
+    validate_chunks(ctx, plan, pending)
+    for w in pending:
+        tw = time.perf_counter()
+        cols, params, stats = finish_chunk(ctx, w)
+        # A chunk's seconds: its stage 2, its share of the batch's validation, its tactile.
+        stats["seconds"] = w.timings["refine_s"] + w.timings["validate_s"] + (time.perf_counter() - tw)
+        yield w.chunk, cols, params, stats
+
+
 def process_chunk(ctx: JobContext, plan: Plan, chunk_index: int, skip_types: set[int] = frozenset()
                   ) -> tuple[dict, dict, dict]:
     """Refine, validate and render one chunk (less the candidates of ``skip_types``).
@@ -382,18 +404,24 @@ class StopAfterChunk:
 
 
 def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None = None,
-            stop_after_chunks: int | None = None) -> JobSummary:
+            stop_after_chunks: int | None = None, executor: Callable | None = None) -> JobSummary:
     """Run (or resume) the synthesis job into ``out``; writes shards, manifest and the report.
 
     ``progress(event, **info)`` is called as work proceeds (the CLI drives a rich display with
     it). ``stop_after_chunks`` ends the run early after that many new chunks (tests). Ctrl-C
     stops it after the chunk in flight (:class:`StopAfterChunk`; ``interrupted`` in the summary).
+    The job decides which chunks run in waves (``batch_candidates`` candidates gathered, or one
+    chunk), each wave from the results stored before it, so where a wave computes cannot change
+    what is stored: ``executor(ctx, plan, requests)`` computes one (default :func:`run_wave`
+    here; :class:`dexfactory.synth.distributed.RayExecutor` over a cluster).
 
     Args:
       config: the job config.
       out: the job directory (created, or resumed when its manifest has the same config hash).
       progress: ``progress(event, **info)`` callback, or None.
       stop_after_chunks: stop after this many new chunks, or None.
+      executor: computes a wave's chunks, yielding ``(chunk, columns, params, stats)`` in
+        request order; None = :func:`run_wave` in this process.
 
     Returns:
       A :class:`JobSummary`.
@@ -407,6 +435,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     out = Path(out)
     store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
     notify = progress or (lambda event, **info: None)
+    compute = executor or run_wave
     ctx = load_context(config)
     with StopAfterChunk(notify) as interrupt:
         try:
@@ -434,23 +463,17 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                 requests: list[tuple[int, set]] = []  # chunks gathering for one engine batch
 
                 def flush() -> None:
-                    # Refine and validate the gathered chunks, then render and store each in order.
+                    # Compute the gathered chunks (one wave), then store each in order.
                     nonlocal run_seconds, new_chunks
-                    pending = refine_chunks(ctx, plan, requests)
-                    validate_chunks(ctx, plan, pending)
-                    for w in pending:
-                        tw = time.perf_counter()
-                        cols, params, stats = finish_chunk(ctx, w)
-                        # A chunk's seconds: its stage 2, its share of the batch's validation, its tactile.
-                        stats["seconds"] = w.timings["refine_s"] + w.timings["validate_s"] + (time.perf_counter() - tw)
+                    for chunk, cols, params, stats in compute(ctx, plan, list(requests)):
                         run_seconds += stats["seconds"]
                         wall = prior_wall + time.perf_counter() - t_start
-                        store.append(cols, params, round=r, chunk=w.chunk, stats=stats,
+                        store.append(cols, params, round=r, chunk=chunk, stats=stats,
                                      state={"run_seconds": run_seconds, "wall_seconds": wall})
                         new_chunks += 1
-                        notify("chunk", round=r, chunk=w.chunk, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
+                        notify("chunk", round=r, chunk=chunk, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
                                success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
-                               target=config.n, candidates=len(plan.chunks[w.chunk]), seconds=round(stats["seconds"], 2),
+                               target=config.n, candidates=len(plan.chunks[chunk]), seconds=round(stats["seconds"], 2),
                                **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
                     requests.clear()
 
