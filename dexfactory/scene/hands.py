@@ -47,12 +47,31 @@ class PalmFrame(_Strict):
     quat: Quat = (1.0, 0.0, 0.0, 0.0)
 
 
+class ServoGains(_Strict):
+    """One joint's servo gains; a field left out keeps the hand-wide value."""
+
+    kp: float | None = Field(default=None, gt=0)
+    kv: float | None = Field(default=None, ge=0)
+    forcerange: float | None = Field(default=None, gt=0, description="symmetric torque limit, N m")
+
+
 class ActuatorConfig(_Strict):
-    """Gains of the per-joint position servos (applied to the spec by :meth:`Hand.spec`)."""
+    """Gains of the per-joint position servos (applied to the spec by :meth:`Hand.spec`).
+
+    ``per_joint`` overrides the hand-wide gains joint by joint, so a hand whose servos differ
+    (a wrist stronger than the fingers) keeps them.
+    """
 
     kp: float = Field(gt=0)
     kv: float = Field(default=0.0, ge=0)
     forcerange: float = Field(gt=0, description="symmetric torque limit, N m")
+    per_joint: dict[str, ServoGains] = Field(default_factory=dict)
+
+    def gains(self, joint: str) -> tuple[float, float, float]:
+        """``(kp, kv, forcerange)`` of one joint: its ``per_joint`` entry over the hand-wide values."""
+        own = self.per_joint.get(joint, ServoGains())
+        return (own.kp if own.kp is not None else self.kp, own.kv if own.kv is not None else self.kv,
+                own.forcerange if own.forcerange is not None else self.forcerange)
 
 
 class JointLimit(_Strict):
@@ -65,6 +84,26 @@ class JointLimit(_Strict):
         if not self.lower < self.upper:
             raise ValueError(f"joint {self.name!r}: lower ({self.lower}) must be < upper ({self.upper})")
         return self
+
+
+class Coupling(_Strict):
+    """A joint that follows another: ``q[joint] = ratio * q[follows] + offset`` (e.g. Shadow J1 = J2).
+
+    The MJCF must model it (an equality ``<joint joint1=joint joint2=follows>`` with the same
+    polynomial); joint vectors still hold both joints.
+    """
+
+    joint: str
+    follows: str
+    ratio: float = 1.0
+    offset: float = 0.0
+
+
+class HeldJoint(_Strict):
+    """A joint held at ``value`` for synthesis and simulation (:meth:`Hand.spec` adds an equality)."""
+
+    name: str
+    value: float = 0.0
 
 
 class FingerConfig(_Strict):
@@ -112,6 +151,8 @@ class HandConfig(_Strict):
     palm_contact_bodies: list[str] = Field(default_factory=list)
     normalization: Normalization | None = None
     tactile_sensors: list[TactileSensorConfig] = Field(default_factory=list)
+    couplings: list[Coupling] = Field(default_factory=list)
+    held_joints: list[HeldJoint] = Field(default_factory=list)
 
     @pydantic.model_validator(mode="after")
     def _consistent(self) -> "HandConfig":
@@ -119,6 +160,24 @@ class HandConfig(_Strict):
         dupes = sorted({n for n in names if names.count(n) > 1})
         if dupes:
             raise ValueError(f"duplicate joint names: {dupes}")
+        unknown = sorted(set(self.actuator.per_joint) - set(names))
+        if unknown:
+            raise ValueError(f"actuator.per_joint: {unknown} are not in 'joints'")
+        limits = {j.name: j for j in self.joints}
+        followers = [c.joint for c in self.couplings]
+        for i, c in enumerate(self.couplings):
+            bad = [n for n in (c.joint, c.follows) if n not in limits]
+            if bad:
+                raise ValueError(f"couplings.{i}: {bad} are not in 'joints'")
+            if c.follows in followers:
+                raise ValueError(f"couplings.{i}: {c.follows!r} follows another joint itself; couple to its leader")
+        if len(set(followers)) != len(followers):
+            raise ValueError("couplings: a joint follows two joints")
+        for i, h in enumerate(self.held_joints):
+            if h.name not in limits:
+                raise ValueError(f"held_joints.{i}: {h.name!r} is not in 'joints'")
+            if not limits[h.name].lower <= h.value <= limits[h.name].upper:
+                raise ValueError(f"held_joints.{i}: value {h.value} is outside {h.name}'s limits")
         margin = math.radians(self.safety_margin_deg)
         for j in self.joints:
             if j.upper - j.lower <= 2 * margin:
@@ -180,10 +239,46 @@ class Hand:
         if self.apply_actuator_gains:
             act = self.config.actuator
             for actuator in spec.actuators:
-                actuator.set_to_position(kp=act.kp, kv=act.kv)
+                kp, kv, force = act.gains(actuator.target)
+                actuator.set_to_position(kp=kp, kv=kv)
                 actuator.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-                actuator.forcerange = np.array([-act.forcerange, act.forcerange])
+                actuator.forcerange = np.array([-force, force])
+        for held in self.config.held_joints:
+            # a joint equality without joint2 holds joint1 at polycoef[0]
+            eq = spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name=f"hold_{held.name}",
+                                   objtype=mujoco.mjtObj.mjOBJ_JOINT, name1=held.name)
+            data = np.zeros_like(eq.data)
+            data[0] = held.value
+            eq.data = data
         return spec
+
+    def constrain(self, q: np.ndarray) -> np.ndarray:
+        """Joint vectors with the coupled joints set from their leaders and held joints at their values.
+
+        What the hardware (and the MJCF's equalities) would make of a commanded pose; used where a
+        pose is built without physics (templates, retargeting). A hand without couplings or held
+        joints returns ``q`` unchanged.
+
+        Args:
+          q: (..., dof) joint positions, ``hand.yaml`` order.
+
+        Returns:
+          (..., dof) joint positions (a copy).
+        """
+        q = self._check_last_dim(q, "q").copy()
+        index = {n: i for i, n in enumerate(self.joint_names)}
+        for c in self.config.couplings:
+            i = index[c.joint]
+            q[..., i] = np.clip(c.ratio * q[..., index[c.follows]] + c.offset, self.lower[i], self.upper[i])
+        for h in self.config.held_joints:
+            q[..., index[h.name]] = h.value
+        return q
+
+    @property
+    def free_joints(self) -> tuple[int, ...]:
+        """Indices of the joints a pose may choose (neither coupled to another nor held)."""
+        fixed = {c.joint for c in self.config.couplings} | {h.name for h in self.config.held_joints}
+        return tuple(i for i, n in enumerate(self.joint_names) if n not in fixed)
 
     def model(self) -> mujoco.MjModel:
         """The compiled hand alone (root body fixed to the world).
@@ -359,6 +454,8 @@ def _check_against_model(config: HandConfig, model: mujoco.MjModel, source: str)
         if pad.body not in bodies:
             raise AssetError(f"{source}: field 'tactile_sensors.{i}.body': body {pad.body!r} is not in the MJCF")
 
+    _check_couplings(config, model, source)
+
     if model.nu != len(yaml_joints):
         raise AssetError(
             f"{source}: the MJCF has {model.nu} actuators; it needs one position actuator per joint "
@@ -371,6 +468,49 @@ def _check_against_model(config: HandConfig, model: mujoco.MjModel, source: str)
                 f"{source}: actuator {a} ({model.actuator(a).name!r}) drives {target!r}, expected "
                 f"{yaml_joints[a]!r}: actuators must follow hand.yaml joint order"
             )
+
+
+def joint_equalities(model: mujoco.MjModel) -> list[tuple[str, str | None, np.ndarray]]:
+    """The MJCF's joint equalities as ``(joint1, joint2 or None, polycoef)``.
+
+    Args:
+      model: a compiled hand model.
+
+    Returns:
+      One tuple per ``<equality><joint>``; ``joint1 = polycoef(joint2)`` (a constant without joint2).
+    """
+    out = []
+    for e in range(model.neq):
+        if int(model.eq_type[e]) != int(mujoco.mjtEq.mjEQ_JOINT):
+            continue
+        j1, j2 = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+        out.append((model.joint(j1).name, model.joint(j2).name if j2 >= 0 else None, model.eq_data[e, :5].copy()))
+    return out
+
+
+def _check_couplings(config: HandConfig, model: mujoco.MjModel, source: str) -> None:
+    """hand.yaml's couplings and the MJCF's joint equalities must describe the same constraints."""
+    eqs = {(j1, j2): coef for j1, j2, coef in joint_equalities(model) if j2 is not None}
+    declared = set()
+    for i, c in enumerate(config.couplings):
+        coef = eqs.get((c.joint, c.follows))
+        if coef is None:
+            raise AssetError(
+                f"{source}: field 'couplings.{i}': the MJCF has no equality coupling {c.joint} to {c.follows}; add "
+                f'<equality><joint joint1="{c.joint}" joint2="{c.follows}" polycoef="{c.offset} {c.ratio} 0 0 0"/>'
+            )
+        if abs(coef[0] - c.offset) > LIMIT_TOLERANCE or abs(coef[1] - c.ratio) > LIMIT_TOLERANCE or np.any(np.abs(coef[2:]) > 0):
+            raise ConfigError(
+                f"{source}: field 'couplings.{i}': ratio {c.ratio} / offset {c.offset} disagree with the MJCF "
+                f"equality's polycoef {list(np.round(coef, 4))} (only linear couplings are supported); make them equal"
+            )
+        declared.add((c.joint, c.follows))
+    undeclared = sorted(set(eqs) - declared)
+    if undeclared:
+        raise AssetError(
+            f"{source}: field 'couplings': the MJCF couples {', '.join(f'{a} to {b}' for a, b in undeclared)} "
+            f"with equalities that hand.yaml does not declare; add them to 'couplings' (joint, follows, ratio)"
+        )
 
 
 def _make_hand(config: HandConfig, root: Path, mjcf_path: Path, *, apply_actuator_gains: bool) -> Hand:
@@ -476,6 +616,10 @@ def _config_from_model(model: mujoco.MjModel, name: str, source: str) -> HandCon
 
 __all__ = [
     "ActuatorConfig",
+    "Coupling",
+    "HeldJoint",
+    "ServoGains",
+    "joint_equalities",
     "FingerConfig",
     "Hand",
     "HandConfig",
