@@ -153,6 +153,11 @@ SPECS = [
 # and middle start equally flexed and turned 0.1 rad towards each other: the ball sits on both
 # distal pads, their normals 61 deg apart and 149 deg from the thumb's (Allegro: 61, 148 / 143);
 # the type-only job validates 248 of 259 refined.
+# Shadow: the little finger follows the ring finger in every spec (specs_for). Its thumb hub
+# stands 38 mm out from the thumb base on the palm's radial edge, so a large cylinder resting on
+# the palm's front edge swallows the hub (8 mm deep at r 45 mm, whatever the thumb's pose); the
+# large-diameter wrap is the wine bottle (r 39 mm) 2 cm further toward the fingers, where the
+# thumb wraps it with its hub, middle and distal links.
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
@@ -165,6 +170,9 @@ HAND_SPECS = {
              "fingers": {"index": "tip", "middle": "curl", "ring": "curl"},
              "preset": {"index": 0.35, "middle": 0.745, "ring": 0.55}},
     },
+    "shadow": {
+        1: {"size": (0.039, 0.09), "pos": (0.02, 0.0, 0.039), "thumb_touch": True},
+    },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
         11: {"abduction": {"ring": -0.5}},
@@ -173,17 +181,39 @@ HAND_SPECS = {
 }
 
 
-def specs_for(hand_name: str) -> list[Spec]:
+def specs_for(hand_name: str, fingers: Sequence[str] = ()) -> list[Spec]:
     """SPECS with the hand's HAND_SPECS changes applied.
+
+    A finger the specs do not name (a little finger, a fifth finger) does what the spec's last
+    named non-thumb finger does (SPECS name index, middle and ring: the extra finger follows the
+    ring), unless the hand's changes name it.
 
     Args:
       hand_name: the hand's name.
+      fingers: the hand's fingers (``hand.fingers``); empty: only the fingers the specs name.
 
     Returns:
       One :class:`Spec` per grasp type the hand gets.
     """
     changes = HAND_SPECS.get(hand_name, {})
-    return [replace(s, **changes.get(s.feix_id, {})) for s in SPECS]
+    return [_extend_to(replace(s, **changes.get(s.feix_id, {})), fingers) for s in SPECS]
+
+
+def _extend_to(spec: Spec, fingers: Sequence[str]) -> Spec:
+    """``spec`` with every unnamed non-thumb finger of ``fingers`` copying the last named one."""
+    named = [f for f in spec.fingers if f != "thumb"]
+    extra = [f for f in fingers if f != "thumb" and f not in spec.fingers]
+    if not named or not extra:
+        return spec
+    last = named[-1]
+    modes, preset, abduction = dict(spec.fingers), dict(spec.preset), dict(spec.abduction)
+    for f in extra:
+        modes[f] = spec.fingers[last]
+        if last in spec.preset:
+            preset.setdefault(f, spec.preset[last])
+        if last in spec.abduction:
+            abduction.setdefault(f, spec.abduction[last])
+    return replace(spec, fingers=modes, preset=preset, abduction=abduction)
 
 def _mat(quat):
     m = np.zeros(9)
@@ -234,7 +264,8 @@ class Builder:
         self.body_of = {g: mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g]) for g in self.colliders}
 
     def fk(self, q):
-        self.data.qpos[self.qadr] = q
+        # coupled and held joints take the values the hand's equalities give them
+        self.data.qpos[self.qadr] = self.hand.constrain(q)
         mujoco.mj_kinematics(self.model, self.data)
 
     def dist(self, geom):
@@ -279,20 +310,24 @@ class Builder:
 
 
 def finger_joints(hand, builder):
-    """finger -> (abduction joint index or None, flexion joint indices) in hand.yaml order."""
+    """finger -> (abduction joint index or None, flexion joint indices) in hand.yaml order.
+
+    Joints coupled to another or held (``hand.yaml`` couplings / held_joints) are neither: they
+    follow. Of a finger's joints not parallel to its distal joint, the most perpendicular is the
+    abduction; any other (a little finger's metacarpal) keeps its preset.
+    """
     m, d = builder.model, builder.data
     builder.fk(np.clip(np.zeros(hand.dof), hand.lower, hand.upper))
+    free = set(hand.free_joints)
     out = {}
     for finger, cfg in hand.config.fingers.items():
         idx = [hand.joint_names.index(j) for j in cfg.joints]
         axes = [d.xaxis[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, hand.joint_names[i])].copy() for i in idx]
-        abd, flex = None, []
-        for i, axis in zip(idx, axes):
-            # the distal joint is a flexion joint; joints not parallel to it are ab/adduction (or twist)
-            if finger != "thumb" and abd is None and abs(np.dot(axis, axes[-1])) < FLEX_DOT:
-                abd = i
-            else:
-                flex.append(i)
+        # the distal joint is a flexion joint; joints not parallel to it are ab/adduction (or twist)
+        dots = {i: abs(np.dot(axis, axes[-1])) for i, axis in zip(idx, axes)}
+        side = [i for i in idx if dots[i] < FLEX_DOT] if finger != "thumb" else []
+        abd = min(side, key=dots.get) if side else None
+        flex = [i for i in idx if i not in side and i in free]
         out[finger] = (abd, flex)
     return out
 
@@ -607,6 +642,7 @@ def build(hand, spec: Spec):
             target = b.surface_point(direction, along)
         q_thumb, thumb_err = pose_thumb(hand, b, q, thumb_idx, target, touch=spec.thumb_touch)
         q = q_thumb
+    q = hand.constrain(q)
     contacts = _contacts(hand, b, q, with_normals=True)
     # A finger's base link (its first contact body) touching is incidental to the grasp type; drop
     # it when another link of that finger touches, so the contact set stays compact (it is still
@@ -737,7 +773,7 @@ def make_templates(hand_name: str, out: str | Path | None = None, types: Sequenc
       ConfigError: ``types`` names a type without a spec.
     """
     hand = load_hand(hand_name)
-    specs = specs_for(hand.name)
+    specs = specs_for(hand.name, hand.fingers)
     if types is not None:
         unknown = sorted(set(types) - {s.feix_id for s in specs})
         if unknown:

@@ -70,7 +70,7 @@ fingers:
     tip_site: little_tip
   thumb:
     joints: [THJ5, THJ4, THJ3, THJ2, THJ1]
-    contact_bodies: [thbase, thproximal, thmiddle, thdistal]
+    contact_bodies: [thbase, thproximal, thhub, thmiddle, thdistal]
     tip_site: thumb_tip
 palm_contact_bodies: [palm]
 normalization:   # = the joint limits

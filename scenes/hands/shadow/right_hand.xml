@@ -172,11 +172,12 @@
               </body>
             </body>
           </body>
-          <!-- little finger: the metacarpal (LFJ5) cups the ulnar side of the palm -->
+          <!-- little finger: the metacarpal (LFJ5) cups the ulnar side of the palm; its palmar face
+               sits 3 mm behind the palm's at LFJ5 = 0, level with it 5 deg in (the safe range's start) -->
           <body name="lfmetacarpal" pos="-0.033 0 0.02071">
             <joint name="LFJ5" class="metacarpal"/>
-            <geom name="lfmetacarpal_col" class="col" size="0.011 0.011 0.025" pos="0.002 0 0.033" mass="0.03"/>
-            <geom class="vis" size="0.011 0.011 0.025" pos="0.002 0 0.033"/>
+            <geom name="lfmetacarpal_col" class="col" size="0.011 0.0095 0.025" pos="0.002 0.0015 0.033" mass="0.03"/>
+            <geom class="vis" size="0.011 0.0095 0.025" pos="0.002 0.0015 0.033"/>
             <body name="lfknuckle" pos="0 0 0.06579">
               <joint name="LFJ4" class="knuckle" axis="0 1 0"/>
               <geom name="lfknuckle_col" class="col" size="0.008 0.008 0.006" mass="0.008"/>
