@@ -5,7 +5,8 @@ moves its tip about 1 mm):
 
     10 · Σ_f ‖tip_f(q) − target_f‖²  +  1 · ‖q − q_prev‖²  +  100 · Σ_pairs relu(margin − ‖tip_i − tip_j‖)²
 
-subject to the safe joint limits, warm-started from the previous frame's solution. The target
+subject to the safe joint limits (a held joint's range is its held value; a coupled joint follows
+its leader, ``hand.yaml`` couplings), warm-started from the previous frame's solution. The target
 of each robot fingertip is the matching human fingertip mapped into the robot root frame by a
 similarity transform fitted once per operator (:func:`calibrate`, the "hand-size calibration").
 The solution is smoothed with an EMA (α = 0.7 on the new solution) and the residual — the mean
@@ -104,9 +105,17 @@ class Retargeter:
         self._human_tips = np.array([TIP_INDEX[f] for f in self.fingers])
         base_name = {f: ("thumb_metacarpal" if f == "thumb" else f"{f}_proximal") for f in self.fingers}
         self._human_bases = np.array([KEYPOINT_NAMES.index(base_name[f]) for f in self.fingers])
-        self.lower = jnp.asarray(hand.safe_lower, jnp.float32)
-        self.upper = jnp.asarray(hand.safe_upper, jnp.float32)
-        self.q_open = np.clip(np.zeros(hand.dof), hand.safe_lower, hand.safe_upper)
+        # held joints (hand.yaml held_joints) get a zero-width range; coupled ones follow their leader
+        lower, upper = hand.constrain(hand.safe_lower), hand.constrain(hand.safe_upper)
+        held = [hand.joint_names.index(h.name) for h in hand.config.held_joints]
+        lower[held] = upper[held] = hand.constrain(np.zeros(hand.dof))[held]
+        self.lower = jnp.asarray(np.minimum(lower, upper), jnp.float32)
+        self.upper = jnp.asarray(np.maximum(lower, upper), jnp.float32)
+        index = {n: i for i, n in enumerate(hand.joint_names)}
+        cp = hand.config.couplings
+        self._couple = (np.array([index[c.joint] for c in cp], int), np.array([index[c.follows] for c in cp], int),
+                        jnp.asarray([c.ratio for c in cp], jnp.float32), jnp.asarray([c.offset for c in cp], jnp.float32))
+        self.q_open = hand.constrain(np.clip(np.zeros(hand.dof), hand.safe_lower, hand.safe_upper))
         pairs = [(i, j) for i in range(len(self.fingers)) for j in range(i + 1, len(self.fingers))]
         self._pairs = np.asarray(pairs)
         self.calibration: Calibration | None = None
@@ -171,9 +180,13 @@ class Retargeter:
         w_tip, w_joint, w_col = np.sqrt(cfg.tip_weight), np.sqrt(cfg.joint_weight), np.sqrt(cfg.collision_weight)
         lower, upper = self.lower, self.upper
         deg = 180.0 / np.pi
+        follow, lead, ratio, offset = self._couple
+
+        def couple(q):
+            return q.at[follow].set(ratio * q[lead] + offset) if len(follow) else q
 
         def residuals(q, target_mm, q_prev):
-            p = kin.sites(q, tips) * 1e3
+            p = kin.sites(couple(q), tips) * 1e3
             r_tip = w_tip * (p - target_mm).ravel()
             r_joint = w_joint * (q - q_prev) * deg
             d = jnp.linalg.norm(p[pairs[:, 0]] - p[pairs[:, 1]] + 1e-9, axis=-1)
@@ -197,7 +210,7 @@ class Retargeter:
                 dq = jnp.linalg.solve(A, -g * free)
                 return jnp.clip(q + dq, lower, upper)
 
-            q = jax.lax.fori_loop(0, cfg.iterations, step, jnp.clip(q_prev, lower, upper))
+            q = couple(jax.lax.fori_loop(0, cfg.iterations, step, jnp.clip(q_prev, lower, upper)))
             p = kin.sites(q, tips) * 1e3
             residual = jnp.mean(jnp.linalg.norm(p - target_mm, axis=-1))
             return q, residual

@@ -1,0 +1,199 @@
+"""The Shadow hand: 24 joints, coupled distal joints, a held wrist, five fingers, its templates."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from dexfactory.errors import AssetError, ConfigError
+from dexfactory.resources import tree
+from dexfactory.scene.hands import load_hand
+
+PROTOCOL_DT = 0.004
+FINGERS = ("index", "middle", "ring", "little")
+# Published Shadow kinematics: knuckle -> middle joint 45 mm, middle -> distal joint 25 mm.
+PROXIMAL, MIDDLE = 0.045, 0.025
+
+
+@pytest.fixture(scope="module")
+def shadow():
+    return load_hand("shadow")
+
+
+def _copy(tmp_path: Path) -> Path:
+    dst = tmp_path / "shadow"
+    shutil.copytree(tree("scenes") / "hands" / "shadow", dst)
+    return dst
+
+
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert old in text, f"test setup: {old!r} not in {path}"
+    path.write_text(text.replace(old, new, 1))
+
+
+def _index(hand, name: str) -> int:
+    return hand.joint_names.index(name)
+
+
+def test_loads_with_24_joints_five_fingers_and_a_record_of_all_of_them(shadow):
+    model = shadow.model()
+    assert shadow.dof == 24 == model.nq == model.nu
+    assert shadow.joint_names[:2] == ("WRJ2", "WRJ1")
+    assert set(shadow.fingers) == {"index", "middle", "ring", "little", "thumb"}
+    assert len(shadow.config.fingers["little"].joints) == 5 and len(shadow.config.fingers["thumb"].joints) == 5
+    names = [model.equality(e).name for e in range(model.neq)]
+    assert names == ["couple_FF", "couple_MF", "couple_RF", "couple_LF", "hold_WRJ2", "hold_WRJ1"]
+    # the free joints are all but the four distal joints and the two wrist joints
+    assert len(shadow.free_joints) == 18
+    assert shadow.normalize(shadow.norm_upper).shape == (24,)
+
+
+def test_link_lengths_follow_the_published_kinematics(shadow):
+    model = shadow.model()
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    for p in ("ff", "mf", "rf", "lf"):
+        j3, j2, j1 = (data.xanchor[model.joint(f"{p.upper()}J{k}").id] for k in (3, 2, 1))
+        assert np.linalg.norm(j2 - j3) == pytest.approx(PROXIMAL, abs=1e-9)
+        assert np.linalg.norm(j1 - j2) == pytest.approx(MIDDLE, abs=1e-9)
+        # straight fingers point along the root frame's +x
+        np.testing.assert_allclose((j1 - j3) / np.linalg.norm(j1 - j3), [1, 0, 0], atol=1e-6)
+
+
+def test_fingers_close_toward_palm_plus_z_and_index_is_on_minus_y(shadow):
+    model = shadow.model()
+    data = mujoco.MjData(model)
+    tip = {f: model.site(shadow.config.fingers[f].tip_site).id for f in FINGERS}
+    mujoco.mj_kinematics(model, data)
+    open_tips = {f: data.site_xpos[tip[f]].copy() for f in FINGERS}
+    assert open_tips["index"][1] < open_tips["middle"][1] < open_tips["ring"][1] < open_tips["little"][1]
+    data.qpos[:] = shadow.constrain(np.clip(0.8 * shadow.upper, shadow.lower, shadow.upper))
+    mujoco.mj_kinematics(model, data)
+    for f in FINGERS:
+        assert data.site_xpos[tip[f]][2] > open_tips[f][2] + 0.02, f
+
+
+def test_per_joint_gains_keep_the_stiffer_wrist(shadow):
+    model = shadow.model()
+    kp = model.actuator_gainprm[:, 0]
+    assert kp[0] == kp[1] == 20.0 and np.all(kp[2:] == 5.0)
+    np.testing.assert_allclose(model.actuator_forcerange[0], [-10, 10])
+    np.testing.assert_allclose(model.actuator_forcerange[2], [-3, 3])
+
+
+def test_constrain_couples_distal_joints_and_holds_the_wrist(shadow):
+    q = np.clip(np.random.default_rng(0).uniform(shadow.lower, shadow.upper, (3, 24)), shadow.lower, shadow.upper)
+    c = shadow.constrain(q)
+    for p in ("FF", "MF", "RF", "LF"):
+        np.testing.assert_array_equal(c[:, _index(shadow, f"{p}J1")], q[:, _index(shadow, f"{p}J2")])
+    assert np.all(c[:, :2] == 0.0)
+    np.testing.assert_array_equal(np.delete(c, [0, 1, 5, 9, 13, 18], axis=1), np.delete(q, [0, 1, 5, 9, 13, 18], axis=1))
+
+
+def test_physics_couples_j1_to_j2_and_holds_the_wrist(shadow):
+    model = shadow.model()
+    model.opt.timestep = PROTOCOL_DT
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    data = mujoco.MjData(model)
+    target = shadow.constrain(np.random.default_rng(1).uniform(shadow.safe_lower, shadow.safe_upper))
+    data.ctrl[:] = target
+    data.ctrl[:2] = [0.1, -0.3]   # commands the wrist away: the hold wins over its servo
+    for _ in range(int(1.0 / PROTOCOL_DT)):
+        mujoco.mj_step(model, data)
+    assert np.all(np.isfinite(data.qpos))
+    assert np.abs(data.qpos[:2]).max() < 0.02
+    for p in ("FF", "MF", "RF", "LF"):
+        assert abs(data.qpos[_index(shadow, f"{p}J1")] - data.qpos[_index(shadow, f"{p}J2")]) < 0.01
+    free = list(shadow.free_joints)
+    assert np.abs(data.qpos[free] - target[free]).max() < 0.05
+
+
+def test_templates_load_with_coupled_q_and_the_little_finger_wrapping(shadow):
+    from dexfactory.synth.templates import load_templates
+
+    templates = load_templates(shadow)
+    assert len(templates) == 18
+    for t in templates:
+        q = np.asarray(t.q)
+        np.testing.assert_allclose(q, shadow.constrain(q), atol=1e-6, err_msg=t.slug)
+    power = {t.feix_id: t for t in templates}
+    for fid in (1, 3, 11):
+        assert {"index", "middle", "ring", "little", "thumb", "palm"} <= set(power[fid].required_groups)
+    assert power[24].required_groups == ["index", "thumb"]
+
+
+def test_tactile_pads_on_all_five_fingertips_face_out_of_the_pad(shadow):
+    model = shadow.model()
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    assert [p.finger for p in shadow.tactile_sensors] == ["thumb", "index", "middle", "ring", "little"]
+    for pad in shadow.tactile_sensors:
+        body = model.body(pad.body).id
+        rot = data.xmat[body].reshape(3, 3)
+        pad_rot = np.zeros(9)
+        mujoco.mju_quat2Mat(pad_rot, np.array(pad.quat))
+        normal = rot @ pad_rot.reshape(3, 3)[:, 2]
+        origin = data.xpos[body] + rot @ np.array(pad.pos)
+        site = data.site_xpos[model.site(shadow.config.fingers[pad.finger].tip_site).id]
+        assert np.linalg.norm(site - origin) < 0.005        # the pad is where the tip site is
+        g = next(g for g in range(model.ngeom) if model.geom_bodyid[g] == body and model.geom_group[g] == 3)
+        rel = origin - data.geom_xpos[g]
+        axis = data.geom_xmat[g].reshape(3, 3)[:, 2]
+        radial = rel - axis * (rel @ axis)
+        np.testing.assert_allclose(radial / np.linalg.norm(radial), normal, atol=1e-6)
+
+
+def test_retargeter_drives_five_fingers_with_coupling_and_held_wrist(shadow):
+    from dexfactory.real.retarget import Retargeter
+    from dexfactory.real.teleop import ScriptedOperator
+
+    r = Retargeter(shadow)
+    assert r.fingers == ("index", "middle", "ring", "little", "thumb")
+    op = ScriptedOperator(noise_mm=1.0, skill=0.9, seed=0)
+    r.calibrate(op.open_keypoints())
+    frames, _ = op.episode("tripod", np.zeros(3), rate_hz=20.0)
+    for f in frames[:: max(1, len(frames) // 3)]:
+        _, residual, q = r.step(f.keypoints)
+        assert np.isfinite(residual)
+        np.testing.assert_allclose(q, shadow.constrain(q), atol=1e-5)
+        assert np.all(q >= shadow.safe_lower - 1e-5) and np.all(q <= shadow.safe_upper + 1e-5)
+
+
+# ----------------------------------------------------------------------------- bad couplings
+
+
+def test_a_declared_coupling_the_mjcf_lacks_is_named(tmp_path):
+    root = _copy(tmp_path)
+    _edit(root / "right_hand.xml", '<joint name="couple_FF" joint1="FFJ1" joint2="FFJ2" polycoef="0 1 0 0 0"/>', "")
+    with pytest.raises(AssetError, match=r"couplings.0.*no equality coupling FFJ1 to FFJ2"):
+        load_hand(root)
+
+
+def test_an_mjcf_coupling_hand_yaml_omits_is_never_dropped(tmp_path):
+    root = _copy(tmp_path)
+    _edit(root / "hand.yaml", "  - {joint: MFJ1, follows: MFJ2}\n", "")
+    with pytest.raises(AssetError, match=r"couples MFJ1 to MFJ2 .*add them to 'couplings'"):
+        load_hand(root)
+
+
+def test_a_coupling_ratio_disagreeing_with_the_mjcf_is_named(tmp_path):
+    root = _copy(tmp_path)
+    _edit(root / "hand.yaml", "{joint: RFJ1, follows: RFJ2}", "{joint: RFJ1, follows: RFJ2, ratio: 0.5}")
+    with pytest.raises(ConfigError, match=r"couplings.2.*ratio 0.5"):
+        load_hand(root)
+
+
+def test_unknown_joints_in_couplings_held_and_per_joint_are_named(tmp_path):
+    root = _copy(tmp_path)
+    _edit(root / "hand.yaml", "{name: WRJ1, value: 0.0}", "{name: WRJ9, value: 0.0}")
+    with pytest.raises(ConfigError, match=r"held_joints.1.*WRJ9"):
+        load_hand(root)
+    root = _copy(tmp_path / "b")
+    _edit(root / "hand.yaml", "    WRJ1: {kp: 20.0", "    XXJ1: {kp: 20.0")
+    with pytest.raises(ConfigError, match=r"actuator.per_joint.*XXJ1"):
+        load_hand(root)
