@@ -148,6 +148,9 @@ def validate_cmd(
     if not stored and (sample is not None or grasp_type is not None):
         raise ConfigError(f"{path}: --sample and --type select stored grasps of a synthesis job; a YAML grasp list is run whole")
     groups = load_stored_grasps(path, sample=sample, seed=seed, grasp_type=grasp_type) if stored else load_grasp_file(path)
+    for g in groups:  # every group's dof checked before any physics runs
+        load_hand(g.hand).check_joint_vectors(f"{path} (hand {g.hand}, object {g.object})", pregrasp_q=g.grasps.pregrasp_q,
+                                              grasp_q=g.grasps.grasp_q, squeeze_q=g.grasps.squeeze_q)
     backend = make_backend(engine, impl=impl)
     protocol = ValidationProtocol(hard=hard, early_stop=not full_protocol, settle_stop=not full_protocol)
     table = Table(title=f"six-direction test of {path.name} on {backend.name}" + (" (hard)" if hard else "")

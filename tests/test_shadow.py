@@ -197,3 +197,22 @@ def test_unknown_joints_in_couplings_held_and_per_joint_are_named(tmp_path):
     _edit(root / "hand.yaml", "    WRJ1: {kp: 20.0", "    XXJ1: {kp: 20.0")
     with pytest.raises(ConfigError, match=r"actuator.per_joint.*XXJ1"):
         load_hand(root)
+
+
+def test_a_grasp_file_with_another_hands_dof_gets_one_message(tmp_path, shadow):
+    import yaml
+    from typer.testing import CliRunner
+
+    from dexfactory.cli import app
+    from dexfactory.errors import DataError
+
+    with pytest.raises(DataError, match=r"x.yaml: grasp_q has 16 values per grasp, but hand 'shadow' has 24 joints"):
+        shadow.check_joint_vectors("x.yaml", grasp_q=np.zeros((3, 16)))
+    shadow.check_joint_vectors("x.yaml", grasp_q=np.zeros((3, 24)))
+    examples = yaml.safe_load((tree("scenes") / "grasps" / "examples.yaml").read_text())
+    entry = dict(examples["grasps"][0], hand="shadow")
+    path = tmp_path / "grasps.yaml"
+    path.write_text(yaml.safe_dump({"grasps": [entry]}))
+    r = CliRunner().invoke(app, ["validate", str(path), "--replicas", "0"])
+    assert isinstance(r.exception, DataError)   # main() prints it as one line and exits 2
+    assert "pregrasp_q has 16 values per grasp, but hand 'shadow' has 24 joints" in str(r.exception)

@@ -326,6 +326,26 @@ class Hand:
         x = self._check_last_dim(x, "x")
         return self.norm_lower + (x + 1.0) * 0.5 * (self.norm_upper - self.norm_lower)
 
+    def check_joint_vectors(self, where: str, **vectors) -> None:
+        """Raise one clear error if any joint-vector array does not hold this hand's dof per row.
+
+        Args:
+          where: the file (and entry) the vectors come from, for the message.
+          **vectors: name -> (..., dof) array (``grasp_q=...``).
+
+        Raises:
+          DataError: naming the array, the dof it has and the dof the hand expects.
+        """
+        for name, values in vectors.items():
+            a = np.asarray(values)
+            got = a.shape[-1] if a.ndim else 0
+            if got != self.dof:
+                raise DataError(
+                    f"{where}: {name} has {got} values per grasp, but hand {self.name!r} has {self.dof} joints "
+                    f"({', '.join(self.joint_names[:2])}, ..., {self.joint_names[-1]}); give one value per joint in "
+                    f"hand.yaml order, or name the hand the vectors were made for"
+                )
+
     def _check_last_dim(self, a: np.ndarray, what: str) -> np.ndarray:
         a = np.asarray(a, dtype=np.float64)
         if a.ndim == 0 or a.shape[-1] != self.dof:
