@@ -216,3 +216,24 @@ def test_a_grasp_file_with_another_hands_dof_gets_one_message(tmp_path, shadow):
     r = CliRunner().invoke(app, ["validate", str(path), "--replicas", "0"])
     assert isinstance(r.exception, DataError)   # main() prints it as one line and exits 2
     assert "pregrasp_q has 16 values per grasp, but hand 'shadow' has 24 joints" in str(r.exception)
+
+
+def test_stage_2_vectors_are_constrained_before_validation(shadow):
+    """Stage 2's pregrasp opening steps the held wrist too; the pipeline puts it back (and
+    re-couples J1) before the rows are validated and stored, as the equalities would in physics."""
+    import dataclasses
+
+    from dexfactory.synth.pipeline import _constrained
+    from dexfactory.synth.refine import RefineResult
+
+    n = 2
+    rng = np.random.default_rng(3)
+    fields = {f.name: np.zeros((n,)) for f in dataclasses.fields(RefineResult) if f.name not in ("physics_steps", "q1_pending")}
+    for name in ("grasp_q", "squeeze_q", "pregrasp_q"):
+        fields[name] = rng.uniform(shadow.lower, shadow.upper, (n, shadow.dof))
+    ref = RefineResult(**fields)
+    out = _constrained(shadow, ref)
+    for name in ("grasp_q", "squeeze_q", "pregrasp_q"):
+        np.testing.assert_array_equal(getattr(out, name), shadow.constrain(getattr(ref, name)))
+        assert np.all(getattr(out, name)[:, :2] == 0.0)
+    assert _constrained(load_hand("allegro"), ref) is ref
