@@ -237,3 +237,17 @@ def test_stage_2_vectors_are_constrained_before_validation(shadow):
         np.testing.assert_array_equal(getattr(out, name), shadow.constrain(getattr(ref, name)))
         assert np.all(getattr(out, name)[:, :2] == 0.0)
     assert _constrained(load_hand("allegro"), ref) is ref
+
+
+def test_scenes_show_renders_the_shadow_hand(tmp_path):
+    from PIL import Image
+    from typer.testing import CliRunner
+
+    from dexfactory.cli import app
+
+    png = tmp_path / "shadow.png"
+    r = CliRunner().invoke(app, ["scenes", "show", "shadow", "--out", str(png)])
+    assert r.exit_code == 0, r.output
+    assert "24 joints" in r.output and "LFJ5" in r.output
+    img = np.asarray(Image.open(png).convert("L"))
+    assert img.shape[1] > img.shape[0] > 100 and len(np.unique(img)) > 20
