@@ -25,7 +25,7 @@ def _types(spec: Optional[str]) -> list[int] | None:
 
 @app.command()
 def make(
-    hand: str = typer.Argument(..., help="hand name (allegro | leap)"),
+    hand: str = typer.Argument(..., help="hand name (allegro | leap | shadow) or a hand directory"),
     out: Optional[Path] = typer.Option(None, "--out", help="directory to write [the shipped scenes/templates/<hand>/]"),
     types: Optional[str] = typer.Option(None, "--types", help="Feix ids, comma-separated [every spec]"),
 ) -> None:
@@ -49,7 +49,7 @@ def make(
 
 @app.command()
 def check(
-    hand: str = typer.Argument(..., help="hand name (allegro | leap)"),
+    hand: str = typer.Argument(..., help="hand name (allegro | leap | shadow) or a hand directory"),
     types: Optional[str] = typer.Option(None, "--types", help="Feix ids, comma-separated [every spec]"),
     tol: float = typer.Option(1e-5, help="absolute tolerance on q, contact points and normals"),
 ) -> None:
