@@ -157,7 +157,10 @@ SPECS = [
 # stands 38 mm out from the thumb base on the palm's radial edge, so a large cylinder resting on
 # the palm's front edge swallows the hub (8 mm deep at r 45 mm, whatever the thumb's pose); the
 # large-diameter wrap is the wine bottle (r 39 mm) 2 cm further toward the fingers, where the
-# thumb wraps it with its hub, middle and distal links.
+# thumb wraps it with its hub, middle and distal links. The medium wrap's thumb aimed at a point
+# 13 mm from where it could reach, touching with its middle link only; in a type-only job no
+# refined grasp had a thumb contact left and every validated push slid the bottle out of the palm
+# (0 of 45). Posed to touch, it lies along the bottle with all four links.
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
@@ -172,6 +175,7 @@ HAND_SPECS = {
     },
     "shadow": {
         1: {"size": (0.039, 0.09), "pos": (0.02, 0.0, 0.039), "thumb_touch": True},
+        3: {"thumb_touch": True},
     },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
