@@ -148,6 +148,9 @@ def validate_cmd(
     if not stored and (sample is not None or grasp_type is not None):
         raise ConfigError(f"{path}: --sample and --type select stored grasps of a synthesis job; a YAML grasp list is run whole")
     groups = load_stored_grasps(path, sample=sample, seed=seed, grasp_type=grasp_type) if stored else load_grasp_file(path)
+    for g in groups:  # every group's dof checked before any physics runs
+        load_hand(g.hand).check_joint_vectors(f"{path} (hand {g.hand}, object {g.object})", pregrasp_q=g.grasps.pregrasp_q,
+                                              grasp_q=g.grasps.grasp_q, squeeze_q=g.grasps.squeeze_q)
     backend = make_backend(engine, impl=impl)
     protocol = ValidationProtocol(hard=hard, early_stop=not full_protocol, settle_stop=not full_protocol)
     table = Table(title=f"six-direction test of {path.name} on {backend.name}" + (" (hard)" if hard else "")
@@ -239,12 +242,14 @@ def _add_stage_apps() -> None:
     from dexfactory.mix.cli import register as register_mix
     from dexfactory.learn.cli import evaluate_cmd, finetune_cmd, train_cmd
     from dexfactory.real.cli import app as real_app
+    from dexfactory.scene.cli import app as hands_app
     from dexfactory.synth.cli import app as synth_app
     from dexfactory.synth.templates_cli import app as templates_app
     from dexfactory.tactile.cli import app as tactile_app
     from dexfactory.viz.cli import app as viz_app
 
     app.add_typer(synth_app, name="synth", help="Grasp synthesis")
+    app.add_typer(hands_app, name="hands", help="Check a hand against the conventions")
     app.add_typer(templates_app, name="templates", help="Grasp templates")
     app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
     app.add_typer(real_app, name="real", help="Real-robot collection")
