@@ -37,7 +37,7 @@ def run(hand_name: str, episodes: int, rate_hz: float = 20.0) -> dict:
     hand = load_hand(hand_name)
     r = Retargeter(hand)
     op = ScriptedOperator(noise_mm=1.0, skill=0.9, fatigue_per_episode=0.02, seed=0)
-    r.calibrate(op.open_keypoints())
+    r.calibrate(op.open_keypoints(), op.calibration_keypoints())
     r.step(op.open_keypoints())                       # compile outside the timing
     residuals, times = [], []
     for e in range(episodes):

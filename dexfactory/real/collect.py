@@ -122,13 +122,16 @@ def run_session(plan: SessionPlan, out_dir: str | Path, *, robot: str = "sim", o
     rigs: dict[str, SimRig] = {}
     results: list[EpisodeResult] = []
     skills = operator_skill or {}
+    calibrated_for = None
     for i, demo in enumerate(plan.demos):
         op = operators.get(demo.operator_id)
         if op is None:
             op = operators[demo.operator_id] = ScriptedOperator(
                 demo.operator_id, skill=skills.get(demo.operator_id, 0.9), noise_mm=noise_mm, squeeze=squeeze,
                 seed=seed + len(operators))
-        retargeter.calibrate(op.open_keypoints())      # per-operator hand-size calibration
+        if calibrated_for != demo.operator_id:        # per-operator calibration: open hand, fist, pinches
+            retargeter.calibrate(op.open_keypoints(), op.calibration_keypoints())
+            calibrated_for = demo.operator_id
         rig = rigs.get(demo.object_id)
         if rig is None:
             rig = rigs[demo.object_id] = SimRig(hand, get_object(demo.object_id), profile, reality, cameras=cameras)
@@ -182,7 +185,7 @@ def run_qualification(operator: ScriptedOperator, out_dir: str | Path, *, test: 
     picks = [objects[int(round(i))] for i in np.linspace(0, len(objects) - 1, cfg.n_objects)]   # spread over sizes
     g = grasp_type(cfg.grasp_type)
     retargeter = Retargeter(hand)
-    retargeter.calibrate(operator.open_keypoints())
+    retargeter.calibrate(operator.open_keypoints(), operator.calibration_keypoints())
     outcomes = []
     for k, obj in enumerate(picks):
         rig = SimRig(hand, obj, profile, reality_p, cameras=cameras)

@@ -8,6 +8,11 @@ moves its tip about 1 mm):
 subject to the safe joint limits, warm-started from the previous frame's solution. The target
 of each robot fingertip is the matching human fingertip mapped into the robot root frame by a
 similarity transform fitted once per operator (:func:`calibrate`, the "hand-size calibration").
+With calibration postures (a fist, thumb-to-finger pinches: :func:`Retargeter.calibrate`'s
+``poses``) each finger's motion maps through its own linear map fitted so that every calibration
+posture lands on the robot's own reachable pose for it (AnyTeleop / dex-retargeting calibrate the
+same way): scaling motion by finger length alone asks a hand of other proportions (the Allegro)
+for curls and pinch points it cannot reach.
 The solution is smoothed with an EMA (α = 0.7 on the new solution) and the residual — the mean
 mean fingertip error of the solved pose, mm — is reported every step as a quality signal.
 
@@ -19,7 +24,7 @@ reach the same residual and the 20 Hz budget would go to dispatch.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import jax
 import jax.numpy as jnp
@@ -63,15 +68,19 @@ class Calibration:
     tip_offsets: np.ndarray | None = None
     open_points: np.ndarray | None = None       # human open-hand tips (k, 3)
     finger_scale: np.ndarray | None = None      # (k,) robot / human finger length
+    finger_maps: np.ndarray | None = None       # (k, 3, 3) human tip motion -> robot tip motion (root frame)
 
     def apply(self, points: np.ndarray) -> np.ndarray:
         points = np.asarray(points)
         if self.open_points is None:
             return self.scale * points @ self.rotation.T + self.translation
-        # per-finger: the open hand maps onto the robot's open pose, motion scaled by finger length
-        moved = (points - self.open_points) * self.finger_scale[:, None]
-        return (self.scale * self.open_points @ self.rotation.T + self.translation + self.tip_offsets
-                + moved @ self.rotation.T)
+        # per-finger: the open hand maps onto the robot's open pose, motion through the finger's map
+        # (scaled by finger length until calibration postures fit one)
+        maps = self.finger_maps
+        if maps is None:
+            maps = self.finger_scale[:, None, None] * self.rotation[None]
+        moved = np.einsum("kij,kj->ki", maps, points - self.open_points)
+        return self.scale * self.open_points @ self.rotation.T + self.translation + self.tip_offsets + moved
 
 
 def umeyama(src: np.ndarray, dst: np.ndarray) -> Calibration:
@@ -120,8 +129,21 @@ class Retargeter:
         return np.asarray(self.kin.sites(jnp.asarray(q, jnp.float32), self._tips)), np.asarray(
             self.kin.bodies(jnp.asarray(q, jnp.float32), self._bases))
 
-    def calibrate(self, open_keypoints: np.ndarray) -> Calibration:
-        """Fit the human→robot transform from the operator's open hand against the robot's open pose."""
+    def calibrate(self, open_keypoints: np.ndarray,
+                  poses: dict[str, tuple[np.ndarray, tuple[str, ...]]] | None = None) -> Calibration:
+        """Fit the human→robot mapping for one operator.
+
+        Args:
+          open_keypoints: (25, 3) the operator's open hand; fits the similarity transform (hand
+            size, frame) and makes it land on the robot's open pose.
+          poses: optional calibration postures by name: (keypoints (25, 3), fingers pinching the
+            thumb in it), e.g. a fist and pinches (``ScriptedOperator.calibration_keypoints()``);
+            each finger's motion map is then fitted so each posture lands on the robot's own pose
+            for it (:meth:`robot_pose_for`).
+
+        Returns:
+          The :class:`Calibration`, also kept in ``self.calibration``.
+        """
         tips, bases = self.robot_points(self.q_open)
         src = np.concatenate([open_keypoints[self._human_tips], open_keypoints[self._human_bases]])
         dst = np.concatenate([tips, bases])
@@ -131,7 +153,64 @@ class Retargeter:
         finger_scale = (np.linalg.norm(tips - bases, axis=1)
                         / np.linalg.norm(human_tips - open_keypoints[self._human_bases], axis=1))
         self.calibration = Calibration(fit.scale, fit.rotation, fit.translation, offsets, human_tips, finger_scale)
+        if poses:
+            self.calibration = replace(self.calibration, finger_maps=self._fit_finger_maps(poses))
+        self.reset()
         return self.calibration
+
+    def robot_pose_for(self, keypoints: np.ndarray, pinch: tuple[str, ...] = (), rounds: int = 24) -> np.ndarray:
+        """The robot's own pose for a calibration posture (joint targets, (dof,)).
+
+        The reachable pose nearest the current mapping's targets, then each pinch closed: thumb
+        and finger targets moved to where both tips can meet, with the human's thumb–finger
+        vector (hand-size scaled).
+
+        Args:
+          keypoints: (25, 3) human keypoints of the posture.
+          pinch: robot finger names whose tips touch the thumb's in the posture.
+          rounds: solver calls (each ``config.iterations`` Gauss–Newton steps, warm-started).
+
+        Returns:
+          Joint angles inside the safe limits.
+        """
+        cal = self.calibration
+        human = np.asarray(keypoints)[self._human_tips]
+        target = self.targets(keypoints)
+        unknown = set(pinch) - set(self.fingers) | ({"thumb"} & set(pinch))
+        if unknown or (pinch and "thumb" not in self.fingers):
+            raise ConfigError(f"calibration pinch {pinch}: {self.hand.name} pinches its thumb with {self.fingers}")
+        th = self.fingers.index("thumb") if "thumb" in self.fingers else None
+        pinching = [self.fingers.index(f) for f in pinch]
+        vec = {f: cal.scale * cal.rotation @ (human[f] - human[th]) for f in pinching}
+        q = jnp.asarray(self.q_open, jnp.float32)
+        for r in range(rounds):
+            q, _ = self._solve(q, jnp.asarray(target * 1e3, jnp.float32))
+            if pinching and r >= rounds // 3:
+                tips, _ = self.robot_points(q)
+                meet = np.mean([tips[th]] + [tips[f] - vec[f] for f in pinching], axis=0)
+                target = target.copy()
+                target[th] = meet
+                for f in pinching:
+                    target[f] = meet + vec[f]
+        return np.asarray(q, float)
+
+    def _fit_finger_maps(self, poses: dict[str, tuple[np.ndarray, tuple[str, ...]]]) -> np.ndarray:
+        """Per finger, the 3×3 map of human tip motion (from the open hand) to robot tip motion that
+        best sends each calibration posture onto the robot's pose for it; ridge towards the
+        finger-length scaling for the directions no posture moves along."""
+        cal = self.calibration
+        tips_open, _ = self.robot_points(self.q_open)
+        human = np.stack([np.asarray(kp)[self._human_tips] - cal.open_points for kp, _ in poses.values()])
+        robot = np.stack([self.robot_points(self.robot_pose_for(kp, pinch))[0] - tips_open
+                          for kp, pinch in poses.values()])
+        ridge = 0.01 ** 2              # m²: a posture moving a tip 1 cm outweighs the prior
+        maps = []
+        for f in range(len(self.fingers)):
+            prior = cal.finger_scale[f] * cal.rotation
+            a = robot[:, f].T @ human[:, f] + ridge * prior
+            b = human[:, f].T @ human[:, f] + ridge * np.eye(3)
+            maps.append(a @ np.linalg.inv(b))
+        return np.asarray(maps)
 
     def targets(self, keypoints: np.ndarray) -> np.ndarray:
         """Robot fingertip targets (root frame, m) for one frame of human keypoints (25, 3).

@@ -137,6 +137,23 @@ GRASP_POSTURES: dict[str, HumanPose] = {
 _FAMILY = {"power": "medium_wrap", "intermediate": "lateral", "precision": "tripod"}
 
 
+@dataclass(frozen=True)
+class CalibrationPosture:
+    """A posture the operator shows at calibration; ``pinch``: fingers whose tips touch the thumb's."""
+
+    pose: HumanPose
+    pinch: tuple[str, ...] = ()
+
+
+# What the operator shows once per session besides the open hand (AnyTeleop-style calibration): a fist
+# and thumb-to-finger pinches; the retargeter maps each onto the robot's own pose for it.
+CALIBRATION_POSTURES: dict[str, CalibrationPosture] = {
+    "fist": CalibrationPosture(GRASP_POSTURES["medium_wrap"]),
+    "pinch_index": CalibrationPosture(GRASP_POSTURES["tip_pinch"], ("index",)),
+    "pinch_index_middle": CalibrationPosture(GRASP_POSTURES["tripod"], ("index", "middle")),
+}
+
+
 def grasp_posture(grasp) -> HumanPose:
     """Closed posture for a Feix id/name: its own entry, else the one of its power/intermediate/precision family."""
     from dexfactory.taxonomy import grasp_type  # noqa: PLC0415 - owned by the lead; imported when used
@@ -146,9 +163,11 @@ def grasp_posture(grasp) -> HumanPose:
     return GRASP_POSTURES.get(key, GRASP_POSTURES[_FAMILY[g.category]])
 
 
-def blend(a: HumanPose, b: HumanPose, s: float) -> HumanPose:
-    return HumanPose(a.flex + s * (b.flex - a.flex), a.abduct + s * (b.abduct - a.abduct),
-                     a.opposition + s * (b.opposition - a.opposition))
+def blend(a: HumanPose, b: HumanPose, s) -> HumanPose:
+    """``a`` moved towards ``b`` by ``s``: a scalar, or (5,) per finger (the opposition follows the thumb's)."""
+    s = np.broadcast_to(np.asarray(s, float), (5,))
+    return HumanPose(a.flex + s[:, None] * (b.flex - a.flex), a.abduct + s * (b.abduct - a.abduct),
+                     a.opposition + s[0] * (b.opposition - a.opposition))
 
 
 # ---------------------------------------------------------------- sources
@@ -329,15 +348,40 @@ class EpisodeScript:
 
     approach: float = 1.0
     pregrasp: float = 0.5
-    grasp: float = 1.0
+    grasp: float = 1.5
     hold: float = 1.0
     lift: float = 2.0
     lift_height: float = 0.10
     approach_distance: float = 0.08
+    # as people grasp: pre-shape while the thumb goes nearly to its place first, then the fingers
+    # close, fast to near contact and slowly the rest (fingers arriving first push the object off)
+    thumb_lead: float = 0.8               # thumb closure at the end of the pre-grasp
+    preshape: float = 0.35                # finger closure at the end of the pre-grasp
+    near_contact: float = 0.75            # finger closure where the slow final closing starts
+    final_fraction: float = 0.6           # share of the grasp phase spent on that final closing
 
     @property
     def duration(self) -> float:
         return self.approach + self.pregrasp + self.grasp + self.hold + self.lift
+
+    def closure_at(self, t: float) -> np.ndarray:
+        """(5,) closure (0 open … 1 the grasp posture) of thumb, index … little at time ``t``."""
+        phase = self.phase_at(t)
+        if phase == "approach":
+            return np.zeros(5)
+        if phase == "pregrasp":
+            x = _smooth((t - self.approach) / self.pregrasp)
+            return np.array([self.thumb_lead * x] + [self.preshape * x] * 4)
+        if phase == "grasp":
+            x = (t - self.approach - self.pregrasp) / self.grasp
+            thumb = self.thumb_lead + (1.0 - self.thumb_lead) * _smooth(x / (1.0 - self.final_fraction))
+            fast = 1.0 - self.final_fraction
+            if x < fast:
+                finger = self.preshape + (self.near_contact - self.preshape) * _smooth(x / fast)
+            else:
+                finger = self.near_contact + (1.0 - self.near_contact) * _smooth((x - fast) / self.final_fraction)
+            return np.array([thumb] + [finger] * 4)
+        return np.ones(5)
 
     def phase_at(self, t: float) -> str:
         edges = np.cumsum([self.approach, self.pregrasp, self.grasp, self.hold, self.lift])
@@ -380,6 +424,12 @@ class ScriptedOperator:
         """Keypoints of the flat open hand (for retargeting calibration)."""
         return self.model.keypoints(OPEN_POSE)
 
+    def calibration_keypoints(self) -> dict[str, tuple[np.ndarray, tuple[str, ...]]]:
+        """(keypoints, pinching fingers) of each calibration posture, closed as this operator closes
+        a grasp (``squeeze`` included): the mapping is fitted to the closures it will be asked for."""
+        return {k: (self.model.keypoints(HumanPose(c.pose.flex * self.squeeze, c.pose.abduct, c.pose.opposition)),
+                    c.pinch) for k, c in CALIBRATION_POSTURES.items()}
+
     def episode(self, grasp, grasp_wrist_pos: np.ndarray, rate_hz: float = VR_RATE_HZ,
                 wrist_quat=(0.0, 1.0, 0.0, 0.0)) -> tuple[list[HumanHandFrame], list[str]]:
         """Frames at ``rate_hz`` and their phase names for one demonstration of ``grasp``.
@@ -407,19 +457,15 @@ class ScriptedOperator:
         for k in range(n):
             t = k / rate_hz
             phase = s.phase_at(t)
+            pose_s = s.closure_at(t)
             if phase == "approach":
-                a = _smooth(t / s.approach)
-                wrist, pose_s = start + a * (target - start), 0.0
-            elif phase == "pregrasp":
-                wrist, pose_s = target, 0.25 * _smooth((t - s.approach) / s.pregrasp)
-            elif phase == "grasp":
-                wrist, pose_s = target, 0.25 + 0.75 * _smooth((t - s.approach - s.pregrasp) / s.grasp)
-            elif phase == "hold":
-                wrist, pose_s = target, 1.0
-            else:
+                wrist = start + _smooth(t / s.approach) * (target - start)
+            elif phase == "lift":
                 a = _smooth((t - s.approach - s.pregrasp - s.grasp - s.hold) / (0.6 * s.lift))
-                wrist, pose_s = target + np.array([0.0, 0.0, s.lift_height * a]), 1.0
-            kp = base_open if pose_s == 0.0 else self.model.keypoints(blend(OPEN_POSE, closed, pose_s))
+                wrist = target + np.array([0.0, 0.0, s.lift_height * a])
+            else:
+                wrist = target
+            kp = base_open if not pose_s.any() else self.model.keypoints(blend(OPEN_POSE, closed, pose_s))
             kp = kp + rng.normal(0, tremor_mm * 1e-3, kp.shape)
             if rng.random() < glitch_p:
                 kp = kp + rng.normal(0, 0.03, (1, 3))           # tracking glitch: the whole hand jumps

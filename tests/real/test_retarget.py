@@ -12,7 +12,7 @@ import pytest
 from dexfactory.errors import ConfigError
 from dexfactory.real.kinematics import JaxKinematics
 from dexfactory.real.retarget import RetargetConfig, Retargeter, umeyama
-from dexfactory.real.teleop import OPEN_POSE, GRASP_POSTURES, ScriptedOperator, blend
+from dexfactory.real.teleop import OPEN_POSE, GRASP_POSTURES, TIP_INDEX, ScriptedOperator, blend
 
 
 @pytest.mark.parametrize("hand_name", ["leap", "allegro"])
@@ -152,3 +152,44 @@ def test_solver_reaches_the_constrained_optimum_at_joint_limits(allegro):
     tips = jax.jit(jax.vmap(lambda qq: r.kin.sites(qq, r._tips)))(np.asarray(moves, np.float32))
     err = np.linalg.norm(np.asarray(tips) - target, axis=-1).mean(axis=1) * 1e3
     assert np.all(err[1:] > err[0] - 0.3), (np.argmin(err), err.min(), err[0])
+
+
+@pytest.fixture(scope="module")
+def allegro_calibrated(allegro):
+    r = Retargeter(allegro)
+    op = ScriptedOperator("cal", squeeze=1.2, noise_mm=1.0, skill=0.9, seed=3)
+    r.calibrate(op.open_keypoints(), op.calibration_keypoints())
+    return r, op
+
+
+def test_allegro_follows_the_operators_precision_grasps(allegro_calibrated):
+    """Calibrated with a fist and pinches, the Allegro follows the scripted operator's precision
+    grasps within the QA's 5 mm at every step; with the open-hand-only mapping (motion scaled by
+    finger length) the same closed pinches ask for tips out of its reach."""
+    r, op = allegro_calibrated
+    for grasp in ("tip_pinch", "tripod", "palmar_pinch"):
+        frames, _ = op.episode(grasp, np.zeros(3), rate_hz=20.0)
+        r.reset()
+        res = np.array([r.step(f.keypoints)[1] for f in frames])
+        assert res.max() < 5.0 and np.percentile(res, 95) < 4.0, (grasp, res.max(), np.percentile(res, 95))
+    try:
+        r.calibrate(op.open_keypoints())
+        for grasp in ("tip_pinch", "tripod"):
+            frames, _ = op.episode(grasp, np.zeros(3), rate_hz=20.0)
+            r.reset()
+            assert max(r.step(f.keypoints)[1] for f in frames) > 5.0, grasp          # what the calibration fixes
+    finally:
+        r.calibrate(op.open_keypoints(), op.calibration_keypoints())
+
+
+def test_calibration_keeps_the_open_hand_and_lands_pinches_on_the_robot(allegro_calibrated):
+    r, op = allegro_calibrated
+    np.testing.assert_allclose(r.targets(op.open_keypoints()), r.robot_points(r.q_open)[0], atol=1e-6)
+    pinch = op.calibration_keypoints()["pinch_index"]
+    q = r.robot_pose_for(*pinch)
+    tips, _ = r.robot_points(q)
+    th, ix = r.fingers.index("thumb"), r.fingers.index("index")
+    human_v = pinch[0][TIP_INDEX["index"]] - pinch[0][TIP_INDEX["thumb"]]
+    np.testing.assert_allclose(tips[ix] - tips[th], r.calibration.scale * r.calibration.rotation @ human_v, atol=2e-3)
+    assert np.all(q >= r.hand.safe_lower - 1e-5) and np.all(q <= r.hand.safe_upper + 1e-5)
+    assert np.linalg.norm(r.targets(pinch[0]) - tips, axis=1).mean() < 3e-3
