@@ -148,7 +148,8 @@ class CalibrationPosture:
 # What the operator shows once per session besides the open hand (AnyTeleop-style calibration): a fist
 # and thumb-to-finger pinches; the retargeter maps each onto the robot's own pose for it.
 CALIBRATION_POSTURES: dict[str, CalibrationPosture] = {
-    "fist": CalibrationPosture(GRASP_POSTURES["medium_wrap"]),
+    # the tightest curl any grasp posture asks for (the lateral pinch's fingers), thumb wrapped over them
+    "fist": CalibrationPosture(_posture([[0.5, 0.4, 0.3]] + [[1.0, 1.1, 0.6]] * 4, [0.1, 0.05, 0.0, -0.05, -0.1], 1.0)),
     "pinch_index": CalibrationPosture(GRASP_POSTURES["tip_pinch"], ("index",)),
     "pinch_index_middle": CalibrationPosture(GRASP_POSTURES["tripod"], ("index", "middle")),
 }
@@ -163,11 +164,9 @@ def grasp_posture(grasp) -> HumanPose:
     return GRASP_POSTURES.get(key, GRASP_POSTURES[_FAMILY[g.category]])
 
 
-def blend(a: HumanPose, b: HumanPose, s) -> HumanPose:
-    """``a`` moved towards ``b`` by ``s``: a scalar, or (5,) per finger (the opposition follows the thumb's)."""
-    s = np.broadcast_to(np.asarray(s, float), (5,))
-    return HumanPose(a.flex + s[:, None] * (b.flex - a.flex), a.abduct + s * (b.abduct - a.abduct),
-                     a.opposition + s[0] * (b.opposition - a.opposition))
+def blend(a: HumanPose, b: HumanPose, s: float) -> HumanPose:
+    return HumanPose(a.flex + s * (b.flex - a.flex), a.abduct + s * (b.abduct - a.abduct),
+                     a.opposition + s * (b.opposition - a.opposition))
 
 
 # ---------------------------------------------------------------- sources
@@ -348,40 +347,15 @@ class EpisodeScript:
 
     approach: float = 1.0
     pregrasp: float = 0.5
-    grasp: float = 1.5
+    grasp: float = 1.0
     hold: float = 1.0
     lift: float = 2.0
     lift_height: float = 0.10
     approach_distance: float = 0.08
-    # as people grasp: pre-shape while the thumb goes nearly to its place first, then the fingers
-    # close, fast to near contact and slowly the rest (fingers arriving first push the object off)
-    thumb_lead: float = 0.8               # thumb closure at the end of the pre-grasp
-    preshape: float = 0.35                # finger closure at the end of the pre-grasp
-    near_contact: float = 0.75            # finger closure where the slow final closing starts
-    final_fraction: float = 0.6           # share of the grasp phase spent on that final closing
 
     @property
     def duration(self) -> float:
         return self.approach + self.pregrasp + self.grasp + self.hold + self.lift
-
-    def closure_at(self, t: float) -> np.ndarray:
-        """(5,) closure (0 open … 1 the grasp posture) of thumb, index … little at time ``t``."""
-        phase = self.phase_at(t)
-        if phase == "approach":
-            return np.zeros(5)
-        if phase == "pregrasp":
-            x = _smooth((t - self.approach) / self.pregrasp)
-            return np.array([self.thumb_lead * x] + [self.preshape * x] * 4)
-        if phase == "grasp":
-            x = (t - self.approach - self.pregrasp) / self.grasp
-            thumb = self.thumb_lead + (1.0 - self.thumb_lead) * _smooth(x / (1.0 - self.final_fraction))
-            fast = 1.0 - self.final_fraction
-            if x < fast:
-                finger = self.preshape + (self.near_contact - self.preshape) * _smooth(x / fast)
-            else:
-                finger = self.near_contact + (1.0 - self.near_contact) * _smooth((x - fast) / self.final_fraction)
-            return np.array([thumb] + [finger] * 4)
-        return np.ones(5)
 
     def phase_at(self, t: float) -> str:
         edges = np.cumsum([self.approach, self.pregrasp, self.grasp, self.hold, self.lift])
@@ -457,15 +431,19 @@ class ScriptedOperator:
         for k in range(n):
             t = k / rate_hz
             phase = s.phase_at(t)
-            pose_s = s.closure_at(t)
             if phase == "approach":
-                wrist = start + _smooth(t / s.approach) * (target - start)
-            elif phase == "lift":
-                a = _smooth((t - s.approach - s.pregrasp - s.grasp - s.hold) / (0.6 * s.lift))
-                wrist = target + np.array([0.0, 0.0, s.lift_height * a])
+                a = _smooth(t / s.approach)
+                wrist, pose_s = start + a * (target - start), 0.0
+            elif phase == "pregrasp":
+                wrist, pose_s = target, 0.25 * _smooth((t - s.approach) / s.pregrasp)
+            elif phase == "grasp":
+                wrist, pose_s = target, 0.25 + 0.75 * _smooth((t - s.approach - s.pregrasp) / s.grasp)
+            elif phase == "hold":
+                wrist, pose_s = target, 1.0
             else:
-                wrist = target
-            kp = base_open if not pose_s.any() else self.model.keypoints(blend(OPEN_POSE, closed, pose_s))
+                a = _smooth((t - s.approach - s.pregrasp - s.grasp - s.hold) / (0.6 * s.lift))
+                wrist, pose_s = target + np.array([0.0, 0.0, s.lift_height * a]), 1.0
+            kp = base_open if pose_s == 0.0 else self.model.keypoints(blend(OPEN_POSE, closed, pose_s))
             kp = kp + rng.normal(0, tremor_mm * 1e-3, kp.shape)
             if rng.random() < glitch_p:
                 kp = kp + rng.normal(0, 0.03, (1, 3))           # tracking glitch: the whole hand jumps

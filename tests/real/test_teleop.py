@@ -96,25 +96,3 @@ def test_frame_vector_roundtrip():
     f = HumanHandFrame(1.0, np.arange(75.0).reshape(25, 3), np.ones(3), np.array([1.0, 0, 0, 0]))
     g = HumanHandFrame.from_vector(1.0, f.as_vector())
     np.testing.assert_allclose(g.keypoints, f.keypoints)
-
-
-def test_the_scripted_thumb_goes_first_and_the_fingers_close_slowly_at_the_end():
-    """Fingers that reach the object before the thumb push it away: the operator pre-shapes with the
-    thumb ahead, then closes the fingers, the last quarter of the closure slower than the rest."""
-    from dexfactory.real.teleop import EpisodeScript
-
-    s = EpisodeScript()
-    t = np.arange(0.0, s.duration, 0.01)
-    c = np.array([s.closure_at(x) for x in t])
-    assert np.all(c[:, 0] >= c[:, 1] - 1e-9) and np.allclose(c[:, 1:], c[:, 1:2])
-    grasp = (t >= s.approach) & (t < s.approach + s.pregrasp + s.grasp)
-    assert c[grasp, 0].max() == pytest.approx(1.0) and np.all(c[t < s.approach] == 0.0)
-    speed = np.gradient(c[:, 1], t)
-    fast, slow = speed[grasp & (c[:, 1] < s.near_contact)], speed[grasp & (c[:, 1] > s.near_contact)]
-    assert slow.mean() < 0.6 * fast.mean()
-    op = ScriptedOperator(noise_mm=0.0, skill=1.0)
-    frames, phases = op.episode("tip_pinch", np.array([0.0, 0.0, 0.2]))
-    first_grasp = phases.index("grasp")
-    tip = lambda k, f: frames[k].keypoints[TIP_INDEX[f]]
-    done = lambda f: np.linalg.norm(tip(first_grasp, f) - tip(0, f)) / np.linalg.norm(tip(-1, f) - tip(0, f))
-    assert done("thumb") > 0.7 > 0.5 > done("index")
