@@ -81,3 +81,20 @@ def test_qualification_run_on_the_stand_in(tmp_path):
     assert q.trials == 10 and 0 <= q.successes <= 10
     assert q.qualified == (q.successes / 10 > 0.85)
     assert len(list(tmp_path.glob("qual-op_q-*.h5"))) == 10
+
+
+def test_a_short_allegro_session_passes_qa(tmp_path):
+    """The stand-in's Allegro sessions failed QA on the retargeting residual every time (the
+    operator's closed grasps were out of the Allegro's reach); calibrated, they follow within 5 mm."""
+    import json
+
+    from dexfactory.real.collect import run_session
+    from dexfactory.real.sessions import Block, DemoSpec, SessionPlan
+
+    demos = [DemoSpec(f"ep-{i:05d}", 20, "Writing Tripod", "marker", "pen", "op_a", 0) for i in range(2)]
+    plan = SessionPlan("allegro-short", "allegro", [(20, "Writing Tripod")], [("marker", "pen")], 25.0,
+                       [Block("production", 0.0, 5.0, "op_a", len(demos))], demos)
+    res = run_session(plan, tmp_path, hardware="sim_allegro", cameras=False, seed=0)
+    report = json.loads((tmp_path / "qa_report.json").read_text())
+    assert res.recorded == 2 and res.accepted >= 1, report["summary"]
+    assert all(e["metrics"]["max_residual_mm"] < 5.0 for e in report["episodes"])
