@@ -65,7 +65,9 @@ def main() -> None:
     device = device_name()
     result = {"benchmark": "retarget", "device": device, "cpu_model": cpu_model(), "cpu_count": os.cpu_count(),
               "jax_backend": jax.default_backend(), "control_hz_required": 20.0,
-              "results": [run(h, args.episodes) for h in args.hand]}
+              "calibration": "open hand + fist + pinches (ScriptedOperator.calibration_keypoints)",
+              "results": [run(h, args.episodes) for h in args.hand],
+              "load_average_1min": os.getloadavg()[0]}          # a shared machine slows frames/s
     out = Path(args.out) / f"retarget-{device}.json"
     write_result(result, out)
     print(json.dumps(result, indent=1))
