@@ -119,7 +119,9 @@ class Retargeter:
         pairs = [(i, j) for i in range(len(self.fingers)) for j in range(i + 1, len(self.fingers))]
         self._pairs = np.asarray(pairs)
         self.calibration: Calibration | None = None
-        self.pinch_near, self.pinch_far = 0.03, 0.08
+        # pinch mode (DexPilot) only within a few cm: from 8 cm it pulled curled fingers towards the
+        # thumb in wraps and the lateral pinch, out of the Allegro's reach
+        self.pinch_near, self.pinch_far = 0.03, 0.05
         self._solve = jax.jit(self._build_solver())
         self.reset()
 

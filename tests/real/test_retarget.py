@@ -164,10 +164,10 @@ def allegro_calibrated(allegro):
 
 def test_allegro_follows_the_operators_precision_grasps(allegro_calibrated):
     """Calibrated with a fist and pinches, the Allegro follows the scripted operator's precision
-    grasps within the QA's 5 mm at every step; with the open-hand-only mapping (motion scaled by
-    finger length) the same closed pinches ask for tips out of its reach."""
+    grasps (and the lateral pinch) within the QA's 5 mm at every step; with the open-hand-only
+    mapping (motion scaled by finger length) the same closed pinches ask for tips out of its reach."""
     r, op = allegro_calibrated
-    for grasp in ("tip_pinch", "tripod", "palmar_pinch"):
+    for grasp in ("tip_pinch", "tripod", "palmar_pinch", "lateral"):
         frames, _ = op.episode(grasp, np.zeros(3), rate_hz=20.0)
         r.reset()
         res = np.array([r.step(f.keypoints)[1] for f in frames])
