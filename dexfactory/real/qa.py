@@ -160,7 +160,8 @@ def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> d
         reasons.append(f"only {max_stable_contacts} finger contacts in the stable grasp phase (< {need})")
     gap = int(round(thresholds.contact_gap_s / dt))
     held_s = _longest_run(_fill_gaps((n_contacts >= need) & stable, gap)) * dt
-    if held_s < thresholds.min_stable_grasp_s:
+    # dt is a median of float timestamps: 40 steps of it at 20 Hz read 1.9999999999999973 s
+    if held_s < thresholds.min_stable_grasp_s - 1e-6:
         reasons.append(f"grasp held {held_s:.2f} s with >= {need} contacts (< {thresholds.min_stable_grasp_s:g} s)")
     # ---- joint velocity spikes (raw 100 Hz stream where present)
     if raw_q is not None and raw_t is not None and len(raw_t) > 1:

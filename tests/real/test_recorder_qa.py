@@ -130,6 +130,9 @@ def good_episode(tmp_path, leap, name="ep-1", **faults):
         contacts[phase >= PHASES.index("hold")][:, :] = 1
         stable = np.flatnonzero(phase >= PHASES.index("hold"))
         contacts[stable[len(stable) // 2]:, 1:] = 0          # fingers lose the object half way
+    if "held_exactly_2s" in faults:
+        stable = np.flatnonzero(phase >= PHASES.index("hold"))
+        contacts[stable[40]:] = 0                               # 40 steps at 20 Hz: the 2 s rule exactly
     if "velocity_spike" in faults:
         raw_q[300, 5] += 0.2                                    # 0.2 rad in 10 ms = 20 rad/s
     if "encoder_noise" in faults:
@@ -213,3 +216,10 @@ def test_stratified_success(tmp_path, leap):
     assert report["by_operator_object"]["op_a/mug"]["n"] == 2
     assert report["summary"]["accepted"] == 2 and report["summary"]["rejected"] == 1
     assert json.loads((tmp_path / "qa_report.json").read_text())["summary"]["episodes"] == 3
+
+
+def test_a_grasp_held_exactly_the_minimum_passes(tmp_path, leap):
+    """40 steps at 20 Hz are 2 s; float timestamps must not turn that into 1.99999 s < 2 s."""
+    r = qa_episode(good_episode(tmp_path, leap, held_exactly_2s=True))
+    assert r["accepted"], r["reasons"]
+    assert r["metrics"]["grasp_held_s"] == pytest.approx(2.0)
