@@ -37,7 +37,7 @@ def run(hand_name: str, episodes: int, rate_hz: float = 20.0) -> dict:
     hand = load_hand(hand_name)
     r = Retargeter(hand)
     op = ScriptedOperator(noise_mm=1.0, skill=0.9, fatigue_per_episode=0.02, seed=0)
-    r.calibrate(op.open_keypoints())
+    r.calibrate(op.open_keypoints(), op.calibration_keypoints())
     r.step(op.open_keypoints())                       # compile outside the timing
     residuals, times = [], []
     for e in range(episodes):
@@ -65,7 +65,9 @@ def main() -> None:
     device = device_name()
     result = {"benchmark": "retarget", "device": device, "cpu_model": cpu_model(), "cpu_count": os.cpu_count(),
               "jax_backend": jax.default_backend(), "control_hz_required": 20.0,
-              "results": [run(h, args.episodes) for h in args.hand]}
+              "calibration": "open hand + fist + pinches (ScriptedOperator.calibration_keypoints)",
+              "results": [run(h, args.episodes) for h in args.hand],
+              "load_average_1min": os.getloadavg()[0]}          # a shared machine slows frames/s
     out = Path(args.out) / f"retarget-{device}.json"
     write_result(result, out)
     print(json.dumps(result, indent=1))

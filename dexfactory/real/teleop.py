@@ -137,6 +137,24 @@ GRASP_POSTURES: dict[str, HumanPose] = {
 _FAMILY = {"power": "medium_wrap", "intermediate": "lateral", "precision": "tripod"}
 
 
+@dataclass(frozen=True)
+class CalibrationPosture:
+    """A posture the operator shows at calibration; ``pinch``: fingers whose tips touch the thumb's."""
+
+    pose: HumanPose
+    pinch: tuple[str, ...] = ()
+
+
+# What the operator shows once per session besides the open hand (AnyTeleop-style calibration): a fist
+# and thumb-to-finger pinches; the retargeter maps each onto the robot's own pose for it.
+CALIBRATION_POSTURES: dict[str, CalibrationPosture] = {
+    # the tightest curl any grasp posture asks for (the lateral pinch's fingers), thumb wrapped over them
+    "fist": CalibrationPosture(_posture([[0.5, 0.4, 0.3]] + [[1.0, 1.1, 0.6]] * 4, [0.1, 0.05, 0.0, -0.05, -0.1], 1.0)),
+    "pinch_index": CalibrationPosture(GRASP_POSTURES["tip_pinch"], ("index",)),
+    "pinch_index_middle": CalibrationPosture(GRASP_POSTURES["tripod"], ("index", "middle")),
+}
+
+
 def grasp_posture(grasp) -> HumanPose:
     """Closed posture for a Feix id/name: its own entry, else the one of its power/intermediate/precision family."""
     from dexfactory.taxonomy import grasp_type  # noqa: PLC0415 - owned by the lead; imported when used
@@ -379,6 +397,12 @@ class ScriptedOperator:
     def open_keypoints(self) -> np.ndarray:
         """Keypoints of the flat open hand (for retargeting calibration)."""
         return self.model.keypoints(OPEN_POSE)
+
+    def calibration_keypoints(self) -> dict[str, tuple[np.ndarray, tuple[str, ...]]]:
+        """(keypoints, pinching fingers) of each calibration posture, closed as this operator closes
+        a grasp (``squeeze`` included): the mapping is fitted to the closures it will be asked for."""
+        return {k: (self.model.keypoints(HumanPose(c.pose.flex * self.squeeze, c.pose.abduct, c.pose.opposition)),
+                    c.pinch) for k, c in CALIBRATION_POSTURES.items()}
 
     def episode(self, grasp, grasp_wrist_pos: np.ndarray, rate_hz: float = VR_RATE_HZ,
                 wrist_quat=(0.0, 1.0, 0.0, 0.0)) -> tuple[list[HumanHandFrame], list[str]]:
