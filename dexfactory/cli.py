@@ -256,6 +256,7 @@ def _add_stage_apps() -> None:
 
     app.command("episodes")(episodes)
     app.command("check-episodes")(data_cli.check_episodes)
+    app.command("check")(data_cli.check)
     app.command("split")(data_cli.split)
     app.command("datasheet")(data_cli.datasheet)
     app.command("train")(train_cmd)

@@ -1,4 +1,4 @@
-"""Dataset commands: ``check-episodes``, ``split``, ``datasheet`` (command code; wired in ``dexfactory/cli.py``)."""
+"""Dataset commands: ``check``, ``check-episodes``, ``split``, ``datasheet`` (command code; wired in ``dexfactory/cli.py``)."""
 
 from __future__ import annotations
 
@@ -53,3 +53,31 @@ def datasheet(
     from dexfactory.data.datasheet import write_datasheet
 
     Console(soft_wrap=True).print(f"wrote {write_datasheet(directory, out)}")
+
+
+def check(
+    directory: Path = typer.Argument(..., help="a synthesis job directory (its manifest.json lists the shards)"),
+    duplicates: bool = typer.Option(True, "--duplicates/--no-duplicates", help="look for duplicate rows across the run"),
+) -> None:
+    """Verify a synthesis run: shard checksums, schema, row counts against the manifest, manifest
+    consistency and duplicate rows. Each problem is one line naming the shard or field and the fix;
+    exit status 2 if any is an error."""
+    from rich.table import Table
+
+    from dexfactory.data.integrity import check_run
+
+    console = Console(soft_wrap=True)
+    result = check_run(directory, duplicates=duplicates)
+    for p in result.problems:
+        style = "bold red" if p.severity == "error" else "yellow"
+        console.print(f"[{style}]{p.severity}:[/] {p.where}: {p.what}; {p.fix}", highlight=False)
+    if not result.ok:
+        console.print(f"{len(result.errors)} problem{'s' if len(result.errors) != 1 else ''} in {directory}",
+                      highlight=False)
+        raise typer.Exit(2)
+    table = Table(title=f"{directory}: ok")
+    for col in ("shards", "checksums verified", "rows", "validated", "duplicate rows", "warnings"):
+        table.add_column(col)
+    table.add_row(str(result.shards), f"{result.verified}/{result.shards}", str(result.rows), str(result.success),
+                  str(result.duplicates) if duplicates else "not checked", str(len(result.problems)))
+    console.print(table)

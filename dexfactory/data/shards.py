@@ -4,7 +4,7 @@ A synthesis job writes its grasps as ``grasps-NNNNN.h5`` files, one HDF5 dataset
 (arrays over the N rows of the shard; the randomised physics of each validation replica under
 the group ``params/``). Every shard is written to a temporary name and renamed when complete;
 ``manifest.json`` is written last (temporary name + rename) and lists the shards, their row
-counts, the counts per (grasp_type, object_category), the job config and its hash. A reader only
+counts and sha256 checksums (``dexfactory.data.integrity``; ``dexfactory check`` verifies them), the counts per (grasp_type, object_category), the job config and its hash. A reader only
 trusts shards the manifest lists, so a killed job never exposes a partial shard, and a restart
 with the same config resumes from the manifest (:class:`ShardStore`).
 """
@@ -14,13 +14,14 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from dexfactory.data.integrity import CHECKSUM, check_mergeable, file_sha256, verify_shard_checksum
 from dexfactory.data.record import COLUMNS, PARAMS_GROUP, REQUIRED, STRING, Grasps, check_record
 from dexfactory.errors import DataError
 
@@ -288,12 +289,14 @@ class ShardStore:
             write_shard(path, columns, params, attrs={"round": round, "chunk": chunk,
                                                       "config_hash": self.config_hash,
                                                       "code_version": self.code_version})
+            digest = file_sha256(path)  # of the finalised file: `dexfactory check` compares against it
         # A chunk with no surviving candidates is still recorded (file null) so a resume skips it.
         counts = _count_pairs(columns["grasp_type"], columns["object_category"], columns["success"]) if rows else []
         self.manifest["shards"].append({
             "file": path.name if path else None, "rows": rows, "success": int(np.sum(columns["success"])),
             "round": round, "chunk": chunk, "counts": counts,
             "stats": json.loads(json.dumps(dict(stats or {}), default=str)),
+            **({CHECKSUM: digest} if path else {}),
         })
         if state:
             self.manifest["state"].update(json.loads(json.dumps(dict(state), default=str)))
@@ -414,27 +417,54 @@ def _type_ids(grasp_type) -> set[int]:
     return ids
 
 
-def open_grasps(path: str | Path, *, grasp_type=None, category=None, success: bool | None = None,
-                columns: Iterable[str] | None = None) -> GraspTable:
-    """Read grasps from a job directory (shards listed in its manifest) or from one shard file.
+def open_grasps(path: str | Path | Sequence[str | Path], *, grasp_type=None, category=None,
+                success: bool | None = None, columns: Iterable[str] | None = None,
+                verify: bool = False) -> GraspTable:
+    """Read grasps from a job directory (shards listed in its manifest), several runs of one job
+    config, or one shard file.
 
     Args:
-      path: a job directory (its manifest lists the shards) or one ``grasps-*.h5`` file.
+      path: a job directory (its manifest lists the shards), one ``grasps-*.h5`` file, or a list
+        of job directories to read as one table (they must share hand and config hash).
       grasp_type: keep this Feix id or name (or list of them).
       category: keep this object category (or list).
       success: keep only successes (True) or failures (False).
       columns: keep only these columns (default: all).
+      verify: check each listed shard's sha256 against its manifest entry before reading it (one
+        extra read of the file; shards of manifests without checksums are read unchecked).
 
     Returns:
-      A :class:`GraspTable` of the matching rows.
+      A :class:`GraspTable` of the matching rows (with several directories, the first one's
+      manifest).
 
     Raises:
-      DataError: the path is neither, or a listed shard is missing or unreadable.
+      DataError: the path is neither, a listed shard is missing, unreadable or (``verify``) fails
+        its checksum, or the directories are runs of different hands or configs.
     """
+    if isinstance(path, (list, tuple)):
+        paths = [Path(p) for p in path]
+        if not paths:
+            raise DataError("open_grasps: no job directories given")
+        if len(paths) > 1:
+            manifests = [(str(p), load_manifest(p)) for p in paths]
+            hands = {str(p): set(map(str, open_grasps(p, columns=["hand"])["hand"])) for p in paths}
+            check_mergeable(manifests, hands)
+            parts = [open_grasps(p, grasp_type=grasp_type, category=category, success=success, columns=columns,
+                                 verify=verify) for p in paths]
+            parts = [t for t in parts if len(t)]
+            if not parts:
+                return GraspTable({}, {}, manifests[0][1])
+            cols = {k: np.concatenate([t.columns[k] for t in parts]) for k in parts[0].columns}
+            params = ({k: np.concatenate([t.params[k] for t in parts]) for k in parts[0].params}
+                      if all(set(t.params) == set(parts[0].params) for t in parts) else {})
+            return GraspTable(cols, params, manifests[0][1])
+        path = paths[0]
     path = Path(path)
+    checksums: dict[Path, str | None] = {}
     if path.is_dir():
         manifest = load_manifest(path)
         files = [path / s["file"] for s in manifest["shards"] if s["file"]]
+        checksums = {path / s["file"]: s.get(CHECKSUM) for s in manifest["shards"] if s["file"]}
         for f in files:
             if not f.exists():
                 raise DataError(f"{f}: listed in {path / MANIFEST} but missing; the dataset is incomplete")
@@ -446,6 +476,8 @@ def open_grasps(path: str | Path, *, grasp_type=None, category=None, success: bo
     parts_c: list[dict] = []
     parts_p: list[dict] = []
     for f in files:
+        if verify:
+            verify_shard_checksum(f, checksums.get(f))
         cols, params = read_shard(f)
         mask = np.ones(len(cols["grasp_type"]), dtype=bool)
         if grasp_type is not None:
