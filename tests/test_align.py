@@ -122,6 +122,17 @@ def test_fps_keeps_k_distinct_poses():
     assert len(set(A.farthest_point_indices(f, 4))) == 4
 
 
+def test_fps_never_keeps_coincident_poses_twice():
+    # Seeds that converge to one pose must not become two candidates (they would be stored as
+    # the same grasp twice), even with room for every row (k >= N).
+    rng = np.random.default_rng(1)
+    centres = rng.normal(size=(3, 10))
+    feats = np.concatenate([centres, centres, centres[:1] + 1e-6])
+    idx = A.farthest_point_indices(feats, 16)
+    assert len(idx) == 3 and sorted(set(idx % 3)) == [0, 1, 2]
+    assert len(A.farthest_point_indices(feats, 16, min_distance=0.0)) == 4  # exact copies only
+
+
 def test_rotation_helpers_round_trip():
     rng = np.random.default_rng(1)
     R = axis_angle(rng.normal(size=(20, 3)), rng.uniform(-3, 3, 20))

@@ -94,6 +94,15 @@ def test_tiny_job_writes_shards_manifest_and_report(job):
         assert rounds["1"]["grown_templates"] > 0
 
 
+def test_job_passes_its_integrity_check_with_no_duplicate_rows(job):
+    from dexfactory.data.integrity import check_run
+
+    result = check_run(job["out"])
+    assert result.rows == job["summary"].total_rows > 0
+    assert result.verified == result.shards > 0  # every shard's sha256 recorded and matching
+    assert result.duplicates == 0 and result.ok, [str(p) for p in result.problems]
+
+
 def test_stored_labels_agree_with_independent_revalidation(job):
     from dexfactory.scene.hands import load_hand
     from dexfactory.scene.objects import load_object_set
@@ -231,7 +240,8 @@ def test_growth_turns_validated_grasps_into_next_generation_templates():
         "grasp_type": np.full(n, 24), "object_id": np.array(["a", "a", "b", "c"]),
         "success": np.array([True, True, True, False]), "soft_success": np.array([0.5, 1.0, 1.0, 0.0]),
         "q1": np.zeros(n), "template_id": np.array([pid] * n),
-        "grasp_q": np.tile(np.asarray(parent.q), (n, 1)) + 0.01, "contact_body": bodies.astype(str),
+        "grasp_q": np.tile(np.asarray(parent.q), (n, 1)) + 0.002 * np.arange(1, n + 1)[:, None],
+        "contact_body": bodies.astype(str),
         "contact_pos": pos, "contact_normal": normal,
     }
     grown = grow(hand, [parent], rows, round_index=0, config=GrowthConfig(per_type=2, max_generation=2))
@@ -241,9 +251,16 @@ def test_growth_turns_validated_grasps_into_next_generation_templates():
     for g in grown:
         assert g.feix_id == 24 and g.generation == parent.generation + 1
         assert g.required_groups == parent.required_groups
-        np.testing.assert_allclose(g.q, np.asarray(parent.q) + 0.01)
         assert [c.body for c in g.contacts] == ["ff_distal", "th_distal"]
         check_template(g, hand, "grown")  # a valid template for the loader's checks
+    row = {"a": 1, "b": 2}  # a's best soft success is row 1, b's only success row 2
+    for g in grown:
+        np.testing.assert_allclose(g.q, rows["grasp_q"][row[g.source.rsplit(" ", 1)[-1]]])
+    # Two grasps with the same joints and contacts (a symmetric object's two placements) grow
+    # one template: a second copy would be aligned to the same candidates and stored twice.
+    same = dict(rows, grasp_q=np.tile(np.asarray(parent.q), (n, 1)) + 0.01)
+    twins = grow(hand, [parent], same, round_index=0, config=GrowthConfig(per_type=2, max_generation=2))
+    assert len(twins) == 1 and len({template_id(g) for g in twins}) == 1
     # A parent already at the last generation does not grow.
     capped = grow(hand, [parent], rows, round_index=0, config=GrowthConfig(per_type=2, max_generation=parent.generation))
     assert capped == []

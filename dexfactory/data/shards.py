@@ -419,7 +419,7 @@ def _type_ids(grasp_type) -> set[int]:
 
 def open_grasps(path: str | Path | Sequence[str | Path], *, grasp_type=None, category=None,
                 success: bool | None = None, columns: Iterable[str] | None = None,
-                verify: bool = False) -> GraspTable:
+                verify: bool = True) -> GraspTable:
     """Read grasps from a job directory (shards listed in its manifest), several runs of one job
     config, or one shard file.
 
@@ -430,8 +430,10 @@ def open_grasps(path: str | Path | Sequence[str | Path], *, grasp_type=None, cat
       category: keep this object category (or list).
       success: keep only successes (True) or failures (False).
       columns: keep only these columns (default: all).
-      verify: check each listed shard's sha256 against its manifest entry before reading it (one
-        extra read of the file; shards of manifests without checksums are read unchecked).
+      verify: check each listed shard's sha256 against its manifest entry before reading it: one
+        extra sequential read of the file, and a damaged shard is refused with its name instead of
+        being handed to HDF5 (which can hang or return garbage on corrupt metadata). Shards of
+        manifests without checksums, and a lone shard file, are read unchecked.
 
     Returns:
       A :class:`GraspTable` of the matching rows (with several directories, the first one's

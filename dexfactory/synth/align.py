@@ -266,15 +266,35 @@ class AlignResult:
         return np.einsum("nji,nkj->nki", R, self.surface_points - self.object_pos[:, None, :])
 
 
-def farthest_point_indices(features: np.ndarray, k: int, start: int = 0) -> np.ndarray:
-    """Greedy farthest-point sampling: indices of up to ``k`` mutually far rows of ``features``."""
+# Stage-1 seeds of one (template, object) often converge to one pose (a symmetric object, a
+# narrow basin): poses closer than this in pose_features units (~50 um at a 5 cm object, ~0.1 deg)
+# are one grasp, and keeping both would write the same grasp twice.
+MIN_POSE_SEPARATION = 1e-3
+
+
+def farthest_point_indices(features: np.ndarray, k: int, start: int = 0,
+                           min_distance: float = MIN_POSE_SEPARATION) -> np.ndarray:
+    """Greedy farthest-point sampling: indices of up to ``k`` mutually far rows of ``features``.
+
+    Args:
+      features: (N, D) points.
+      k: the most indices returned.
+      start: the first index chosen.
+      min_distance: stop once every remaining row is within this distance of a chosen one (so
+        coincident rows are never chosen twice, even when ``k >= N``).
+
+    Returns:
+      The chosen indices, in the order chosen.
+    """
     n = len(features)
-    if n <= k:
-        return np.arange(n)
+    if n == 0:
+        return np.zeros(0, dtype=int)
     chosen = [start]
     dist = np.linalg.norm(features - features[start], axis=1)
-    for _ in range(k - 1):
+    while len(chosen) < min(k, n):
         nxt = int(np.argmax(dist))
+        if dist[nxt] <= min_distance:
+            break
         chosen.append(nxt)
         dist = np.minimum(dist, np.linalg.norm(features - features[nxt], axis=1))
     return np.asarray(chosen)

@@ -163,9 +163,14 @@ class SynthConfig(_Strict):
         mjx = data.get("engine") == "mjx"
         if mjx:
             data = {**MJX_SIZING, **data}
-        gpu = mjx_align_sizing(int(data.get("n", cls.model_fields["n"].default))) if mjx else {}
-        data["align"] = {**QUICKSTART_ALIGN, **gpu, **set_fields(data.get("align"))}
-        return data
+        try:
+            n = int(data.get("n", cls.model_fields["n"].default))
+        except (TypeError, ValueError, OverflowError):  # field validation reports a bad n
+            n = cls.model_fields["n"].default
+        gpu = mjx_align_sizing(n) if mjx else {}
+        if data.get("align") is None or isinstance(data["align"], (dict, pydantic.BaseModel)):
+            data["align"] = {**QUICKSTART_ALIGN, **gpu, **set_fields(data.get("align"))}
+        return data  # anything else under align: field validation names it
 
     @pydantic.model_validator(mode="after")
     def _round_budget(self):

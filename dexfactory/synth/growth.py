@@ -3,7 +3,8 @@
 A grown template keeps its parent's grasp type and required contact groups, takes the refined
 joint angles and the *measured* contacts (hand-root-frame points on the hand colliders within
 2 mm of the object, normals from the hand into the object), and carries ``generation`` =
-parent + 1. Grasps whose template is already at ``max_generation`` do not grow further.
+parent + 1. Grasps whose template is already at ``max_generation`` do not grow further, and a
+template identical to one the round already has (same ``template_id``) is not grown again.
 
 Which grasps grow: per type, the successes on the (type, object) pairs that were hardest in
 that round (lowest success rate among the stored candidates) first, one per object before a
@@ -85,6 +86,7 @@ def grow(hand, templates: list, rows: dict, *, round_index: int, config) -> list
     gen = np.array([p.generation if p is not None else 1 << 30 for p in parents])
     chosen = select_for_growth(rows, config.per_type, gen, config.max_generation)
     grown = []
+    known = set(by_id)
     for k, i in enumerate(chosen):
         parent = parents[i]
         contacts = _contacts(rows["contact_body"][i], rows["contact_pos"][i], rows["contact_normal"][i])
@@ -92,12 +94,19 @@ def grow(hand, templates: list, rows: dict, *, round_index: int, config) -> list
         groups = hand.contact_groups()
         if not contacts or any(not (set(groups[g]) & touched) for g in parent.required_groups):
             continue
-        grown.append(Template(
+        child = Template(
             hand=parent.hand, feix_id=parent.feix_id, name=parent.name,
             generation=int(parent.generation) + 1,
             q=[float(x) for x in rows["grasp_q"][i]],
             contacts=contacts,
             required_groups=list(parent.required_groups),
             source=f"grown in round {round_index} from {template_id(parent)} on {rows['object_id'][i]}",
-        ))
+        )
+        # Two grasps that differ only by the object's symmetry (a box turned half a turn) grow
+        # the same template; stage 1 seeds by template id, so a second copy would be aligned to
+        # the very same candidates and store every grasp twice.
+        if template_id(child) in known:
+            continue
+        known.add(template_id(child))
+        grown.append(child)
     return grown

@@ -405,9 +405,14 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     t_start = time.perf_counter()
     enable_compile_cache()  # a second or resumed job loads stage 1's and the engines' compiles
     out = Path(out)
-    store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
-    notify = progress or (lambda event, **info: None)
+    # Inputs first (hand, objects, templates, preset): a bad one raises before --out is touched.
     ctx = load_context(config)
+    try:
+        store = ShardStore.open(out, config.hashed(), code_version=CODE_VERSION)
+    except BaseException:
+        ctx.host_pool.close()
+        raise
+    notify = progress or (lambda event, **info: None)
     with StopAfterChunk(notify) as interrupt:
         try:
             done = store.completed_chunks()

@@ -65,6 +65,13 @@ class Contact(pydantic.BaseModel):
     point: tuple[float, float, float]
     normal: tuple[float, float, float]
 
+    @pydantic.field_validator("point")
+    @classmethod
+    def _finite(cls, v):
+        if not np.all(np.isfinite(v)):  # a NaN point would pass every distance check below
+            raise ValueError("point must be three finite numbers (m)")
+        return v
+
     @pydantic.field_validator("normal")
     @classmethod
     def _unit(cls, v):
@@ -83,6 +90,18 @@ class ReferenceObject(pydantic.BaseModel):
     size: list[float]
     pos: tuple[float, float, float]
     quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+    @pydantic.model_validator(mode="after")
+    def _shape(self):
+        want = {"sphere": 1, "capsule": 2, "box": 3}.get(self.kind)
+        if want is None:
+            raise ValueError(f"kind {self.kind!r}: use sphere, capsule or box")
+        size = np.asarray(self.size, dtype=float)
+        if size.size != want or not np.all(np.isfinite(size)) or np.any(size <= 0):
+            raise ValueError(f"a {self.kind} takes 'size' with {want} positive numbers, got {self.size}")
+        if not (np.all(np.isfinite(self.pos)) and np.all(np.isfinite(self.quat)) and np.linalg.norm(self.quat) > 1e-6):
+            raise ValueError("'pos' must be finite and 'quat' a non-zero quaternion (w, x, y, z)")
+        return self
 
     def signed_distance(self, points: np.ndarray) -> np.ndarray:
         """Signed distance (> 0 outside) of hand-root-frame points (N, 3) to the primitive."""
@@ -248,6 +267,8 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
         raise ConfigError(f"{source}: field 'name' is {template.name!r} but Feix id {gt.id} is "
                           f"{gt.name!r}; fix the name or the id")
     q = np.asarray(template.q, dtype=np.float64)
+    if q.shape == (hand.dof,) and not np.all(np.isfinite(q)):  # NaN compares false with every limit
+        raise ConfigError(f"{source}: field 'q' holds non-finite values; give {hand.dof} joint angles (rad)")
     if q.shape != (hand.dof,):
         raise ConfigError(f"{source}: field 'q' has {q.size} values; hand {hand.name!r} has {hand.dof} "
                           f"joints ({', '.join(hand.joint_names)})")
