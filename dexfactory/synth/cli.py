@@ -30,13 +30,15 @@ def synth(
     config: Optional[Path] = typer.Option(None, "--config", help="job config YAML (flags override its fields)"),
     tactile: Optional[bool] = typer.Option(None, "--tactile/--no-tactile", help="render tactile maps [on]"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
+    log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines (also DEXFACTORY_LOG_JSON=1); "
+                                                            "off a terminal, plain lines every 30 s otherwise"),
 ) -> None:
     """Synthesise validated, taxonomy-labelled grasps into columnar HDF5 shards + a report."""
     from rich.console import Console
 
     console = Console(stderr=True, soft_wrap=True)  # paths in messages stay whole off a TTY
     try:
-        _run(out, config, quiet, console, hand=hand, objects=objects, types=types, n=n, engine=engine, impl=impl,
+        _run(out, config, quiet, console, log_json, hand=hand, objects=objects, types=types, n=n, engine=engine, impl=impl,
              randomization=randomization, replicas=replicas, seed=seed, max_rounds=max_rounds,
              candidates_per_round=candidates_per_round, tactile=tactile)
     except DexfactoryError as exc:
@@ -44,41 +46,42 @@ def synth(
         raise typer.Exit(2) from None
 
 
-def _run(out, config_path, quiet, console, **overrides) -> None:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
+def _run(out, config_path, quiet, console, log_json=False, **overrides) -> None:
+    from dexfactory.progress import JobProgress
     from dexfactory.synth.config import load_config
     from dexfactory.synth.pipeline import run_job
 
     cfg = load_config(config_path, **overrides)
-    if quiet:
-        summary = run_job(cfg, out)
+    # Rich bar on a terminal; off one (a batch job's log) a line every 30 s, or JSON lines.
+    with JobProgress("synth", cfg.n, unit="validated grasps", mode="none" if quiet else "auto", console=console,
+                     log_json=log_json) as bar:
+        bar.update(status="loading")
+
+        def progress(event, **info):
+            if event == "round_start":
+                bar.event(f"round {info['round']}: aligning {info['templates']} templates", round=info["round"])
+            elif event == "planned":
+                bar.event(f"round {info['round']}: {info['candidates']} candidates in {info['chunks']} chunks "
+                          f"(stage 1 {info['align_seconds']:.0f} s)", round=info["round"], chunks=info["chunks"])
+            elif event == "chunk":
+                bar.update(min(info["total_success"], cfg.n), status=f"round {info['round']} chunk {info['chunk'] + 1}/"
+                           f"{info['chunks']}: {info['success']}/{info['candidates']} passed",
+                           round=info["round"], chunk=info["chunk"] + 1, chunks=info["chunks"], rows=info["rows"])
+            elif event == "interrupt":
+                bar.event("stopping after this chunk (Ctrl-C again to stop now)")
+            elif event == "done":
+                bar.update(min(info["total_success"], cfg.n), status="report written")
+
+        summary = run_job(cfg, out, progress=progress)
+    if bar.mode == "json":  # every line machine-readable
+        bar.event("finished", total_success=summary.total_success, total_rows=summary.total_rows, out=str(out),
+                  seconds=round(summary.seconds, 1), complete=summary.complete, interrupted=summary.interrupted)
     else:
-        columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                   TextColumn("{task.fields[status]}"))
-        with Progress(*columns, console=console, transient=False) as bar:
-            task = bar.add_task("validated grasps", total=cfg.n, status="loading")
-
-            def progress(event, **info):
-                if event == "round_start":
-                    bar.update(task, status=f"round {info['round']}: aligning {info['templates']} templates")
-                elif event == "planned":
-                    bar.update(task, status=f"round {info['round']}: {info['candidates']} candidates in "
-                                            f"{info['chunks']} chunks (stage 1 {info['align_seconds']:.0f} s)")
-                elif event == "chunk":
-                    bar.update(task, completed=min(info["total_success"], cfg.n),
-                               status=f"round {info['round']} chunk {info['chunk'] + 1}/{info['chunks']}: "
-                                      f"{info['success']}/{info['candidates']} passed")
-                elif event == "interrupt":
-                    bar.update(task, status="stopping after this chunk (Ctrl-C again to stop now)")
-                elif event == "done":
-                    bar.update(task, completed=min(info["total_success"], cfg.n), status="report written")
-
-            summary = run_job(cfg, out, progress=progress)
-    console.print(f"{summary.total_success} validated grasps ({summary.total_rows} refined) in {out} "
-                  f"[{summary.seconds:.0f} s this run]; report: {Path(out) / 'report.md'}")
+        console.print(f"{summary.total_success} validated grasps ({summary.total_rows} refined) in {out} "
+                      f"[{summary.seconds:.0f} s this run]; report: {Path(out) / 'report.md'}")
     if summary.interrupted:
-        console.print("interrupted: run the same command again to resume")
+        if bar.mode != "json":
+            console.print("interrupted: run the same command again to resume")
         raise typer.Exit(130)
 
 

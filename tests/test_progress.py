@@ -1,0 +1,90 @@
+"""Batch-job logging: off a terminal, long commands print a progress line at a steady interval
+(plain, or JSON with --log-json / DEXFACTORY_LOG_JSON=1), captured here from a non-TTY stream."""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+
+from rich.console import Console
+
+from dexfactory.progress import JobProgress, resolve_mode
+
+
+def _console():
+    buf = io.StringIO()
+    return Console(file=buf, force_terminal=False, width=80, soft_wrap=True), buf
+
+
+def test_mode_is_rich_on_a_terminal_plain_off_it_and_json_on_request(monkeypatch):
+    monkeypatch.delenv("DEXFACTORY_LOG_JSON", raising=False)
+    off, _ = _console()
+    assert resolve_mode(console=off) == "plain"
+    assert resolve_mode(console=Console(file=io.StringIO(), force_terminal=True)) == "rich"
+    assert resolve_mode(console=off, log_json=True) == "json"
+    monkeypatch.setenv("DEXFACTORY_LOG_JSON", "1")
+    assert resolve_mode(console=off) == "json"
+    assert resolve_mode("none", console=off) == "none"
+
+
+def test_plain_lines_at_a_steady_interval_with_rate_and_eta():
+    console, buf = _console()
+    now = [0.0]
+    with JobProgress("synth", 100, unit="validated grasps", console=console, interval=0.05, clock=lambda: now[0]) as p:
+        now[0] = 20.0
+        p.update(40, status="round 0 chunk 3/9")
+        deadline = time.monotonic() + 5
+        while buf.getvalue().count("\n") < 2 and time.monotonic() < deadline:
+            time.sleep(0.02)  # the heartbeat prints with no update needed
+        assert "40/100 validated grasps (40%)" in p.line()
+        assert "120.0/min" in p.line() and "ETA 30s" in p.line() and "round 0 chunk 3/9" in p.line()
+        p.event("round 1: aligning 20 templates")
+    lines = buf.getvalue().splitlines()
+    assert sum(line.startswith("synth: 40/100") for line in lines) >= 2  # repeated while nothing changes
+    assert "synth: round 1: aligning 20 templates" in lines
+    assert lines[-1].endswith("| finished")
+    assert "\x1b[" not in buf.getvalue()  # no terminal control codes in a log file
+
+
+def test_json_lines_are_one_object_each(monkeypatch):
+    monkeypatch.setenv("DEXFACTORY_LOG_JSON", "1")
+    console, buf = _console()
+    now = [0.0]
+    with JobProgress("episodes", 10, console=console, interval=0, clock=lambda: now[0]) as p:
+        now[0] = 5.0
+        p.update(advance=2, status="ep-000002.h5 ok", round=0)
+        p.emit()
+        p.event("interrupted", written=2)
+    rows = [json.loads(line) for line in buf.getvalue().splitlines()]
+    assert rows[0]["stage"] == "episodes" and rows[0]["done"] == 2 and rows[0]["total"] == 10
+    assert rows[0]["rate"] == 0.4 and rows[0]["eta_s"] == 20.0 and rows[0]["round"] == 0
+    assert rows[1]["event"] == "interrupted" and rows[1]["written"] == 2
+    assert rows[-1]["final"] is True
+
+
+def test_synth_off_a_terminal_logs_its_progress(monkeypatch, tmp_path):
+    # The command's wiring, with the job replaced by one that reports like the real one.
+    import dexfactory.synth.pipeline as pipeline
+    from dexfactory.synth import cli
+
+    def fake_job(cfg, out, progress=None):
+        progress("round_start", round=0, templates=5)
+        progress("planned", round=0, candidates=30, chunks=3, align_seconds=12.0)
+        for c in range(3):
+            progress("chunk", round=0, chunk=c, chunks=3, rows=8, success=4, total_success=4 * (c + 1), target=cfg.n,
+                     candidates=10, seconds=1.0, refine_s=0.5, validate_s=0.4, tactile_s=0.1)
+        progress("done", total_success=12, total_rows=24)
+        return pipeline.JobSummary(out=out, total_rows=24, total_success=12, rounds=1, seconds=3.0, complete=True)
+
+    monkeypatch.setattr(pipeline, "run_job", fake_job)
+    console, buf = _console()
+    cli._run(tmp_path / "job", None, False, console, False, n=12)
+    text = buf.getvalue()
+    assert "synth: round 0: 30 candidates in 3 chunks" in text
+    assert "synth: 12/12 validated grasps (100%)" in text and "finished" in text
+    console, buf = _console()
+    cli._run(tmp_path / "job", None, False, console, True, n=12)
+    rows = [json.loads(line) for line in buf.getvalue().splitlines()]
+    assert rows[-1]["event"] == "finished" and rows[-1]["total_success"] == 12
+    assert any(r.get("final") and r["done"] == 12 for r in rows)
