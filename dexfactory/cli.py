@@ -127,6 +127,7 @@ def validate_cmd(
     grasp_type: str = typer.Option(None, "--type", help="stored grasps only: one grasp type (Feix id or name)"),
     seed: int = typer.Option(0),
     out: Path = typer.Option(None, help="write per-grasp results as JSON here"),
+    log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines on stderr (also DEXFACTORY_LOG_JSON=1)"),
 ) -> None:
     """Run the six-direction disturbance test on grasps and print per-grasp results.
 
@@ -156,8 +157,9 @@ def validate_cmd(
         table.add_column(col)
     rows, n_ok, n_agree, n_expected, i = [], 0, 0, 0, 0
     per_type: dict[int, list[int]] = {}  # Feix id -> [checked, stored pass, fresh pass, agree]
-    with Progress(console=console, transient=True) as progress:
-        task = progress.add_task("validating", total=sum(len(g) for g in groups))
+    from dexfactory.progress import JobProgress
+
+    with JobProgress("validate", sum(len(g) for g in groups), unit="grasps", log_json=log_json) as progress:
         for g in groups:
             hand = load_hand(g.hand)
             obj = get_object(g.object, set=g.object_set)
@@ -187,7 +189,7 @@ def validate_cmd(
                     "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": expected,
                     "grasp_type": gtype, "note": note,
                 })
-            progress.advance(task, len(g))
+            progress.update(advance=len(g), status=f"{g.hand} on {g.object}")
     console.print(table)
     if per_type:
         summary = Table(title="stored labels against this re-validation, per grasp type")

@@ -88,3 +88,43 @@ def test_synth_off_a_terminal_logs_its_progress(monkeypatch, tmp_path):
     rows = [json.loads(line) for line in buf.getvalue().splitlines()]
     assert rows[-1]["event"] == "finished" and rows[-1]["total_success"] == 12
     assert any(r.get("final") and r["done"] == 12 for r in rows)
+
+
+def test_validate_off_a_terminal_ends_with_a_json_progress_line(monkeypatch, tmp_path):
+    import yaml
+    from typer.testing import CliRunner
+
+    from dexfactory.cli import _add_stage_apps, app
+    from dexfactory.resources import tree
+
+    one = {"grasps": yaml.safe_load((tree("scenes") / "grasps" / "examples.yaml").read_text())["grasps"][:1]}
+    path = tmp_path / "one.yaml"
+    path.write_text(yaml.safe_dump(one))
+    _add_stage_apps()
+    res = CliRunner().invoke(app, ["validate", str(path), "--replicas", "0", "--log-json"])
+    assert res.exit_code == 0, res.output
+    rows = [json.loads(line) for line in res.output.splitlines() if line.startswith("{")]
+    assert rows and rows[-1]["stage"] == "validate" and rows[-1]["done"] == rows[-1]["total"] == 1 and rows[-1]["final"]
+
+
+def test_episodes_off_a_terminal_logs_each_episode_and_the_total(monkeypatch, tmp_path):
+    import dexfactory.episodes.job as job
+    from dexfactory.episodes import cli
+    from dexfactory.episodes.config import EpisodeConfig
+
+    def fake_run(source, out, n, cfg, workers=None, progress=None):
+        progress("start", {"total": n, "skipped": 1, "todo": 2})
+        progress("episode", {"file": "ep-000001.h5", "grasp": 3, "grasp_type": 11, "object_id": "tennis_ball",
+                             "success": True, "seconds": 2.0})
+        progress("failed", {"file": "ep-000002.h5", "error": "boom"})
+        return job.EpisodesSummary(out=out, n=n, written=1, skipped=1, failed=["ep-000002.h5: boom"], successes=2,
+                                   seconds=3.0)
+
+    monkeypatch.setattr(job, "run_episodes", fake_run)
+    console, buf = _console()
+    cli._run(tmp_path / "job", 3, tmp_path / "eps", EpisodeConfig(), 1, False, console)
+    text = buf.getvalue()
+    assert "episodes: 2 to roll out, 1 already in" in text
+    assert "episodes: episode ep-000001.h5: grasp 3 type 11 on tennis_ball: success" in text
+    assert "episodes: episode ep-000002.h5 failed: boom" in text
+    assert "episodes: 3/3 episodes (100%)" in text and "| finished" in text

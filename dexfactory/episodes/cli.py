@@ -21,6 +21,7 @@ def episodes(
     seed: int = typer.Option(None, help="episode seed (grasp order and randomisation draws) [0]"),
     workers: int = typer.Option(None, min=1, help="processes [every core]"),
     quiet: bool = typer.Option(False, help="no progress display"),
+    log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines (also DEXFACTORY_LOG_JSON=1)"),
 ) -> None:
     """Roll out validated grasps as full sim episodes (approach, pre-grasp, grasp, lift, hold, place)."""
     from dexfactory.episodes.config import EpisodeConfig
@@ -41,44 +42,38 @@ def episodes(
         except pydantic.ValidationError as exc:
             raise ConfigError(format_validation_error("dexfactory episodes flags", exc)) from None
     try:
-        _run(source, n, out, cfg, workers, quiet, console)
+        _run(source, n, out, cfg, workers, quiet, console, log_json)
     except KeyboardInterrupt:
         console.print(f"interrupted: every episode file in {out} is complete; run the same command again to resume")
         raise typer.Exit(130) from None
 
 
-def _run(source, n, out, cfg, workers, quiet, console) -> None:
+def _run(source, n, out, cfg, workers, quiet, console, log_json=False) -> None:
     from dexfactory.episodes.job import run_episodes
+    from dexfactory.progress import JobProgress
 
-    if quiet:
-        summary = run_episodes(source, out, n, cfg, workers=workers)
-    elif console.is_terminal:
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+    # Rich bar on a terminal; off one a line every 30 s plus one per episode, or JSON lines.
+    with JobProgress("episodes", n, unit="episodes", mode="none" if quiet else "auto", console=console,
+                     log_json=log_json) as bar:
+        bar.update(status="starting workers")
 
-        with Progress(TextColumn("episodes"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                      TextColumn("{task.fields[status]}"), console=console) as bar:
-            task = bar.add_task("episodes", total=n, status="starting workers")
-
-            def progress(event, info):
-                if event == "start":
-                    bar.update(task, completed=info["skipped"], status=f"{info['skipped']} already done")
-                elif event == "episode":
-                    bar.advance(task)
-                    bar.update(task, status=f"{info['file']} {'ok' if info['success'] else 'dropped'} ({info['seconds']:.0f} s)")
-                elif event == "failed":
-                    bar.advance(task)
-                    bar.update(task, status=f"{info['file']} failed: {info['error']}")
-
-            summary = run_episodes(source, out, n, cfg, workers=workers, progress=progress)
-    else:  # plain lines off a TTY (logs, CI)
         def progress(event, info):
             if event == "start":
-                console.print(f"episodes: {info['todo']} to roll out, {info['skipped']} already in {out}")
+                bar.update(info["skipped"], status=f"{info['skipped']} already done")
+                bar.event(f"{info['todo']} to roll out, {info['skipped']} already in {out}", todo=info["todo"],
+                          skipped=info["skipped"])
             elif event == "episode":
-                console.print(f"episode {info['file']}: grasp {info['grasp']} type {info['grasp_type']} on "
-                              f"{info['object_id']}: {'success' if info['success'] else 'failure'} ({info['seconds']:.1f} s)")
+                bar.update(advance=1, status=f"{info['file']} {'ok' if info['success'] else 'dropped'} "
+                                             f"({info['seconds']:.0f} s)")
+                if bar.mode != "rich":
+                    bar.event(f"episode {info['file']}: grasp {info['grasp']} type {info['grasp_type']} on "
+                              f"{info['object_id']}: {'success' if info['success'] else 'failure'} "
+                              f"({info['seconds']:.1f} s)", file=str(info["file"]), success=bool(info["success"]))
             elif event == "failed":
-                console.print(f"episode {info['file']} failed: {info['error']}")
+                bar.update(advance=1, status=f"{info['file']} failed: {info['error']}")
+                if bar.mode != "rich":
+                    bar.event(f"episode {info['file']} failed: {info['error']}", file=str(info["file"]),
+                              error=str(info["error"]))
 
         summary = run_episodes(source, out, n, cfg, workers=workers, progress=progress)
     console.print(f"{summary.written} episodes written, {summary.skipped} already there, {len(summary.failed)} failed "

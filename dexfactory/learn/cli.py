@@ -38,6 +38,7 @@ def train_cmd(
     seed: Optional[int] = typer.Option(None, help="seed of initialisation, batches and noise [recipe]"),
     type_blind: bool = typer.Option(False, "--type-blind", help="train the type-blind baseline (no type conditioning)"),
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
+    log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines (also DEXFACTORY_LOG_JSON=1)"),
 ) -> None:
     """Train the type-conditioned grasp generator on a synthesis job; the same command resumes a killed run."""
     from dexfactory.learn.config import load_learn_config
@@ -46,7 +47,7 @@ def train_cmd(
     cfg = load_learn_config(config, **_train_overrides(steps, batch_size, learning_rate, seed))
     if type_blind:
         cfg = cfg.model_copy(update={"model": cfg.model.model_copy(update={"type_conditioning": False})})
-    _print_summary(train(data, cfg, out, display="none" if quiet else "auto", console=console))
+    _print_summary(train(data, cfg, out, display="none" if quiet else ("json" if log_json else "auto"), console=console))
 
 
 def finetune_cmd(

@@ -210,8 +210,9 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
       init_from: a run directory whose parameters start this one (fine-tuning); its model
         section and hand are used, and (unless the config names them) its held-out objects
         stay out of training.
-      display: ``"rich"`` progress bar, ``"plain"`` log lines, ``"none"``, or ``"auto"``
-        (rich on a terminal, plain lines otherwise).
+      display: ``"rich"`` progress bar, ``"plain"`` log lines, ``"json"`` lines, ``"none"``, or
+        ``"auto"`` (``dexfactory.progress.resolve_mode``: JSON if ``DEXFACTORY_LOG_JSON=1``, rich
+        on a terminal, plain lines otherwise).
 
     Returns:
       A :class:`TrainSummary`; ``metrics`` holds the final losses and the parameter digest.
@@ -290,7 +291,9 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
     metrics_file = _open_metrics(out, start)
     tb = _tensorboard(out)
     params, opt_state = state["params"], state["opt_state"]
-    mode = display if display != "auto" else ("rich" if console.is_terminal else "plain")
+    from dexfactory.progress import resolve_mode
+
+    mode = resolve_mode(display, console=console)  # auto: rich on a terminal, plain off it, json on request
     bar = None
     if mode == "rich":
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
@@ -299,7 +302,7 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
                        TextColumn("{task.fields[status]}"), console=console)
         bar.start()
         task = bar.add_task("train", total=tcfg.steps, completed=start, status="compiling")
-    if mode != "none" and start:
+    if mode in ("rich", "plain") and start:
         console.print(f"resuming {out} from step {start}")
     window = []
     try:
@@ -321,6 +324,10 @@ def train(data: str | Path | GraspSet, config: LearnConfig, out: str | Path, *, 
                     bar.update(task, completed=done, status=status)
                 elif mode == "plain":
                     console.print(f"step {done}/{tcfg.steps}: {status}")
+                elif mode == "json":
+                    console.print(json.dumps({"stage": "train", "done": done, "total": tcfg.steps, **line,
+                                              "elapsed_s": round(time.perf_counter() - t0, 1)}),
+                                  highlight=False, markup=False, soft_wrap=True)
             if done % tcfg.checkpoint_every == 0 or done == tcfg.steps:
                 mngr.save(done, args=_save_args({"params": params, "opt_state": opt_state, "step": jnp.asarray(done, jnp.int32)}))
         mngr.wait_until_finished()
