@@ -103,13 +103,13 @@ class JobProgress:
             self._thread.start()
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, exc_type, *exc) -> None:
         self._stop.set()
         if self._thread is not None:
             self._thread.join()
         if self._bar is not None:
             self._bar.stop()
-        elif self.mode in ("plain", "json"):
+        elif self.mode in ("plain", "json") and exc_type is None:  # on an error, its message is the last line
             self.emit(final=True)
 
     def _heartbeat(self) -> None:

@@ -245,9 +245,19 @@ def test_every_job_command_refuses_broken_inputs_before_touching_out(tmp_path):
         "synth-hand": ["synth", "--hand", tmp_path / "no-such-hand", "--quiet"],
         "synth-types": ["synth", "--types", "99", "--quiet"],
     }
+    from example_job import write_example_job
+
+    job = write_example_job(tmp_path / "job")
+    cases |= {
+        "episodes-preset": ["episodes", "--from", job, "--n", "1", "--randomization", "no-such-preset"],
+        "episodes-source": ["episodes", "--from", tmp_path, "--n", "1"],
+        "train-data": ["train", "--data", tmp_path / "no-such-job", "--quiet"],
+    }
     for name, args in cases.items():
         out = tmp_path / name
         res = _cli(args + ["--out", out])
-        assert res.exit_code == 2, (name, res.output)
-        assert "error" in res.output and "Traceback" not in res.output, (name, res.output)
+        # Commands that catch it themselves exit 2; the others leave it to dexfactory.cli.main,
+        # which prints it and exits 2.
+        assert res.exit_code == 2 or isinstance(res.exception, DexfactoryError), (name, res.output, res.exception)
+        assert "Traceback" not in res.output, (name, res.output)
         assert not out.exists(), name

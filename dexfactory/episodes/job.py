@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from dexfactory.data.episodes import PARTIAL_SUFFIX, NormBounds, list_episodes, write_sidecar
+from dexfactory.data.integrity import CHECKSUM, verify_shard_checksum
 from dexfactory.data.shards import MANIFEST, load_manifest, open_grasps
 from dexfactory.episodes.config import EpisodeConfig
 from dexfactory.errors import DataError, DexfactoryError
@@ -69,6 +70,7 @@ def load_grasp_source(run: str | Path) -> GraspSource:
     for shard in manifest["shards"]:
         if not shard["file"]:
             continue
+        verify_shard_checksum(run / shard["file"], shard.get(CHECKSUM))  # read shard by shard: check each
         table = open_grasps(run / shard["file"])
         ok = np.flatnonzero(table["success"].astype(bool))
         parts.append({k: table[k][ok] for k in table.columns})
@@ -260,6 +262,11 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
     config = config or EpisodeConfig()
     out = Path(out)
     src = load_grasp_source(run)
+    # Every input before --out is touched: the hand, and the preset the workers draw from.
+    from dexfactory.randomize import load_preset
+
+    hand = load_hand(src.hand)
+    load_preset(config.randomization)
     out.mkdir(parents=True, exist_ok=True)
     job = _read_job(out)
     run_text = str(Path(run).resolve())
@@ -269,7 +276,7 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
                         "Use another --out, or the same source and config to resume")
     job = job or {"format": JOB_FORMAT, "source": run_text, "config_hash": config.digest(),
                   "config": config.model_dump(mode="json"), "hand": src.hand, "episodes": {}}
-    write_sidecar(out, NormBounds.from_hand(load_hand(src.hand)))  # before the workers: they only compare
+    write_sidecar(out, NormBounds.from_hand(hand))  # before the workers: they only compare
     for stale in out.glob("*.h5" + PARTIAL_SUFFIX):  # a killed run's unfinished episodes start over
         stale.unlink()
     done = {p.name for p in list_episodes(out)}
