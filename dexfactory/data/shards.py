@@ -4,7 +4,8 @@ A synthesis job writes its grasps as ``grasps-NNNNN.h5`` files, one HDF5 dataset
 (arrays over the N rows of the shard; the randomised physics of each validation replica under
 the group ``params/``). Every shard is written to a temporary name and renamed when complete;
 ``manifest.json`` is written last (temporary name + rename) and lists the shards, their row
-counts and sha256 checksums (``dexfactory.data.integrity``; ``dexfactory check`` verifies them), the counts per (grasp_type, object_category), the job config and its hash. A reader only
+counts and sha256 checksums (``dexfactory.data.integrity``; ``dexfactory check`` verifies them),
+the counts per (grasp_type, object_category), the job config and its hash. A reader only
 trusts shards the manifest lists, so a killed job never exposes a partial shard, and a restart
 with the same config resumes from the manifest (:class:`ShardStore`).
 """
