@@ -202,6 +202,29 @@ def test_damaged_shard_is_a_data_error(tmp_path, shard_job, data):
         open_grasps(job)
 
 
+@given(data=st.data())
+@SETTINGS
+def test_damaged_manifest_is_reported_not_raised_from_inside(tmp_path, shard_job, data):
+    # `dexfactory check` walks whatever the manifest holds; readers refuse it with a DataError.
+    import json
+    import shutil
+
+    from dexfactory.data import open_grasps
+    from dexfactory.data.integrity import check_run
+
+    job = tmp_path / f"job{next(_names)}"
+    shutil.copytree(shard_job, job)
+    manifest = json.loads((job / "manifest.json").read_text())
+    text = data.draw(mutated(manifest))
+    try:
+        doc = yaml.safe_load(text)  # the mutation as JSON, when it still parses
+        (job / "manifest.json").write_text(json.dumps(doc, default=str))
+    except (yaml.YAMLError, ValueError, TypeError):
+        (job / "manifest.json").write_text(text)
+    _loads_or_user_error(check_run, job)
+    _loads_or_user_error(open_grasps, job)
+
+
 @given(text=st.one_of(st.text(max_size=200), st.sampled_from(["v 0 0 0\nv 1 0 0\nf 1 2 3\n", "v 0 0 0\n", "solid x\n",
                                                              "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n"])),
        suffix=st.sampled_from([".obj", ".stl", ".ply", ".off"]))

@@ -183,7 +183,9 @@ def _check_schema(result: RunCheck, name: str, cols: dict, dims: dict) -> None:
 
 
 def check_run(path: str | Path, *, duplicates: bool = True) -> RunCheck:
-    """Verify a synthesis job directory: checksums, schema, row counts, manifest, duplicate rows.
+    """Verify a synthesis job directory: shard checksums, the declared grasp-record schema, row
+    counts against the manifest, the manifest's own totals and hash, duplicate rows. A manifest
+    too damaged to walk is reported as one problem, not an exception from inside.
 
     Args:
       path: the job directory (its ``manifest.json`` lists the shards).
@@ -195,6 +197,17 @@ def check_run(path: str | Path, *, duplicates: bool = True) -> RunCheck:
     Raises:
       DataError: there is no readable manifest at all (nothing else can be checked).
     """
+    try:
+        return _check_run(path, duplicates=duplicates)
+    except (KeyError, TypeError, AttributeError, ValueError) as exc:
+        result = RunCheck(path=Path(path))
+        result.add(f"{Path(path) / 'manifest.json'}", f"malformed ({type(exc).__name__}: {exc})",
+                   "the manifest was edited or damaged; restore it, or rerun the job into a new --out")
+        return result
+
+
+def _check_run(path: str | Path, *, duplicates: bool = True) -> RunCheck:
+    """:func:`check_run`'s checks: checksums, schema, row counts, manifest, duplicate rows."""
     from dexfactory.data.shards import MANIFEST, _count_pairs, _merge_counts, config_hash, load_manifest, read_shard
 
     path = Path(path)
@@ -216,6 +229,9 @@ def check_run(path: str | Path, *, duplicates: bool = True) -> RunCheck:
     dims: dict = {}
     for k, entry in enumerate(shards):
         where = f"{mpath}: shards[{k}]"
+        if not isinstance(entry, dict):
+            result.add(where, f"not a shard entry ({entry!r})", "restore the manifest, or rerun the job into a new --out")
+            continue
         chunk = (entry.get("round"), entry.get("chunk"))
         if chunk in seen_chunks:
             result.add(where, f"round {chunk[0]} chunk {chunk[1]} is listed twice (also shards[{seen_chunks[chunk]}])",
@@ -269,6 +285,7 @@ def check_run(path: str | Path, *, duplicates: bool = True) -> RunCheck:
                    f"dexfactory recorded shard checksums, code_version {manifest.get('code_version') or 'unknown'})",
                    "byte-level corruption of those shards cannot be detected; rerun the job to get checksums",
                    severity="warning")
+    shards = [s for s in shards if isinstance(s, dict)]
     for field_, value in (("total_rows", sum(s.get("rows", 0) for s in shards)),
                           ("total_success", sum(s.get("success", 0) for s in shards))):
         if manifest.get(field_) != value:

@@ -347,9 +347,41 @@ def load_manifest(path: str | Path) -> dict:
         raise DataError(f"{manifest_path}: no manifest; point at a directory written by `dexfactory synth`") from exc
     except json.JSONDecodeError as exc:
         raise DataError(f"{manifest_path}: manifest is not valid JSON ({exc}); rerun the job to rewrite it") from exc
-    if manifest.get("format") != FORMAT:
-        raise DataError(f"{manifest_path}: not a dexfactory grasp manifest (format {manifest.get('format')!r})")
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+        found = manifest.get("format") if isinstance(manifest, dict) else type(manifest).__name__
+        raise DataError(f"{manifest_path}: not a dexfactory grasp manifest (format {found!r})")
+    _check_manifest_shape(manifest, manifest_path)
     return manifest
+
+
+# What every reader takes from a manifest's shard entry: field -> accepted types.
+_SHARD_FIELDS = {"file": (str, type(None)), "rows": (int,), "success": (int,), "round": (int,), "chunk": (int,)}
+
+
+def _check_manifest_shape(manifest: dict, where: Path) -> None:
+    """Raise a DataError naming the field if a manifest lacks the structure readers index."""
+    fix = "the manifest was edited or damaged; restore it, or rerun the job into a new --out"
+    shards = manifest.get("shards")
+    if not isinstance(shards, list):
+        raise DataError(f"{where}: field 'shards' is {type(shards).__name__}, not a list; {fix}")
+    for k, entry in enumerate(shards):
+        if not isinstance(entry, dict):
+            raise DataError(f"{where}: field 'shards[{k}]' is {type(entry).__name__}, not a shard entry; {fix}")
+        for name, types in _SHARD_FIELDS.items():
+            value = entry.get(name)
+            if name not in entry or not isinstance(value, types) or isinstance(value, bool):
+                raise DataError(f"{where}: field 'shards[{k}].{name}' is {value!r}; {fix}")
+        for name, types in (("stats", dict), ("counts", list)):
+            if name in entry and not isinstance(entry[name], types):
+                raise DataError(f"{where}: field 'shards[{k}].{name}' is {entry[name]!r}; {fix}")
+        if not isinstance(entry.get(CHECKSUM, ""), str):
+            raise DataError(f"{where}: field 'shards[{k}].{CHECKSUM}' is {entry[CHECKSUM]!r}, not a hex digest; {fix}")
+        if isinstance(entry["file"], str) and ("/" in entry["file"] or entry["file"] in ("", ".", "..")):
+            raise DataError(f"{where}: field 'shards[{k}].file' is {entry['file']!r}, not a shard file name; {fix}")
+    for name, types in (("config", (dict,)), ("state", (dict,)), ("counts", (list,)),
+                        ("total_rows", (int,)), ("total_success", (int,))):
+        if name in manifest and not isinstance(manifest[name], types):
+            raise DataError(f"{where}: field '{name}' is {manifest[name]!r}; {fix}")
 
 
 # ---------------------------------------------------------------------------------------------
