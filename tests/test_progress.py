@@ -68,7 +68,7 @@ def test_synth_off_a_terminal_logs_its_progress(monkeypatch, tmp_path):
     import dexfactory.synth.pipeline as pipeline
     from dexfactory.synth import cli
 
-    def fake_job(cfg, out, progress=None):
+    def fake_job(cfg, out, progress=None, executor=None):
         progress("round_start", round=0, templates=5)
         progress("planned", round=0, candidates=30, chunks=3, align_seconds=12.0)
         for c in range(3):
