@@ -6,7 +6,6 @@ import math
 import pickle
 import shutil
 import sys
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -15,6 +14,7 @@ import pytest
 from dexfactory.errors import AssetError, ConfigError, DataError, UnknownNameError
 from dexfactory.resources import tree
 from dexfactory.scene.hands import Hand, list_hands, load_hand
+from hand_copies import copy_hand, edit
 
 HANDS = ("allegro", "leap")
 NON_THUMB = ("index", "middle", "ring")
@@ -99,8 +99,8 @@ def test_actuators_follow_joint_order_with_configured_gains(hand):
 
 
 def test_actuator_gain_comes_from_hand_yaml(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
-    _edit(root / "hand.yaml", "actuator: {kp: 5.0", "actuator: {kp: 2.5")
+    root = copy_hand(tmp_path, "allegro")
+    edit(root / "hand.yaml", "actuator: {kp: 5.0", "actuator: {kp: 2.5")
     model = load_hand(root).model()
     np.testing.assert_allclose(model.actuator_gainprm[:, 0], 2.5)
 
@@ -259,93 +259,81 @@ def test_position_control_reaches_target_in_one_second(hand):
 # ----------------------------------------------------------------------------- bad input
 
 
-def _copy_hand(tmp_path: Path, name: str) -> Path:
-    dst = tmp_path / name
-    shutil.copytree(tree("scenes") / "hands" / name, dst)
-    return dst
-
-
-def _edit(path: Path, old: str, new: str) -> None:
-    text = path.read_text()
-    assert old in text, f"test setup: {old!r} not in {path}"
-    path.write_text(text.replace(old, new, 1))
-
-
 def test_loads_from_a_directory_or_yaml_path(tmp_path):
-    root = _copy_hand(tmp_path, "leap")
+    root = copy_hand(tmp_path, "leap")
     assert load_hand(root).dof == 16
     assert load_hand(root / "hand.yaml").root == root.resolve()
 
 
 def test_bad_yaml_syntax(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
+    root = copy_hand(tmp_path, "allegro")
     (root / "hand.yaml").write_text("name: allegro\njoints: [ {name: x\n")
     with pytest.raises(ConfigError, match="hand.yaml.*not valid YAML"):
         load_hand(root)
 
 
 def test_missing_field(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
-    _edit(root / "hand.yaml", "actuator: {kp: 5.0, kv: 0.0, forcerange: 3.0}", "")
+    root = copy_hand(tmp_path, "allegro")
+    edit(root / "hand.yaml", "actuator: {kp: 5.0, kv: 0.0, forcerange: 3.0}", "")
     with pytest.raises(ConfigError, match=r"hand.yaml: field 'actuator'"):
         load_hand(root)
 
 
 def test_limit_with_lower_above_upper(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
-    _edit(root / "hand.yaml", "{name: ffj1, lower: -0.196, upper: 1.61}", "{name: ffj1, lower: 1.7, upper: 1.61}")
+    root = copy_hand(tmp_path, "allegro")
+    edit(root / "hand.yaml", "{name: ffj1, lower: -0.196, upper: 1.61}", "{name: ffj1, lower: 1.7, upper: 1.61}")
     with pytest.raises(ConfigError, match=r"hand.yaml: field 'joints.1'.*lower"):
         load_hand(root)
 
 
 def test_limit_disagreeing_with_mjcf(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
-    _edit(root / "hand.yaml", "{name: ffj1, lower: -0.196, upper: 1.61}", "{name: ffj1, lower: -0.196, upper: 1.5}")
+    root = copy_hand(tmp_path, "allegro")
+    edit(root / "hand.yaml", "{name: ffj1, lower: -0.196, upper: 1.61}", "{name: ffj1, lower: -0.196, upper: 1.5}")
     with pytest.raises(ConfigError, match=r"hand.yaml: field 'joints.1' \(ffj1\).*disagree"):
         load_hand(root)
 
 
 def test_contact_body_not_in_mjcf(tmp_path):
-    root = _copy_hand(tmp_path, "leap")
-    _edit(root / "hand.yaml", "contact_bodies: [if_bs, if_px, if_md, if_ds]", "contact_bodies: [if_bs, if_px, if_md, nope]")
+    root = copy_hand(tmp_path, "leap")
+    edit(root / "hand.yaml", "contact_bodies: [if_bs, if_px, if_md, if_ds]", "contact_bodies: [if_bs, if_px, if_md, nope]")
     with pytest.raises(AssetError, match=r"hand.yaml: field 'fingers.index.contact_bodies'.*'nope'"):
         load_hand(root)
 
 
 def test_tip_site_not_in_mjcf(tmp_path):
-    root = _copy_hand(tmp_path, "leap")
-    _edit(root / "hand.yaml", "tip_site: ring_tip", "tip_site: ring_pad")
+    root = copy_hand(tmp_path, "leap")
+    edit(root / "hand.yaml", "tip_site: ring_tip", "tip_site: ring_pad")
     with pytest.raises(AssetError, match=r"fingers.ring.tip_site"):
         load_hand(root)
 
 
 def test_joint_missing_from_mjcf_or_yaml(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
-    _edit(root / "hand.yaml", "{name: thj3,", "{name: thj9,")
-    _edit(root / "hand.yaml", "joints: [thj0, thj1, thj2, thj3]", "joints: [thj0, thj1, thj2, thj9]")
+    root = copy_hand(tmp_path, "allegro")
+    edit(root / "hand.yaml", "{name: thj3,", "{name: thj9,")
+    edit(root / "hand.yaml", "joints: [thj0, thj1, thj2, thj3]", "joints: [thj0, thj1, thj2, thj9]")
     with pytest.raises(AssetError, match=r"\['thj9'\] are not joints of the MJCF"):
         load_hand(root)
-    root = _copy_hand(tmp_path / "b", "allegro")
-    _edit(root / "hand.yaml", "  - {name: thj3, lower: -0.162, upper: 1.719}\n", "")
-    _edit(root / "hand.yaml", "joints: [thj0, thj1, thj2, thj3]", "joints: [thj0, thj1, thj2]")
-    _edit(root / "hand.yaml", "-0.189, -0.162]", "-0.189]")
-    _edit(root / "hand.yaml", "1.644, 1.719]", "1.644]")
+    root = copy_hand(tmp_path / "b", "allegro")
+    edit(root / "hand.yaml", "  - {name: thj3, lower: -0.162, upper: 1.719}\n", "")
+    edit(root / "hand.yaml", "joints: [thj0, thj1, thj2, thj3]", "joints: [thj0, thj1, thj2]")
+    edit(root / "hand.yaml", "-0.189, -0.162]", "-0.189]")
+    edit(root / "hand.yaml", "1.644, 1.719]", "1.644]")
     with pytest.raises(AssetError, match=r"MJCF joints \['thj3'\] are missing from hand.yaml"):
         load_hand(root)
 
 
 def test_actuator_order_must_match_joints(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
+    root = copy_hand(tmp_path, "allegro")
     xml = root / "right_hand.xml"
-    _edit(xml, 'joint="ffj0" class="base"', 'joint="TMP"')
-    _edit(xml, 'joint="ffj1" class="proximal"', 'joint="ffj0" class="base"')
-    _edit(xml, 'joint="TMP"', 'joint="ffj1" class="proximal"')
+    edit(xml, 'joint="ffj0" class="base"', 'joint="TMP"')
+    edit(xml, 'joint="ffj1" class="proximal"', 'joint="ffj0" class="base"')
+    edit(xml, 'joint="TMP"', 'joint="ffj1" class="proximal"')
     with pytest.raises(AssetError, match=r"actuator 0 .* drives 'ffj1', expected 'ffj0'"):
         load_hand(root)
 
 
 def test_mjcf_missing_or_broken(tmp_path):
-    root = _copy_hand(tmp_path, "allegro")
+    root = copy_hand(tmp_path, "allegro")
     (root / "right_hand.xml").unlink()
     with pytest.raises(AssetError, match=r"hand.yaml: field 'mjcf'.*does not exist"):
         load_hand(root)

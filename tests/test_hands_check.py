@@ -2,26 +2,12 @@
 
 from __future__ import annotations
 
-import shutil
-from pathlib import Path
 
 import pytest
 
 from dexfactory.errors import UnknownNameError
-from dexfactory.resources import tree
 from dexfactory.scene.check import check_hand
-
-
-def _copy(tmp_path: Path, name: str = "shadow") -> Path:
-    dst = tmp_path / name
-    shutil.copytree(tree("scenes") / "hands" / name, dst)
-    return dst
-
-
-def _edit(path: Path, old: str, new: str) -> None:
-    text = path.read_text()
-    assert old in text, f"test setup: {old!r} not in {path}"
-    path.write_text(text.replace(old, new, 1))
+from hand_copies import copy_hand, edit
 
 
 def _one(lines: list[str], pattern: str) -> str:
@@ -42,14 +28,14 @@ def test_the_shipped_hands_pass(name):
 
 
 def test_every_problem_of_a_broken_copy_is_named_at_once(tmp_path):
-    root = _copy(tmp_path)
+    root = copy_hand(tmp_path)
     xml = root / "right_hand.xml"
     # the index tip site on the capsule's axis (its end cap), the middle one floating 1 cm off the pad
-    _edit(xml, '<site name="index_tip" pos="0 -0.0085 0.016"/>', '<site name="index_tip" pos="0 0 0.0265"/>')
-    _edit(xml, '<site name="middle_tip" pos="0 -0.0085 0.016"/>', '<site name="middle_tip" pos="0 -0.0185 0.016"/>')
+    edit(xml, '<site name="index_tip" pos="0 -0.0085 0.016"/>', '<site name="index_tip" pos="0 0 0.0265"/>')
+    edit(xml, '<site name="middle_tip" pos="0 -0.0085 0.016"/>', '<site name="middle_tip" pos="0 -0.0185 0.016"/>')
     # a cylinder collider, and a contact body without any collider
-    _edit(xml, '<geom name="ffproximal_col" class="col" type="capsule"', '<geom name="ffproximal_col" class="col" type="cylinder"')
-    _edit(xml, '<geom name="rfknuckle_col" class="col"', '<geom name="rfknuckle_col" class="vis"')
+    edit(xml, '<geom name="ffproximal_col" class="col" type="capsule"', '<geom name="ffproximal_col" class="col" type="cylinder"')
+    edit(xml, '<geom name="rfknuckle_col" class="col"', '<geom name="rfknuckle_col" class="vis"')
     report = check_hand(root)
     assert not report.ok
     assert "on the capsule's axis" in _one(report.problems, "fingers.index.tip_site")
@@ -60,35 +46,35 @@ def test_every_problem_of_a_broken_copy_is_named_at_once(tmp_path):
 
 
 def test_a_missing_body_lists_the_bodies_the_mjcf_has(tmp_path):
-    root = _copy(tmp_path)
-    _edit(root / "hand.yaml", "contact_bodies: [ffknuckle, ffproximal, ffmiddle, ffdistal]",
+    root = copy_hand(tmp_path)
+    edit(root / "hand.yaml", "contact_bodies: [ffknuckle, ffproximal, ffmiddle, ffdistal]",
           "contact_bodies: [ffknuckle, ffproximal, ff_middle, ffdistal]")
     line = _one(check_hand(root).problems, "ff_middle")
     assert "fingers.index.contact_bodies" in line and "its bodies are: forearm, wrist, palm, ffknuckle" in line
 
 
 def test_an_mjcf_that_compiles_to_an_empty_model_says_so(tmp_path):
-    root = _copy(tmp_path)
+    root = copy_hand(tmp_path)
     (root / "right_hand.xml").write_text('<mujoco model="empty"><worldbody/></mujoco>')
     report = check_hand(root)
     assert report.problems == [_one(report.problems, "compiles to an empty model")]
 
 
 def test_palm_frame_off_the_palm_and_fingers_the_generator_needs(tmp_path):
-    root = _copy(tmp_path)
-    _edit(root / "hand.yaml", "palm_frame: {pos: [0.047, -0.01, 0.011]", "palm_frame: {pos: [0.047, -0.01, 0.04]")
-    _edit(root / "hand.yaml", "  ring:\n", "  fourth:\n")
-    _edit(root / "hand.yaml", "{finger: ring,", "{finger: fourth,")
+    root = copy_hand(tmp_path)
+    edit(root / "hand.yaml", "palm_frame: {pos: [0.047, -0.01, 0.011]", "palm_frame: {pos: [0.047, -0.01, 0.04]")
+    edit(root / "hand.yaml", "  ring:\n", "  fourth:\n")
+    edit(root / "hand.yaml", "{finger: ring,", "{finger: fourth,")
     report = check_hand(root)
     assert "+29.0 mm from the surface of the palm colliders" in _one(report.problems, "palm_frame.pos")
     assert "missing: ring" in _one(report.problems, "template generator")
 
 
 def test_couplings_and_tendons_are_modelled_or_warned_never_dropped(tmp_path):
-    root = _copy(tmp_path)
+    root = copy_hand(tmp_path)
     xml = root / "right_hand.xml"
-    _edit(root / "hand.yaml", "  - {joint: LFJ1, follows: LFJ2}\n", "")
-    _edit(xml, "  <actuator>", '  <tendon><fixed name="th_sum"><joint joint="THJ2" coef="1"/>'
+    edit(root / "hand.yaml", "  - {joint: LFJ1, follows: LFJ2}\n", "")
+    edit(xml, "  <actuator>", '  <tendon><fixed name="th_sum"><joint joint="THJ2" coef="1"/>'
                               '<joint joint="THJ1" coef="1"/></fixed></tendon>\n  <actuator>')
     report = check_hand(root)
     assert "add {joint: LFJ1, follows: LFJ2" in _one(report.problems, "couples LFJ1 to LFJ2")
@@ -97,8 +83,8 @@ def test_couplings_and_tendons_are_modelled_or_warned_never_dropped(tmp_path):
 
 
 def test_per_joint_mjcf_gains_that_one_kp_overwrites_are_warned(tmp_path):
-    root = _copy(tmp_path, "allegro")
-    _edit(root / "right_hand.xml", '<position name="ffa1" joint="ffj1" class="proximal"/>',
+    root = copy_hand(tmp_path, "allegro")
+    edit(root / "right_hand.xml", '<position name="ffa1" joint="ffj1" class="proximal"/>',
           '<position name="ffa1" joint="ffj1" class="proximal" kp="12"/>')
     report = check_hand(root)
     assert report.ok
@@ -111,8 +97,8 @@ def test_cli_exits_2_naming_each_problem(tmp_path):
     from dexfactory.cli import app
     from dexfactory.scene.cli import app as hands_app
 
-    root = _copy(tmp_path)
-    _edit(root / "right_hand.xml", '<site name="thumb_tip" pos="0 -0.0095 0.016"/>', "")
+    root = copy_hand(tmp_path)
+    edit(root / "right_hand.xml", '<site name="thumb_tip" pos="0 -0.0095 0.016"/>', "")
     if not any(g.name == "hands" for g in app.registered_groups):
         app.add_typer(hands_app, name="hands")
     r = CliRunner().invoke(app, ["hands", "check", str(root)])

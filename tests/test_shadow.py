@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -12,6 +10,7 @@ import pytest
 from dexfactory.errors import AssetError, ConfigError
 from dexfactory.resources import tree
 from dexfactory.scene.hands import load_hand
+from hand_copies import copy_hand, edit
 
 PROTOCOL_DT = 0.004
 FINGERS = ("index", "middle", "ring", "little")
@@ -22,18 +21,6 @@ PROXIMAL, MIDDLE = 0.045, 0.025
 @pytest.fixture(scope="module")
 def shadow():
     return load_hand("shadow")
-
-
-def _copy(tmp_path: Path) -> Path:
-    dst = tmp_path / "shadow"
-    shutil.copytree(tree("scenes") / "hands" / "shadow", dst)
-    return dst
-
-
-def _edit(path: Path, old: str, new: str) -> None:
-    text = path.read_text()
-    assert old in text, f"test setup: {old!r} not in {path}"
-    path.write_text(text.replace(old, new, 1))
 
 
 def _index(hand, name: str) -> int:
@@ -168,33 +155,33 @@ def test_retargeter_drives_five_fingers_with_coupling_and_held_wrist(shadow):
 
 
 def test_a_declared_coupling_the_mjcf_lacks_is_named(tmp_path):
-    root = _copy(tmp_path)
-    _edit(root / "right_hand.xml", '<joint name="couple_FF" joint1="FFJ1" joint2="FFJ2" polycoef="0 1 0 0 0"/>', "")
+    root = copy_hand(tmp_path)
+    edit(root / "right_hand.xml", '<joint name="couple_FF" joint1="FFJ1" joint2="FFJ2" polycoef="0 1 0 0 0"/>', "")
     with pytest.raises(AssetError, match=r"couplings.0.*no equality coupling FFJ1 to FFJ2"):
         load_hand(root)
 
 
 def test_an_mjcf_coupling_hand_yaml_omits_is_never_dropped(tmp_path):
-    root = _copy(tmp_path)
-    _edit(root / "hand.yaml", "  - {joint: MFJ1, follows: MFJ2}\n", "")
+    root = copy_hand(tmp_path)
+    edit(root / "hand.yaml", "  - {joint: MFJ1, follows: MFJ2}\n", "")
     with pytest.raises(AssetError, match=r"couples MFJ1 to MFJ2 .*add them to 'couplings'"):
         load_hand(root)
 
 
 def test_a_coupling_ratio_disagreeing_with_the_mjcf_is_named(tmp_path):
-    root = _copy(tmp_path)
-    _edit(root / "hand.yaml", "{joint: RFJ1, follows: RFJ2}", "{joint: RFJ1, follows: RFJ2, ratio: 0.5}")
+    root = copy_hand(tmp_path)
+    edit(root / "hand.yaml", "{joint: RFJ1, follows: RFJ2}", "{joint: RFJ1, follows: RFJ2, ratio: 0.5}")
     with pytest.raises(ConfigError, match=r"couplings.2.*ratio 0.5"):
         load_hand(root)
 
 
 def test_unknown_joints_in_couplings_held_and_per_joint_are_named(tmp_path):
-    root = _copy(tmp_path)
-    _edit(root / "hand.yaml", "{name: WRJ1, value: 0.0}", "{name: WRJ9, value: 0.0}")
+    root = copy_hand(tmp_path)
+    edit(root / "hand.yaml", "{name: WRJ1, value: 0.0}", "{name: WRJ9, value: 0.0}")
     with pytest.raises(ConfigError, match=r"held_joints.1.*WRJ9"):
         load_hand(root)
-    root = _copy(tmp_path / "b")
-    _edit(root / "hand.yaml", "    WRJ1: {kp: 20.0", "    XXJ1: {kp: 20.0")
+    root = copy_hand(tmp_path / "b")
+    edit(root / "hand.yaml", "    WRJ1: {kp: 20.0", "    XXJ1: {kp: 20.0")
     with pytest.raises(ConfigError, match=r"actuator.per_joint.*XXJ1"):
         load_hand(root)
 
