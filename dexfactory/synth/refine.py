@@ -228,7 +228,9 @@ def template_local_contacts(scene, template, cache: dict | None = None) -> tuple
     Returns:
       ``(bodies (C,), points (C, 3))``.
     """
-    key = (id(template), scene.model.nbody)
+    # Keyed by content, not id(): a worker gets fresh template objects with every unit, and a
+    # freed template's id can come back on another one (which then got its contacts).
+    key = (tuple(template.q), tuple((c.body, tuple(c.point)) for c in template.contacts), scene.model.nbody)
     if cache is not None and key in cache:
         return cache[key]
     m = scene.model
