@@ -8,9 +8,9 @@ otherwise) runs first in one process (the reference), then once per worker count
 a local cluster of that many CPUs (``--address local``, the default) or, with ``--address``,
 the running cluster, whose workers are limited to the count (one per GPU for mjx). Every run
 reuses the reference's stage-1 plan (the driver's serial part, timed once and reported
-apart), so the figures are of what Ray spreads: stage 2, validation and tactile. Each run's
-rows are checked against the reference (same shards, same rows). Efficiency of n workers =
-rate(n) / (n x rate(1)).
+apart), so the figures are of what Ray spreads: stage 2, validation and tactile. Each run is
+checked against the reference with ``compare_jobs.compare`` (every shard dataset equal).
+Efficiency of n workers = rate(n) / (n x rate(1)).
 """
 
 from __future__ import annotations
@@ -22,24 +22,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from compare_jobs import compare  # noqa: E402
 from device_info import cpu_cores, cpu_model, write_result  # noqa: E402
-
-
-def _same_rows(a: Path, b: Path) -> bool:
-    from dexfactory.data import load_manifest, open_grasps
-
-    ma, mb = load_manifest(a), load_manifest(b)
-    if [(s["chunk"], s["rows"], s["success"]) for s in ma["shards"]] != \
-            [(s["chunk"], s["rows"], s["success"]) for s in mb["shards"]]:
-        return False
-    ga, gb = open_grasps(a), open_grasps(b)
-    oa = np.lexsort((ga["grasp_q"][:, 0], ga["template_id"], ga["object_id"]))
-    ob = np.lexsort((gb["grasp_q"][:, 0], gb["template_id"], gb["object_id"]))
-    return all(np.array_equal(np.asarray(ga[k])[oa], np.asarray(gb[k])[ob])
-               for k in ("object_id", "template_id", "root_pos", "grasp_q", "squeeze_q", "success"))
 
 
 def main(argv=None) -> int:
@@ -91,7 +76,7 @@ def main(argv=None) -> int:
         finally:
             ray.shutdown()
         runs.append({"workers": w, "mode": "ray", "wall_s": wall, "validated": s.total_success, "rows": s.total_rows,
-                     "same_rows_as_one_process": _same_rows(ref, out)})
+                     "same_rows_as_one_process": not compare(ref, out, ignore_plan=set())})
         print(runs[-1], flush=True)
     base = next((r for r in runs if r["workers"] == 1), None)
     for r in runs:
