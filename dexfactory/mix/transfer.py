@@ -3,9 +3,9 @@
 The station is the real module's sim stand-in (:class:`dexfactory.real.sim.SimRig`, physics and
 sensors per a reality profile) driven only through the driver protocol (``real/interfaces.py``)
 behind the safety layer (:class:`dexfactory.real.safety.SafeHand`), as a real hand would be. A
-trial mirrors the validation protocol with the station's own means: a fixture holds the object
-at the grasp pose while the hand closes pregrasp -> grasp -> squeeze at the control rate, then
-lets go, and the station is turned so that the object's weight (0.98 N on the protocol's
+trial mirrors the validation protocol with the station's own means: a fixture carries the
+object's weight while the hand closes pregrasp -> grasp -> squeeze on validation's ramps and
+timing (one command per physics step where the driver's rate allows), then lets go, and the station is turned so that the object's weight (0.98 N on the protocol's
 0.1 kg, where the protocol pushes 1 N) pulls along each of the six directions in turn for the
 protocol's push time. Success: the object stays within the protocol's translation and rotation
 limits in all six. The gravity-down run is also written as an episode (``data/episodes.py``)
@@ -151,15 +151,67 @@ def _targets(g: TrialGrasp, t: float, t_close: float, t_squeeze: float) -> np.nd
     return g.squeeze_q
 
 
-def replay_times(g: TrialGrasp, protocol, max_velocity: float, headroom: float = 0.8) -> tuple[float, float]:
-    """Durations of the close and squeeze ramps: the protocol's, stretched where a joint would move
-    faster than ``headroom`` x the safety velocity limit (a clamped joint arrives late, out of step
-    with the others, and pushes the object off before they close)."""
+def replay_rate(profile, protocol) -> float:
+    """Command rate (Hz) of a replay: one target per physics step of the protocol, as validation
+    ramps its controls, or the driver's native rate where that is slower.
+
+    A replay is a planned trajectory, so it streams at the driver's rate, not at the teleop
+    loop's ``control_hz`` (the retargeter's rate): held for 50 ms, each 20 Hz target jumps a
+    closing finger ~0.1 rad and it strikes the object where validation's finger glides in.
+
+    Args:
+      profile: the station's ``HardwareProfile`` (``native_control_hz``).
+      protocol: the ``ValidationProtocol`` (its physics time step).
+
+    Returns:
+      Commands per second.
+    """
+    return min(float(profile.native_control_hz), 1.0 / protocol.physics.timestep)
+
+
+def replay_times(protocol) -> tuple[float, float]:
+    """Durations (s) of the close and squeeze ramps: the protocol's, as validation ran them."""
     dt = protocol.physics.timestep
-    v = headroom * max_velocity
-    t_close = max(protocol.grasp_steps * dt, float(np.abs(g.grasp_q - g.pregrasp_q).max()) / v)
-    t_squeeze = max(protocol.squeeze_steps * dt, float(np.abs(g.squeeze_q - g.grasp_q).max()) / v)
-    return t_close, t_squeeze
+    return protocol.grasp_steps * dt, protocol.squeeze_steps * dt
+
+
+def replay_velocity(g: TrialGrasp, protocol) -> float:
+    """The fastest joint speed (rad/s) the protocol's ramps ask of ``g``'s targets.
+
+    Args:
+      g: the grasp.
+      protocol: the ``ValidationProtocol`` whose ramp durations apply.
+
+    Returns:
+      max over joints and both ramps of |target change| / ramp time.
+    """
+    t_close, t_squeeze = replay_times(protocol)
+    return max(float(np.abs(g.grasp_q - g.pregrasp_q).max()) / t_close,
+               float(np.abs(g.squeeze_q - g.grasp_q).max()) / t_squeeze)
+
+
+def replay_limits(limits, g: TrialGrasp, protocol):
+    """The safety limits a replay of ``g`` runs under: the station's, with the velocity limit
+    raised to what the protocol's ramps ask where they ask more.
+
+    The velocity limit catches glitches in a streamed teleoperation target; a replay's targets
+    are known before it starts, and a finger held back to the limit closes late: a light object
+    drifts on (or is pushed by) the earlier fingers for longer than validation let it. The trial
+    row records the speed (``replay_velocity``) so a station whose hand cannot move that fast
+    can be told apart.
+
+    Args:
+      limits: the station's ``SafetyLimits``.
+      g: the grasp.
+      protocol: the ``ValidationProtocol``.
+
+    Returns:
+      ``SafetyLimits`` (``limits`` itself when the ramps are within its velocity limit).
+    """
+    import dataclasses  # noqa: PLC0415
+
+    need = replay_velocity(g, protocol) * (1.0 + 1e-6)
+    return limits if need <= limits.max_velocity else dataclasses.replace(limits, max_velocity=need)
 
 
 def clamped_deg(g: TrialGrasp, limits) -> float:
@@ -180,16 +232,23 @@ def clamped_deg(g: TrialGrasp, limits) -> float:
     return float(np.degrees(excess.max()))
 
 
-def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_hz: float, log: dict | None = None) -> dict:
+def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_hz: float, log: dict | None = None,
+                  log_hz: float | None = None) -> dict:
     """Close the grasp in the fixture, let go, and hold with gravity along ``direction``.
+
+    The targets are validation's: the protocol's ramps over its durations, each command the
+    ramp's value at the end of the coming command period (validation's control during a step is
+    the ramp at that step's end), through ``SafeHand`` with :func:`replay_limits`.
 
     Args:
       rig: the station (a ``SimRig`` built at the grasp's object and scale).
       g: the grasp.
       direction: unit vector, world frame (the object frame: the object starts unrotated).
       protocol: the ``ValidationProtocol`` whose ramps, push time, check interval and limits apply.
-      control_hz: command rate of the station (targets go through ``SafeHand`` at this rate).
+      control_hz: command rate of the replay (:func:`replay_rate`).
       log: if a dict, per-tick lists (t, q, tau, action, contacts, object_pos, phase) are appended.
+      log_hz: rate of the log's rows (the recorder's, e.g. the profile's ``control_hz``;
+        default every command).
 
     Returns:
       ``{"held": bool, "disp": m, "rot_deg": deg, "diverged": bool}`` at the end of the hold (or the failing check).
@@ -197,27 +256,31 @@ def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_h
     from dexfactory.real.safety import SafeHand  # noqa: PLC0415
 
     dt = protocol.physics.timestep
-    t_close, t_squeeze = replay_times(g, protocol, rig.limits.max_velocity)
+    t_close, t_squeeze = replay_times(protocol)
     t_push, t_check = protocol.push_steps * dt, protocol.check_every * dt
+    period = 1.0 / control_hz
     rest = rig.object_rest
     rig.reset(q0=g.pregrasp_q, wrist_pos=rest + g.root_pos, wrist_quat=g.root_quat)
     rig.set_gravity(direction)
     rig.support_object(True)
-    safe = SafeHand(rig.driver, rig.limits, 1.0 / control_hz)
+    safe = SafeHand(rig.driver, replay_limits(rig.limits, g, protocol), period)
     safe.start_episode()
     n_ticks = int(round((t_close + t_squeeze + t_push) * control_hz))
     every = max(1, int(round(t_check * control_hz)))
     release_k = int(round((t_close + t_squeeze) * control_hz))
+    log_every = max(1, int(round(control_hz / log_hz))) if log_hz else 1
     # displacement from the object's start, as the protocol measures it
     p0, q0 = rig.object_pos(), rig.object_quat()
     disp = rot = 0.0
     held = True
     last, settled = None, 0
+    latest = None                           # the last joint reading (they come at the driver's rate, not every tick)
     try:
         for k in range(n_ticks + 1):
-            t = k / control_hz
+            t = k * period
             rig.advance_to(t)
             states = safe.read_joint_states()
+            latest = states[-1] if states else latest
             if k == release_k:
                 rig.support_object(False)
             if k > release_k and (k - release_k) % every == 0:
@@ -233,10 +296,10 @@ def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_h
                     if settled >= protocol.settle_checks:
                         break
                 last = (pos, quat)
-            action = safe.send_targets(_targets(g, t, t_close, t_squeeze))
-            if log is not None and states:
+            action = safe.send_targets(_targets(g, t + period, t_close, t_squeeze))
+            if log is not None and latest is not None and k % log_every == 0:
                 c = rig.finger_contacts()
-                log["t"].append(t), log["q"].append(states[-1].position), log["tau"].append(states[-1].torque)
+                log["t"].append(t), log["q"].append(latest.position), log["tau"].append(latest.torque)
                 log["action"].append(action), log["contacts"].append([c[f] for f in rig.fingers])
                 log["object_pos"].append(rig.object_pos())
                 log["phase"].append("pregrasp" if t <= t_close else "grasp" if k <= release_k else "hold")
@@ -306,6 +369,7 @@ class Station:
                               f"drives {self.hand.name!r}; pass --hardware with a profile for {g.hand!r} "
                               f"(e.g. sim_allegro for allegro)")
         rig = self.rig(g)
+        rate = replay_rate(self.profile, self.protocol)
         disp, rot, fail = [], [], None
         log = None
         diverged = False
@@ -313,7 +377,7 @@ class Station:
             this_log = {k: [] for k in ("t", "q", "tau", "action", "contacts", "object_pos", "phase")} \
                 if (episodes_dir is not None and i == EPISODE_DIRECTION) else None
             proto = self.protocol if this_log is None else self.protocol.model_copy(update={"settle_stop": False})
-            r = run_direction(rig, g, d, proto, self.profile.control_hz, this_log)
+            r = run_direction(rig, g, d, proto, rate, this_log, log_hz=self.profile.control_hz)
             disp.append(r["disp"]), rot.append(r["rot_deg"])
             diverged |= r["diverged"]
             if this_log is not None:
@@ -326,7 +390,8 @@ class Station:
                "sim_success": g.sim_success, "sim_soft": g.sim_soft, "real_success": fail is None,
                "fail_direction": fail, "disp": disp, "rot_deg": rot, "diverged": diverged,
                "station": f"sim:{self.profile.name}", "reality": self.reality.name, "source": g.source,
-               "episode": None, "qa_accepted": None, "qa_reasons": [], "clamped_deg": clamped_deg(g, rig.limits)}
+               "episode": None, "qa_accepted": None, "qa_reasons": [], "clamped_deg": clamped_deg(g, rig.limits),
+               "replay_hz": rate, "replay_velocity": replay_velocity(g, self.protocol)}
         if log is not None and log["t"]:
             bounds = NormBounds.from_hand(self.hand)
             episodes_dir.mkdir(parents=True, exist_ok=True)
@@ -336,7 +401,8 @@ class Station:
             meta = {"source": "real", "practice": False, "hand": self.hand.name, "grasp_type": g.grasp_type,
                     "grasp_name": row["grasp_name"], "object_id": g.object_id, "object_category": g.object_category,
                     "operator_id": "replay", "success": bool(row["real_success"]), "robot": row["station"],
-                    "reality": self.reality.name, "control_hz": self.profile.control_hz, "trial_id": g.trial_id,
+                    "reality": self.reality.name, "trial_id": g.trial_id,
+                    "control_hz": rate / max(1, int(round(rate / self.profile.control_hz))),
                     "sim_source": g.source, "fingers": list(rig.fingers), "phases": list(_phases())}
             _write_episode(path, log, g, rig, meta, bounds)
             write_sidecar(episodes_dir, bounds)

@@ -211,3 +211,36 @@ def test_clamped_deg_is_the_targets_excess_over_the_safe_range(allegro):
                    inside, grasp, squeeze, True, 1.0, "job#0")
     assert clamped_deg(g, limits) == pytest.approx(2.5)
     assert clamped_deg(TrialGrasp(*[*g.__dict__.values()][:9], inside, inside, True, 1.0, "job#0"), limits) == 0.0
+
+
+def test_ideal_station_closes_a_grasp_as_validation_does(allegro):
+    """A validated marker grasp whose light object starts rolling on the palm: on the ideal
+    station it must hold, turning the marker as much as validation did (the protocol's ramps,
+    timing and per-step commands), not the ~18 deg of a close stretched to the velocity limit
+    and held at 20 Hz."""
+    from dexfactory.mix.transfer import Station, TrialGrasp, replay_limits, replay_rate, replay_velocity
+    from dexfactory.scene.objects import get_object
+    from dexfactory.validate.disturbance import disturbance_test
+    from dexfactory.validate.grasp_files import load_grasp_file
+
+    (group,) = load_grasp_file(Path(__file__).with_name("marker_small_diameter.yaml"))
+    gr = group.grasps
+    sim = disturbance_test(allegro, get_object(group.object), gr, replicas=0)
+    assert bool(sim.success[0])
+    g = TrialGrasp("marker-0", "allegro", group.object, "pen", float(gr.object_scale[0]), 2, gr.root_pos[0],
+                   gr.root_quat[0], gr.pregrasp_q[0], gr.grasp_q[0], gr.squeeze_q[0], True, 1.0, "yaml#0")
+    station = Station("sim_allegro", "ideal")
+    try:
+        row = station.trial(g)
+        limits = station.rig(g).limits
+    finally:
+        station.close()
+    assert row["real_success"] and not row["diverged"]
+    assert np.allclose(row["rot_deg"], sim.rot_deg[0], atol=1.5)
+    assert max(row["disp"]) < 0.01
+    # one command per protocol step; the close asks more than the teleop velocity limit, so the replay's is raised
+    assert row["replay_hz"] == pytest.approx(1.0 / station.protocol.physics.timestep)
+    assert row["replay_velocity"] == pytest.approx(replay_velocity(g, station.protocol)) and row["replay_velocity"] > 3.0
+    assert replay_limits(limits, g, station.protocol).max_velocity >= row["replay_velocity"]
+    slow = TrialGrasp(*[*g.__dict__.values()][:9], g.pregrasp_q, g.pregrasp_q, True, 1.0, "yaml#0")
+    assert replay_limits(limits, slow, station.protocol) is limits
