@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 
 
-def write_example_job(out: Path, hand: str = "allegro", grasp_types=(3, 11, 14)) -> Path:
+def write_example_job(out: Path, hand: str = "allegro", grasp_types=(3, 11, 14), config: dict | None = None) -> Path:
     """Write the examples of ``hand`` as a one-shard job under ``out``; grasp types cycle through
-    ``grasp_types`` so that splits and datasheets see several strata."""
+    ``grasp_types`` so that splits and datasheets see several strata; ``config`` adds fields to
+    the job's config (another config hash)."""
     from dexfactory.data.shards import ShardStore
     from dexfactory.scene.objects import get_object
     from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
@@ -34,7 +35,7 @@ def write_example_job(out: Path, hand: str = "allegro", grasp_types=(3, 11, 14))
                 cols.setdefault(k, []).append(v)
     n = len(cols["hand"])
     cols["grasp_type"] = [grasp_types[i % len(grasp_types)] for i in range(n)]
-    store = ShardStore.open(out, {"example_job": hand, "objects": "household", "hand": hand})
+    store = ShardStore.open(out, {"example_job": hand, "objects": "household", "hand": hand, **(config or {})})
     store.append({k: np.asarray(v) for k, v in cols.items()}, round=0, chunk=0)
     store.update_state(complete=True)
     return out

@@ -62,6 +62,27 @@ def real_weight(recipe: Recipe, gtype: int, gap: float | None) -> float:
     return float(min(recipe.max_real_weight, max(0.0, recipe.base_real_weight + recipe.gap_gain * g)))
 
 
+def check_sim_inputs(jobs) -> None:
+    """Refuse sim inputs that cannot be combined: job directories of different hands or job
+    configs (``data.integrity.check_mergeable``, the guard ``open_grasps`` applies to several
+    runs). Lone shard files carry no manifest; their hands are checked with the rows.
+
+    Args:
+      jobs: the ``--sim`` inputs (job directories or shard files).
+
+    Raises:
+      DataError: one message naming each run's hand, or what differs between the configs.
+    """
+    from dexfactory.data import load_manifest, open_grasps  # noqa: PLC0415
+    from dexfactory.data.integrity import check_mergeable  # noqa: PLC0415
+
+    dirs = list(dict.fromkeys(str(Path(j).resolve()) for j in jobs if Path(j).is_dir()))
+    if len(dirs) < 2:
+        return
+    hands = {d: set(map(str, open_grasps(d, columns=["hand"])["hand"])) for d in dirs}
+    check_mergeable([(d, load_manifest(d)) for d in dirs], hands)
+
+
 def _sim_rows(jobs, types, recipe: Recipe):
     from dexfactory.data import open_grasps  # noqa: PLC0415
 
@@ -190,6 +211,7 @@ def build_hybrid(sim: list, real: list, recipe: Recipe, out: str | Path, *, gaps
     from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
 
     types = recipe_types(recipe, recipe_path)
+    check_sim_inputs(sim)
     sim_rows, sim_hands, sim_dup = _sim_rows(sim, types, recipe)
     real_rows, real_bounds, real_dup = _real_rows(real, types)
     hands = sim_hands | {b.hand for _, b in real_bounds}

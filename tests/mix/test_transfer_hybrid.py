@@ -133,6 +133,29 @@ def test_inconsistent_inputs_get_one_clear_error_each(replay, tmp_path):
     assert not (tmp_path / "e" / "hybrid.json").exists()
 
 
+def test_mix_refuses_sim_runs_of_different_configs_or_hands(replay, tmp_path):
+    """The merge guard of open_grasps (data.integrity.check_mergeable) on mix's --sim runs."""
+    import subprocess
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from example_job import write_example_job
+
+    a = write_example_job(tmp_path / "a")
+    b = write_example_job(tmp_path / "b", config={"seed": 7})
+    leap = write_example_job(tmp_path / "leap", hand="leap")
+    with pytest.raises(DataError, match=r"different job configs.*\bseed\b"):
+        build_hybrid([a, b], [], Recipe(), tmp_path / "h1")
+    with pytest.raises(DataError, match="different hands.*allegro.*leap"):
+        build_hybrid([a, leap], [], Recipe(), tmp_path / "h2")
+    m = build_hybrid([a, a], [], Recipe(), tmp_path / "h3")      # one run twice is one run
+    assert m["n_samples"] > 0
+    r = subprocess.run([sys.executable, "-m", "dexfactory.cli", "mix", "--sim", str(a), "--sim", str(b),
+                        "--out", str(tmp_path / "h4")], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "different job configs" in r.stderr
+    assert not (tmp_path / "h4" / "hybrid.json").exists()
+
+
 def test_collection_directories_count_as_trials(tmp_path):
     d = tmp_path / "session"
     d.mkdir()
