@@ -5,8 +5,9 @@ sensors per a reality profile) driven only through the driver protocol (``real/i
 behind the safety layer (:class:`dexfactory.real.safety.SafeHand`), as a real hand would be. A
 trial mirrors the validation protocol with the station's own means: a fixture carries the
 object's weight while the hand closes pregrasp -> grasp -> squeeze on validation's ramps and
-timing (one command per physics step where the driver's rate allows), then lets go, and the station is turned so that the object's weight (0.98 N on the protocol's
-0.1 kg, where the protocol pushes 1 N) pulls along each of the six directions in turn for the
+timing (one command per physics step where the driver's rate allows), then lets go, and the
+station is turned so that the object's weight (0.98 N on the protocol's 0.1 kg, where the
+protocol pushes 1 N) pulls along each of the six directions in turn for the
 protocol's push time. Success: the object stays within the protocol's translation and rotation
 limits in all six. The gravity-down run is also written as an episode (``data/episodes.py``)
 and put through the real module's QA.
@@ -156,8 +157,8 @@ def replay_rate(profile, protocol) -> float:
     ramps its controls, or the driver's native rate where that is slower.
 
     A replay is a planned trajectory, so it streams at the driver's rate, not at the teleop
-    loop's ``control_hz`` (the retargeter's rate): held for 50 ms, each 20 Hz target jumps a
-    closing finger ~0.1 rad and it strikes the object where validation's finger glides in.
+    loop's ``control_hz`` (the retargeter's rate): held for 50 ms, a 20 Hz target steps a
+    closing finger by ~0.1 rad at once where validation's ramp moves it ~0.02 rad a step.
 
     Args:
       profile: the station's ``HardwareProfile`` (``native_control_hz``).
