@@ -4,7 +4,8 @@ re-select) as a JSON result: the per-type gap tables each `dexfactory gaps` repo
 Usage: python benchmarks/mix_loop.py --name mix-loop-cpu STAGE=REPORT_DIR ... (each REPORT_DIR
 holds a gaps.json from `dexfactory gaps`) [--qa LABEL=EPISODES_DIR ...] (the QA summary of a
 `dexfactory real collect` / `real qa` directory: episodes, accepted, rejection reasons)
-[--wall STEP=SECONDS ...] (wall time of each loop step, as timed by the caller).
+[--wall STEP=SECONDS ...] (wall time of each loop step, as timed by the caller)
+[--commands LOG] (the loop's commands: `benchmarks/mix_loop.sh`'s loop.log, step<TAB>seconds<TAB>command).
 """
 
 from __future__ import annotations
@@ -17,6 +18,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from device_info import cpu_cores, cpu_model, write_result  # noqa: E402
 
+ROW_KEYS = ("grasp_type", "grasp_name", "category", "n_sim", "n_real", "n_demo", "sim_success", "real_success",
+            "real_lo", "real_hi", "gap", "gap_lo", "gap_hi", "flag", "priority")
+
 
 def main() -> None:
     ap = argparse.ArgumentParser()
@@ -25,9 +29,15 @@ def main() -> None:
     ap.add_argument("stages", nargs="+", help="stage=report_dir")
     ap.add_argument("--qa", action="append", default=[], help="label=episodes_dir with a qa_report.json")
     ap.add_argument("--wall", action="append", default=[], help="step=seconds")
+    ap.add_argument("--commands", type=Path, help="loop.log of benchmarks/mix_loop.sh (step, seconds, command)")
     args = ap.parse_args()
     out = {"benchmark": "mix_loop", "device": {"cpu": cpu_model(), "cores": cpu_cores()}, "note": args.note,
            "stages": {}, "qa": {}, "wall_s": {}}
+    if args.commands:
+        out["commands"] = [dict(zip(("step", "wall_s", "command"), line.split("\t", 2)))
+                           for line in args.commands.read_text().splitlines() if line]
+        for c in out["commands"]:
+            c["wall_s"] = float(c["wall_s"])
     for item in args.qa:
         label, _, d = item.partition("=")
         r = json.loads((Path(d) / "qa_report.json").read_text())
@@ -44,9 +54,7 @@ def main() -> None:
         stage, _, d = item.partition("=")
         g = json.loads((Path(d) / "gaps.json").read_text())
         out["stages"][stage] = {"inputs": g["inputs"], "policy": g["policy"],
-                                "rows": [{k: r[k] for k in ("grasp_type", "grasp_name", "category", "n_sim", "n_real",
-                                                             "sim_success", "real_success", "gap", "gap_lo", "gap_hi",
-                                                             "flag", "priority")} for r in g["rows"] if r["category"] == "*"]}
+                                "rows": [{k: r.get(k) for k in ROW_KEYS} for r in g["rows"] if r["category"] == "*"]}
     path = Path(__file__).resolve().parent / "results" / f"{args.name}.json"
     write_result(out, path)
     print(path)
