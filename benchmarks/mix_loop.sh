@@ -12,6 +12,10 @@
 # Environment (defaults in brackets): BUDGET [16] real demos to allocate, PER_TYPE [10] grasps
 # per type before, AFTER_PER_TYPE [10] held-out grasps per type after, HARDWARE [sim_allegro],
 # REALITY [default], NAME [mix-loop-cpu] result name, NOTE [] its note, NICE [10].
+# FRESH_TYPES [unset]: also synthesise a fresh job of these types (the allocation's, e.g. 2,6,16;
+# FRESH_N [60] validated grasps, HAND [allegro], OBJECTS [household], seed 1) and replay its unseen
+# grasps picked at random, by sim and by the hybrid policy: where the job has no held-out grasp
+# of a gap type left, this is the after-loop measurement.
 # A step whose outputs are complete is skipped on a re-run (transfer directories also resume).
 set -euo pipefail
 
@@ -106,6 +110,22 @@ for policy in sim hybrid; do
   step "gaps-after-$policy" dexfactory gaps "$OUT/after-$policy"
 done
 
+# 5b. optional: unseen grasps of the allocated types from a fresh synthesis job
+fresh_stages=()
+if [ -n "${FRESH_TYPES:-}" ]; then
+  step fresh-synth dexfactory synth --out "$OUT/fresh" --hand "${HAND:-allegro}" --objects "${OBJECTS:-household}" \
+    --types "$FRESH_TYPES" --n "${FRESH_N:-60}" --seed 1
+  for policy in random sim hybrid; do
+    extra=()
+    [ "$policy" != random ] && extra=(--select "$policy")
+    [ "$policy" = hybrid ] && extra+=("${trial_dirs[@]}")
+    step "fresh-$policy" dexfactory transfer --grasps "$OUT/fresh" --out "$OUT/fresh-$policy" --station sim \
+      --hardware "$HARDWARE" --reality "$REALITY" --per-type "$AFTER_PER_TYPE" --validated-only "${extra[@]}" --seed 1
+    step "gaps-fresh-$policy" dexfactory gaps "$OUT/fresh-$policy"
+    fresh_stages+=("fresh-$policy=$OUT/fresh-$policy")
+  done
+fi
+
 # 6. the result JSON: every gaps table, the collected sessions' QA, commands and wall times
 qa=()
 for plan in "${plans[@]}"; do
@@ -116,4 +136,4 @@ walls=()
 while IFS=$'\t' read -r name sec _; do walls+=(--wall "$name=$sec"); done <"$LOG"
 python "$HERE/mix_loop.py" --name "$NAME" --note "$NOTE" --commands "$LOG" "${qa[@]}" "${walls[@]}" \
   "ideal=$OUT/ideal" "$REALITY=$OUT/$REALITY" "plan=$OUT/plan-report" \
-  "after-sim=$OUT/after-sim" "after-hybrid=$OUT/after-hybrid"
+  "after-sim=$OUT/after-sim" "after-hybrid=$OUT/after-hybrid" "${fresh_stages[@]}"
