@@ -205,25 +205,45 @@ def test_a_grasp_file_with_another_hands_dof_gets_one_message(tmp_path, shadow):
     assert "pregrasp_q has 16 values per grasp, but hand 'shadow' has 24 joints" in str(r.exception)
 
 
-def test_stage_2_vectors_are_constrained_before_validation(shadow):
-    """Stage 2's pregrasp opening steps the held wrist too; the pipeline puts it back (and
-    re-couples J1) before the rows are validated and stored, as the equalities would in physics."""
-    import dataclasses
+def test_stage_2_squeeze_and_pregrasp_move_only_what_the_hand_can_move(shadow):
+    """Stage 2's squeeze and pregrasp step the free joints: a coupled joint moves with its leader
+    (the torque on the tendon-coupled pair is shared by both servos), the held wrist stays, so the
+    vectors that are measured (clearance, penetration) are the ones stored and validated."""
+    from dexfactory.scene.assemble import assemble, place_hand
+    from dexfactory.scene.objects import load_object_set
+    from dexfactory.synth.config import RefineConfig
+    from dexfactory.synth.refine import _pregrasp, _squeeze, scene_info
 
-    from dexfactory.synth.pipeline import _constrained
-    from dexfactory.synth.refine import RefineResult
+    ball = next(o for o in load_object_set("household") if o.id == "tennis_ball")
+    scene = assemble(shadow, ball, scale=1.0, object_joint="fixed")
+    info = scene_info(scene)
+    m, data = scene.model, mujoco.MjData(scene.model)
+    q = shadow.constrain(np.clip(0.5 * (shadow.lower + shadow.upper), shadow.safe_lower, shadow.safe_upper))
+    ffdistal = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "ffdistal")
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "index_tip")
+    root_quat = np.array([1.0, 0.0, 0.0, 0.0])
+    place_hand(scene, data, np.zeros(3), root_quat, q)
+    normal = -data.xmat[ffdistal].reshape(3, 3)[:, 1]  # the pad's outward normal (-y of the link)
+    radius = -float(ball.signed_distance(np.zeros((1, 3)), scale=1.0)[0])
+    root_pos = -data.site_xpos[site] - normal * (radius + 0.01)  # the ball 1 cm beyond the index pad
+    place_hand(scene, data, root_pos, root_quat, q)
+    tip = data.site_xpos[site].copy()
+    # one contact on the distal link, pressing along the pad's outward normal
+    forces = np.array([2.0 * normal])
+    squeeze = _squeeze(scene, data, info, q, tip[None], np.array([ffdistal]), forces, np.array([True]), RefineConfig())
+    j1, j2 = shadow.joint_names.index("FFJ1"), shadow.joint_names.index("FFJ2")
+    assert abs(squeeze[j1] - q[j1]) > 1e-3                     # the distal joint squeezes
+    np.testing.assert_allclose(squeeze, shadow.constrain(squeeze), atol=1e-12)   # J1 = J2, wrist held
+    assert np.all(squeeze[:2] == 0.0)
+    # the coupled pair delivers the torque its two servos share: (tau1 + tau2) / (2 kp) each
+    jacp = np.zeros((3, m.nv))
+    mujoco.mj_jac(m, data, jacp, None, tip, ffdistal)
+    tau = (jacp.T @ forces[0])[scene.hand_dof_adr]
+    np.testing.assert_allclose(squeeze[j2] - q[j2], (tau[j1] + tau[j2]) / (2 * info.kp[j2]), rtol=1e-9)
 
-    n = 2
-    rng = np.random.default_rng(3)
-    fields = {f.name: np.zeros((n,)) for f in dataclasses.fields(RefineResult) if f.name not in ("physics_steps", "q1_pending")}
-    for name in ("grasp_q", "squeeze_q", "pregrasp_q"):
-        fields[name] = rng.uniform(shadow.lower, shadow.upper, (n, shadow.dof))
-    ref = RefineResult(**fields)
-    out = _constrained(shadow, ref)
-    for name in ("grasp_q", "squeeze_q", "pregrasp_q"):
-        np.testing.assert_array_equal(getattr(out, name), shadow.constrain(getattr(ref, name)))
-        assert np.all(getattr(out, name)[:, :2] == 0.0)
-    assert _constrained(load_hand("allegro"), ref) is ref
+    pre, clearance = _pregrasp(scene, data, info, root_pos, root_quat, q, RefineConfig())
+    np.testing.assert_allclose(pre, shadow.constrain(pre), atol=1e-12)
+    assert np.all(pre[:2] == 0.0) and np.linalg.norm(pre - q) > 0.05   # the fingers opened, not the wrist
 
 
 def test_scenes_show_renders_the_shadow_hand(tmp_path):

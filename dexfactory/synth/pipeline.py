@@ -26,7 +26,7 @@ from __future__ import annotations
 import signal
 import threading
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
@@ -179,23 +179,8 @@ def refine_chunks(ctx: JobContext, plan: Plan, requests: list[tuple[int, set]]) 
                 w.ref = r
                 w.timings["refine_s"] = seconds * len(w.idx) / total  # the batch's time, by candidate share
     for w in live:
-        w.ref = _constrained(ctx.hand, w.ref)
         w.acc = np.flatnonzero(w.ref.accepted)
     return works
-
-
-def _constrained(hand, ref):
-    """Stage 2's joint vectors with the hand's couplings and held joints applied (``Hand.constrain``).
-
-    Stage 2's pregrasp opening and squeeze step every joint, a held wrist too (its lever is the
-    longest, so it dominates the opening); in the validation's physics the held joints' equalities
-    pull them back, which swings the palm into the object. A hand without couplings or held
-    joints is returned as it is.
-    """
-    if not (hand.config.couplings or hand.config.held_joints):
-        return ref
-    return replace(ref, grasp_q=hand.constrain(ref.grasp_q), squeeze_q=hand.constrain(ref.squeeze_q),
-                   pregrasp_q=hand.constrain(ref.pregrasp_q))
 
 
 def validate_chunks(ctx: JobContext, plan: Plan, works: list[RefinedChunk]) -> None:

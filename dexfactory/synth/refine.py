@@ -153,6 +153,31 @@ class _SceneInfo:
     upper: np.ndarray
     safe_lower: np.ndarray  # the range a station commands (the hand's safety margin inside the stops)
     safe_upper: np.ndarray
+    pose_map: np.ndarray | None = None  # (dof, free) joint motion per free-joint motion (:func:`pose_map`); None = identity
+    constrain: object = None  # the hand's ``Hand.constrain`` where it has couplings or held joints, else None
+
+
+def pose_map(hand) -> np.ndarray | None:
+    """How the hand's joints move when its free joints move: ``dq = E @ dz``.
+
+    A free joint moves itself, a coupled joint moves ``ratio`` times its leader, a held joint
+    does not move. The columns have disjoint supports, so ``Eᵀ diag(kp) E`` is diagonal.
+
+    Args:
+      hand: a :class:`~dexfactory.scene.hands.Hand`.
+
+    Returns:
+      ``E`` (dof, len(hand.free_joints)), or None for a hand without couplings or held joints.
+    """
+    if not (hand.config.couplings or hand.config.held_joints):
+        return None
+    free = list(hand.free_joints)
+    index = {n: i for i, n in enumerate(hand.joint_names)}
+    E = np.zeros((hand.dof, len(free)))
+    E[free, np.arange(len(free))] = 1.0
+    for c in hand.config.couplings:
+        E[index[c.joint], free.index(index[c.follows])] = c.ratio
+    return E
 
 
 def scene_info(scene) -> _SceneInfo:
@@ -193,7 +218,32 @@ def scene_info(scene) -> _SceneInfo:
         kp=np.asarray(scene.nominal_kp, dtype=float)[np.asarray(scene.actuator_ids)],
         lower=np.asarray(scene.hand.lower, dtype=float), upper=np.asarray(scene.hand.upper, dtype=float),
         safe_lower=np.asarray(scene.hand.safe_lower, dtype=float), safe_upper=np.asarray(scene.hand.safe_upper, dtype=float),
+        pose_map=(E := pose_map(scene.hand)), constrain=None if E is None else scene.hand.constrain,
     )
+
+
+def _limited(info: _SceneInfo, q: np.ndarray) -> np.ndarray:
+    """``q`` clamped to the safe range, then the hand's couplings and held joints applied."""
+    q = np.clip(q, info.safe_lower, info.safe_upper)
+    return q if info.constrain is None else info.constrain(q)
+
+
+def _free_step(info: _SceneInfo, g: np.ndarray, weight: np.ndarray | None = None) -> np.ndarray:
+    """A joint-space vector restricted to the motions the hand can make: ``E (EᵀWE)⁻¹ Eᵀ g``.
+
+    Args:
+      info: the scene's tables (``pose_map`` None: ``g / weight`` itself).
+      g: (dof,) a joint torque or gradient.
+      weight: (dof,) diagonal joint stiffness (``kp``), or None for ones.
+
+    Returns:
+      (dof,) the joint motion; coupled joints move with their leaders, held joints not at all.
+    """
+    w = np.ones_like(g) if weight is None else weight
+    if info.pose_map is None:
+        return g / w
+    E = info.pose_map
+    return E @ ((E.T @ g) / np.maximum((E * E).T @ w, 1e-12))
 
 
 def group_bits(info: _SceneInfo, names) -> int:
@@ -624,7 +674,7 @@ def measure(scene, inputs: RefineInputs, grasp_q: np.ndarray, diverged: np.ndarr
     limits_bad = ((grasp_q < info.lower - tol) | (grasp_q > info.upper + tol)).any(axis=1)
     # Stored joints are position targets, and a real station clamps targets to the safe range:
     # measure (and validate) the grasp it can command, not the last degrees before the stops.
-    grasp_q = np.clip(grasp_q, info.safe_lower, info.safe_upper)
+    grasp_q = _limited(info, grasp_q)
     dist, hand_pts, obj_pts = pool.map_rows(_distance_rows, scene,
                                             (inputs.root_pos, inputs.root_quat, grasp_q, np.asarray(diverged, bool)), info)
     reason[(reason == ACCEPTED) & limits_bad] = JOINT_LIMITS
@@ -758,8 +808,8 @@ def _squeeze(scene, data, info: _SceneInfo, q, hand_pts, bodies, forces, mask, c
     for j in np.flatnonzero(mask):
         mujoco.mj_jac(m, data, jacp, None, hand_pts[j], int(bodies[j]))
         tau += jacp.T @ f[j]
-    dq = tau[info.dof_adr] / np.maximum(info.kp, 1e-9)
-    return np.clip(q + dq, info.safe_lower, info.safe_upper)
+    dq = _free_step(info, tau[info.dof_adr], np.maximum(info.kp, 1e-9))
+    return _limited(info, q + dq)
 
 
 def _tip_clearance(scene, data, info: _SceneInfo, root_pos, root_quat, q, target: float):
@@ -798,13 +848,14 @@ def _pregrasp(scene, data, info: _SceneInfo, root_pos, root_quat, q, config) -> 
             away = away / norm
             mujoco.mj_jac(m, data, jacp, None, hand_pt[i], int(info.collider_body[i]))
             g = jacp[:, info.dof_adr].T @ away  # hand joints only (the root is not the fingers')
-            gg = float(g @ g)
+            g = _free_step(info, g)  # joints the hand can move: leaders carry their coupled joints
+            gg = float(g @ (jacp[:, info.dof_adr].T @ away))
             if gg > 1e-12:
                 dq[info.dof_adr] += g * (target - dist[i]) / gg
         step = dq[info.dof_adr]
         if not np.any(step):
             break
-        q_new = np.clip(q + step, info.safe_lower, info.safe_upper)
+        q_new = _limited(info, q + step)
         if np.allclose(q_new, q, atol=1e-6):
             break
         q = q_new
