@@ -440,6 +440,9 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     except BaseException:
         ctx.host_pool.close()
         raise
+    # What the coverage report's grid spans (report.coverage): the types with templates, the set's categories.
+    store.update_state(objects={o.id: o.category for o in ctx.objects},
+                       types=sorted({t.feix_id for t in ctx.base_templates}))
     notify = progress or (lambda event, **info: None)
     compute = executor or run_wave
     with StopAfterChunk(notify) as interrupt:

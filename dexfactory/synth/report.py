@@ -9,6 +9,10 @@ Definitions (per grasp type):
 - acceptance: validated successes / candidates (the Dexonomy GSR counts successes / refined:
   both are reported);
 - soft success: mean over refined grasps of the fraction of randomised replicas that passed.
+
+Coverage (per grasp type x object category, :func:`coverage`): the types the job ran templates
+of and the categories of its object set (``state.types`` / ``state.objects``, which the job
+records when it starts), every cell shown, the empty ones too, so a user sees where data is thin.
 """
 
 from __future__ import annotations
@@ -28,6 +32,46 @@ def _type_name(t: int) -> str:
         return grasp_type(int(t)).name
     except Exception:  # an unknown id still gets a row
         return f"type {t}"
+
+
+def coverage(manifest: dict) -> dict:
+    """Candidates, refined and validated grasps per (grasp type, object category), every cell.
+
+    Types: those the job ran templates of (``state.types``) and any with rows or candidates;
+    categories: those of the job's object set (``state.objects``, object id -> category) and any
+    with rows. A manifest written before the job recorded them shows the cells it has data for.
+
+    Args:
+      manifest: a job's manifest (``data.load_manifest``).
+
+    Returns:
+      ``{"types": [id], "categories": [name], "cells": {(type, category): {"candidates",
+      "refined", "success"}}}`` with a zero entry for every cell without data.
+    """
+    state = manifest.get("state", {})
+    category_of = dict(state.get("objects", {}))
+    types = {int(t) for t in state.get("types", [])}
+    categories = set(category_of.values())
+    cells: dict = defaultdict(lambda: {"candidates": 0, "refined": 0, "success": 0})
+    for s in manifest["shards"]:
+        st = s.get("stats", {})
+        category = category_of.get(st.get("object_id"))
+        if category is None:  # an older manifest: a chunk is one object, its rows name the category
+            category = next((c["object_category"] for c in s.get("counts", [])), None)
+        for t, e in st.get("per_type", {}).items():
+            types.add(int(t))
+            if category is not None:
+                cells[(int(t), category)]["candidates"] += int(e.get("candidates", 0))
+    for c in manifest["counts"]:
+        key = (int(c["grasp_type"]), c["object_category"])
+        types.add(key[0])
+        categories.add(key[1])
+        cells[key]["refined"] += int(c["rows"])
+        cells[key]["success"] += int(c["success"])
+    categories |= {c for (_, c) in cells}
+    types, categories = sorted(types), sorted(categories)
+    return {"types": types, "categories": categories,
+            "cells": {(t, c): dict(cells[(t, c)]) for t in types for c in categories}}
 
 
 def summarize(manifest: dict) -> dict:
@@ -60,14 +104,14 @@ def summarize(manifest: dict) -> dict:
         for k in ("refine_s", "validate_s", "tactile_s"):
             stage[k] += st.get(k, 0.0)
         timeline.append((seconds, s["success"], sum(e["candidates"] for e in st.get("per_type", {}).values())))
-    pairs = {(c["grasp_type"], c["object_category"]): c for c in manifest["counts"]}
     cand_total = sum(v["candidates"] for v in per_type.values())
     align_s = sum(r.get("align_seconds", 0.0) for r in manifest["state"].get("rounds", {}).values())
     return {
-        "per_type": per_type, "per_round": per_round, "pairs": pairs, "reasons": dict(reasons),
+        "per_type": per_type, "per_round": per_round, "reasons": dict(reasons),
         "seconds": seconds, "align_seconds": align_s, "steps": steps, "timeline": timeline, "stage": dict(stage),
         "candidates": cand_total, "rows": manifest["total_rows"], "success": manifest["total_success"],
         "types_with_success": sorted(t for t, v in per_type.items() if v["success"] > 0),
+        "coverage": coverage(manifest),
     }
 
 
@@ -85,23 +129,25 @@ def _plots(summary: dict, out: Path) -> list[str]:
     types = sorted(summary["per_type"])
     labels = [f"{t} {_type_name(t)}" for t in types]
 
-    # grasps per (type, category)
-    cats = sorted({c for (_, c) in summary["pairs"]})
-    if types and cats:
-        grid = np.zeros((len(types), len(cats)))
-        for (t, c), e in summary["pairs"].items():
-            if t in types:
-                grid[types.index(t), cats.index(c)] = e["success"]
-        fig, ax = plt.subplots(figsize=(1.0 + 0.6 * len(cats), 1.0 + 0.35 * len(types)))
-        im = ax.imshow(grid, cmap="viridis", aspect="auto")
-        ax.set_xticks(range(len(cats)), cats, rotation=45, ha="right")
-        ax.set_yticks(range(len(types)), labels, fontsize=7)
-        for i in range(len(types)):
-            for j in range(len(cats)):
-                if grid[i, j]:
-                    ax.text(j, i, int(grid[i, j]), ha="center", va="center", fontsize=6, color="w")
+    # coverage heat map: validated grasps per (type, category); grey = no candidates there
+    cov = summary["coverage"]
+    if cov["types"] and cov["categories"]:
+        ct, cc = cov["types"], cov["categories"]
+        grid = np.full((len(ct), len(cc)), np.nan)
+        for (t, c), e in cov["cells"].items():
+            if e["candidates"] or e["refined"]:
+                grid[ct.index(t), cc.index(c)] = e["success"]
+        cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
+        fig, ax = plt.subplots(figsize=(2.0 + 0.6 * len(cc), 1.2 + 0.35 * len(ct)))
+        im = ax.imshow(np.ma.masked_invalid(grid), cmap=cmap, aspect="auto", vmin=0)
+        ax.set_xticks(range(len(cc)), cc, rotation=45, ha="right")
+        ax.set_yticks(range(len(ct)), [f"{t} {_type_name(t)}" for t in ct], fontsize=7)
+        for i in range(len(ct)):
+            for j in range(len(cc)):
+                ax.text(j, i, "·" if np.isnan(grid[i, j]) else int(grid[i, j]), ha="center", va="center", fontsize=6,
+                        color="0.4" if np.isnan(grid[i, j]) else "w")
         fig.colorbar(im, ax=ax, label="validated grasps")
-        ax.set_title("validated grasps per (type, category)")
+        ax.set_title("validated grasps per (type, category); grey: no candidates")
         fig.savefig(out / "grasps_per_type_category.png", dpi=110, bbox_inches="tight")
         plt.close(fig)
         files.append("grasps_per_type_category.png")
@@ -156,6 +202,30 @@ def _plots(summary: dict, out: Path) -> list[str]:
     return files
 
 
+def _coverage_lines(cov: dict) -> list[str]:
+    """The report's coverage section: one row per type, one column per category, empty cells shown."""
+    ct, cc, cells = cov["types"], cov["categories"], cov["cells"]
+    if not (ct and cc):
+        return []
+    lines = ["", "## Coverage per (type, category)", "",
+             "Each cell: validated / candidates (stage-1 survivors sent to stage 2); **—**: the job ran no "
+             "candidate of that type on that category. Categories with a validated grasp: the last column.", "",
+             "| type | name | " + " | ".join(cc) + " | categories |", "|---:|---|" + "---:|" * len(cc) + "---:|"]
+    empty = thin = 0
+    for t in ct:
+        row = []
+        for c in cc:
+            e = cells[(t, c)]
+            row.append(f"{e['success']}/{e['candidates']}" if e["candidates"] or e["refined"] else "—")
+            empty += e["success"] == 0
+        covered = sum(cells[(t, c)]["success"] > 0 for c in cc)
+        thin += covered < min(3, len(cc))
+        lines.append(f"| {t} | {_type_name(t)} | " + " | ".join(row) + f" | {covered} |")
+    lines += ["", f"{empty} of {len(ct) * len(cc)} cells have no validated grasp; {thin} of {len(ct)} types validate "
+              f"on fewer than {min(3, len(cc))} categories."]
+    return lines
+
+
 def write_report(job_dir: str | Path) -> Path:
     """Write ``report.md`` and its plots into ``job_dir``.
 
@@ -196,10 +266,7 @@ def write_report(job_dir: str | Path) -> Path:
         lines.append(f"| {t} | {_type_name(t)} | {int(e['candidates'])} | {int(e['refined'])} | {int(e['success'])} | "
                      f"{_rate(e['success'], e['candidates']):.3f} | {_rate(e['success'], e['refined']):.3f} | "
                      f"{_rate(e['soft_success_sum'], e['refined']):.3f} |")
-    lines += ["", "## Validated grasps per (type, category)", "", "| type | category | refined | success |",
-              "|---:|---|---:|---:|"]
-    for (t, c), e in sorted(summary["pairs"].items()):
-        lines.append(f"| {t} | {c} | {e['rows']} | {e['success']} |")
+    lines += _coverage_lines(summary["coverage"])
     rounds = sorted(summary["per_round"])
     if rounds:
         lines += ["", "## Per-round acceptance per type (template growth)", "",
