@@ -161,6 +161,11 @@ SPECS = [
 # 13 mm from where it could reach, touching with its middle link only; in a type-only job no
 # refined grasp had a thumb contact left and every validated push slid the bottle out of the palm
 # (0 of 45). Posed to touch, it lies along the bottle with all four links.
+# The power-sphere ball (r 36 mm) resting on the palm's front edge sat behind the Shadow's
+# knuckles: the proximal joints closed to their safe limit without touching it, the middle and
+# distal links barely curled (0.2-0.6 rad), and with no joint left to squeeze, pushes toward the
+# wrist and out of the palm took the ball out of every refined grasp. 3 cm further toward the
+# fingers, the proximal links touch its side and the distal links curl over it.
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
@@ -176,6 +181,7 @@ HAND_SPECS = {
     "shadow": {
         1: {"size": (0.039, 0.09), "pos": (0.02, 0.0, 0.039), "thumb_touch": True},
         3: {"thumb_touch": True},
+        11: {"pos": (0.03, 0.0, 0.036)},
     },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
