@@ -246,6 +246,19 @@ def test_stage_2_squeeze_and_pregrasp_move_only_what_the_hand_can_move(shadow):
     assert np.all(pre[:2] == 0.0) and np.linalg.norm(pre - q) > 0.05   # the fingers opened, not the wrist
 
 
+def test_stage_2_squeezes_with_the_hands_force_unless_the_job_sets_one(shadow, tmp_path):
+    from dexfactory.synth.config import load_config
+    from dexfactory.synth.context import _with_hand_squeeze
+
+    default = load_config()
+    assert default.refine.squeeze_normal_force == 2.0
+    assert _with_hand_squeeze(default, shadow).refine.squeeze_normal_force == shadow.config.actuator.squeeze_force == 8.0
+    assert _with_hand_squeeze(default, load_hand("allegro")) is default
+    own = tmp_path / "job.yaml"
+    own.write_text("refine: {squeeze_normal_force: 3.0}\n")
+    assert _with_hand_squeeze(load_config(own), shadow).refine.squeeze_normal_force == 3.0
+
+
 def test_scenes_show_renders_the_shadow_hand(tmp_path):
     from PIL import Image
     from typer.testing import CliRunner

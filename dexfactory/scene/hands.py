@@ -66,6 +66,9 @@ class ActuatorConfig(_Strict):
     kv: float = Field(default=0.0, ge=0)
     forcerange: float = Field(gt=0, description="symmetric torque limit, N m")
     per_joint: dict[str, ServoGains] = Field(default_factory=dict)
+    squeeze_force: float | None = Field(
+        default=None, gt=0, description="N: stage 2's squeeze for this hand (the strongest QP contact force), used where "
+        "the job config leaves refine.squeeze_normal_force unset; None = the job's default")
 
     def gains(self, joint: str) -> tuple[float, float, float]:
         """``(kp, kv, forcerange)`` of one joint: its ``per_joint`` entry over the hand-wide values."""

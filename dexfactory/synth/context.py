@@ -73,8 +73,28 @@ def load_context(config: SynthConfig) -> JobContext:
     if not templates:
         raise ConfigError(f"--types {config.types!r}: hand {hand.name!r} has no templates of these types; "
                           f"see scenes/templates/{hand.name}/")
+    config = _with_hand_squeeze(config, hand)
     backend = make_backend(config.engine, impl=config.impl) if config.engine == "mjx" else make_backend("cpu")
     workers = config.host_workers if config.host_workers is not None else default_workers(config.engine)
     return JobContext(config=config, hand=hand, objects=objects, types=types, base_templates=templates,
                       backend=backend, preset=load_preset(config.randomization),
                       tactile_config=TactileConfig() if config.tactile else None, host_pool=HostPool(workers))
+
+
+def _with_hand_squeeze(config: SynthConfig, hand: Hand) -> SynthConfig:
+    """``config`` with stage 2's squeeze force from ``hand.yaml`` (``actuator.squeeze_force``)
+    where the job config does not set ``refine.squeeze_normal_force`` itself.
+
+    The job's hash is that of the config as given, like the hand's other ``hand.yaml`` values.
+
+    Args:
+      config: the job config.
+      hand: the job's hand.
+
+    Returns:
+      The config stage 2 runs with (``config`` itself when nothing changes).
+    """
+    force = hand.config.actuator.squeeze_force
+    if force is None or "squeeze_normal_force" in config.refine.model_fields_set:
+        return config
+    return config.model_copy(update={"refine": config.refine.model_copy(update={"squeeze_normal_force": force})})

@@ -442,7 +442,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
         raise
     # What the coverage report's grid spans (report.coverage): the types with templates, the set's categories.
     store.update_state(objects={o.id: o.category for o in ctx.objects},
-                       types=sorted({t.feix_id for t in ctx.base_templates}))
+                       types=sorted({t.feix_id for t in ctx.base_templates}),
+                       squeeze_normal_force=ctx.config.refine.squeeze_normal_force)  # the hand's, where the job sets none
     notify = progress or (lambda event, **info: None)
     compute = executor or run_wave
     with StopAfterChunk(notify) as interrupt:

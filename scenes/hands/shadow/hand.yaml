@@ -11,6 +11,10 @@ actuator:
   kp: 5.0          # DexGraspBench convention for 0.1 kg objects, as Allegro/LEAP
   kv: 0.0
   forcerange: 3.0
+  # Stage 2's squeeze (the strongest QP contact force; the job default is 2 N): at 2 N no
+  # Shadow power wrap holds the six pushes (two or three links still press after the squeeze);
+  # at 8 N the wraps hold and the tripod still validates (docs/architecture.md, Shadow status).
+  squeeze_force: 8.0
   per_joint:       # the wrist servos are stiffer (the hardware's wrist motors are the strongest)
     WRJ2: {kp: 20.0, forcerange: 10.0}
     WRJ1: {kp: 20.0, forcerange: 10.0}
