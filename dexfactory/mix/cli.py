@@ -42,6 +42,9 @@ def transfer(
     if station != "sim":
         raise ConfigError(f"--station {station!r}: only the sim stand-in runs here; a real hand uses the same "
                           f"driver protocol (dexfactory.real.adapters) behind SafeHand")
+    if select == "hybrid" and not trials:
+        raise ConfigError("--select hybrid ranks with real trials: name at least one --trials DIR "
+                          "(a `dexfactory transfer` or `real collect` directory)")
     hardware = hardware or _hardware_for(grasps)
     type_list = [t.strip() for t in types.split(",")] if types else None
     ex = tried_rows(exclude, grasps) if exclude else None

@@ -175,8 +175,7 @@ def test_selection_policies_rank_by_sim_or_by_the_real_trials(replay):
     real = np.array([r["real_success"] for r in replay["rows"]])
     assert np.argmin(sim) == 1                       # the example grasp sim labelled a failure
     assert hybrid[real].min() > hybrid[~real].max()  # grasps that held on the station rank first
-    with pytest.raises(DataError, match="no real trials"):
-        rank(replay["job"], rows, "hybrid", [])
+    assert np.array_equal(rank(replay["job"], rows, "hybrid", []), sim)   # no trials: the sim ranking
 
 
 def test_reality_profile_reaches_the_model_as_world_params(allegro, tennis_ball):
