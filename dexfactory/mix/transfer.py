@@ -247,7 +247,7 @@ def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_h
       direction: unit vector, world frame (the object frame: the object starts unrotated).
       protocol: the ``ValidationProtocol`` whose ramps, push time, check interval and limits apply.
       control_hz: command rate of the replay (:func:`replay_rate`).
-      log: if a dict, per-tick lists (t, q, tau, action, contacts, object_pos, phase) are appended.
+      log: if a dict, per-tick lists (t, q, tau, action, contacts, palm, object_pos, phase) are appended.
       log_hz: rate of the log's rows (the recorder's, e.g. the profile's ``control_hz``;
         default every command).
 
@@ -302,6 +302,7 @@ def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_h
                 c = rig.finger_contacts()
                 log["t"].append(t), log["q"].append(latest.position), log["tau"].append(latest.torque)
                 log["action"].append(action), log["contacts"].append([c[f] for f in rig.fingers])
+                log["palm"].append(c["palm"])
                 log["object_pos"].append(rig.object_pos())
                 log["phase"].append("pregrasp" if t <= t_close else "grasp" if k <= release_k else "hold")
             if not held:
@@ -326,6 +327,7 @@ def _write_episode(path: Path, log: dict, g: TrialGrasp, rig, meta: dict, bounds
         human_keypoints=np.full((len(t), 25, 3), np.nan, np.float32), residual_mm=np.zeros(len(t)),
         extras={"phase": np.array([PHASES.index(p) for p in log["phase"]], np.int8),
                 "finger_contact": np.asarray(log["contacts"], np.uint8),
+                "palm_contact": np.asarray(log["palm"], np.uint8),
                 "object_pos": np.asarray(log["object_pos"], np.float32)})
     return write_episode(path, data, bounds)
 
@@ -375,7 +377,7 @@ class Station:
         log = None
         diverged = False
         for i, d in enumerate(DIRECTIONS):
-            this_log = {k: [] for k in ("t", "q", "tau", "action", "contacts", "object_pos", "phase")} \
+            this_log = {k: [] for k in ("t", "q", "tau", "action", "contacts", "palm", "object_pos", "phase")} \
                 if (episodes_dir is not None and i == EPISODE_DIRECTION) else None
             proto = self.protocol if this_log is None else self.protocol.model_copy(update={"settle_stop": False})
             r = run_direction(rig, g, d, proto, rate, this_log, log_hz=self.profile.control_hz)

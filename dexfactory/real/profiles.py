@@ -108,6 +108,7 @@ class QAThresholds(_Strict):
     name: str = "default"
     max_residual_mm: float = Field(5.0, gt=0)
     min_finger_contacts: int = Field(3, ge=1)
+    min_palm_grasp_contacts: int = Field(2, ge=1)      # palm-opposition types, palm counted where recorded
     max_joint_velocity: float = Field(5.0, gt=0)
     velocity_window_s: float = Field(0.03, ge=0)        # joint velocity = position change over this window
     max_tactile_dropout: float = Field(0.02, ge=0, le=1)

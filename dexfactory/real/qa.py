@@ -3,7 +3,10 @@
 Rejected when any of (thresholds from ``real_finetune/qa/<name>.yaml``):
 - retargeting residual > 5 mm at any step
 - fewer than 3 fingers in contact during the stable grasp phase (fewer for grasp types that
-  use fewer fingers: a tip pinch is thumb + index)
+  use fewer fingers: a tip pinch is thumb + index); for a type whose Feix opposition is the
+  palm (the power wraps) in an episode that records palm contact (``extras/palm_contact``),
+  fewer than 2 contact groups, the palm counted as one (a marker in a small-diameter wrap
+  bears on the palm and the thumb while the other fingers close around it a millimetre off)
 - a joint-velocity spike > 5 rad/s (raw 100 Hz joint stream, differenced over 30 ms)
 - tactile dropout > 2 % of the frames of any sensor
 - the grasp not held (required contacts) for ≥ 2 s
@@ -52,12 +55,57 @@ def grasp_fingers(grasp) -> tuple[str, ...]:
 
 
 def required_fingers(grasp, default: int = 3) -> int:
-    """Fingers (thumb included, palm not) a grasp type uses, capped at the seed's 3."""
+    """Fingers (thumb included, palm not) a grasp type uses, capped at the seed's 3.
+
+    Args:
+      grasp: Feix id or name (an unknown label gets ``default``).
+      default: the cap, ``min_finger_contacts``.
+
+    Returns:
+      The number of fingers that must touch.
+    """
     try:
         n = len(grasp_fingers(grasp))
     except Exception:  # noqa: BLE001 - an unknown label falls back to the seed's rule
         return default
     return max(1, min(default, n))
+
+
+def palm_opposition(grasp) -> bool:
+    """Whether a grasp type's virtual fingers include the palm (Feix palm opposition: the wraps).
+
+    Args:
+      grasp: Feix id or name.
+
+    Returns:
+      True for palm-opposition types; False for pad/side types and unknown labels.
+    """
+    from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
+
+    try:
+        return "palm" in grasp_type(grasp).virtual_fingers
+    except Exception:  # noqa: BLE001 - an unknown label keeps the finger rule
+        return False
+
+
+def required_contacts(grasp, thresholds: QAThresholds, palm_recorded: bool) -> tuple[int, bool]:
+    """Contact groups a stable grasp of this type needs, and whether the palm is one of them.
+
+    The palm is virtual finger 1 of a palm-opposition type, so where the episode records palm
+    contact it counts as a group and the type needs ``min_palm_grasp_contacts`` groups (the
+    palm against the digits); otherwise ``required_fingers`` fingers.
+
+    Args:
+      grasp: Feix id or name.
+      thresholds: the QA thresholds (``min_finger_contacts``, ``min_palm_grasp_contacts``).
+      palm_recorded: the episode holds ``extras/palm_contact``.
+
+    Returns:
+      (groups required, palm counted).
+    """
+    if palm_recorded and palm_opposition(grasp):
+        return thresholds.min_palm_grasp_contacts, True
+    return required_fingers(grasp, thresholds.min_finger_contacts), False
 
 
 def windowed_velocity(q: np.ndarray, t: np.ndarray, window_s: float) -> tuple[np.ndarray, np.ndarray]:
@@ -121,6 +169,7 @@ def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> d
         phase = f["extras/phase"][()] if "extras/phase" in f else np.full(len(t), -1)
         phases = meta.get("phases", [])
         contact_cols = f["extras/finger_contact"][()].astype(bool) if "extras/finger_contact" in f else None
+        palm_col = f["extras/palm_contact"][()].astype(bool) if "extras/palm_contact" in f else None
         tactile = {k: v[()] for k, v in f["observations/tactile"].items()}
         raw_q = f["extras/raw/joint_position"][()] if "extras/raw/joint_position" in f else None
         raw_t = f["extras/raw/joint_t"][()] if "extras/raw/joint_t" in f else None
@@ -151,13 +200,16 @@ def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> d
             per_step = merged
         else:
             per_step = tac
+    need, with_palm = required_contacts(meta.get("grasp_type"), thresholds, palm_col is not None)
     n_contacts = per_step.sum(axis=1) if per_step.size else np.zeros(len(t), int)
+    if with_palm:
+        n_contacts = n_contacts + palm_col.reshape(-1)[: len(n_contacts)]
+    what = "finger + palm" if with_palm else "finger"
     stable_ids = [phases.index(p) for p in thresholds.stable_phases if p in phases]
     stable = np.isin(phase, stable_ids) if stable_ids else np.ones(len(t), bool)
-    need = required_fingers(meta.get("grasp_type"), thresholds.min_finger_contacts)
     max_stable_contacts = int(n_contacts[stable].max()) if stable.any() else 0
     if max_stable_contacts < need:
-        reasons.append(f"only {max_stable_contacts} finger contacts in the stable grasp phase (< {need})")
+        reasons.append(f"only {max_stable_contacts} {what} contacts in the stable grasp phase (< {need})")
     gap = int(round(thresholds.contact_gap_s / dt))
     held_s = _longest_run(_fill_gaps((n_contacts >= need) & stable, gap)) * dt
     # dt is a median of float timestamps: 40 steps of it at 20 Hz read 1.9999999999999973 s
@@ -192,7 +244,7 @@ def qa_episode(path: str | Path, thresholds: QAThresholds = QAThresholds()) -> d
     if mean_jerk > thresholds.max_mean_jerk:
         reasons.append(f"trajectory not smooth: mean jerk {mean_jerk:.0f} rad/s^3 > {thresholds.max_mean_jerk:g}")
     metrics = {"max_residual_mm": max_res, "mean_residual_mm": float(np.mean(residual)) if len(residual) else 0.0,
-               "max_stable_contacts": max_stable_contacts, "required_contacts": need, "grasp_held_s": held_s,
+               "max_stable_contacts": max_stable_contacts, "required_contacts": need, "palm_counted": with_palm, "grasp_held_s": held_s,
                "max_joint_velocity": max_vel, "tactile_dropout": dropout, "mean_jerk": mean_jerk,
                "object_lift_m": meta.get("object_lift_m")}
     return {**base, "accepted": not reasons, "schema_ok": True, "reasons": reasons, "metrics": metrics,

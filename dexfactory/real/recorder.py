@@ -87,6 +87,7 @@ class StepLog:
     phase: list = field(default_factory=list)
     root_pos: list = field(default_factory=list)
     contacts: list = field(default_factory=list)
+    palm: list = field(default_factory=list)
     object_pos: list = field(default_factory=list)
 
 
@@ -176,6 +177,7 @@ class Recorder:
                     if hasattr(st, "finger_contacts"):
                         c = st.finger_contacts()
                         log.contacts.append([c[f] for f in self.fingers])
+                        log.palm.append(bool(c.get("palm", False)))
                         log.object_pos.append(st.object_pos())
                     for name, cam in st.cameras.items():
                         for fr in cam.read():
@@ -240,6 +242,7 @@ class Recorder:
             extras[f"raw/camera_t/{c}"] = np.asarray(cam_t[c], np.float64)
         if log.contacts:
             extras["finger_contact"] = np.asarray(log.contacts, np.uint8)
+            extras["palm_contact"] = np.asarray(log.palm, np.uint8)
             extras["object_pos"] = np.asarray(log.object_pos, np.float32)
         meta = {**meta, "fingers": list(self.fingers), "phases": list(PHASES),
                 "rates_hz": {"control": self.control_hz, "camera": self.camera_fps, "tactile": self.tactile_fps,

@@ -2,6 +2,7 @@
 name: default
 max_residual_mm: 5.0          # retargeting residual at any step
 min_finger_contacts: 3        # during the stable grasp phase
+min_palm_grasp_contacts: 2    # palm-opposition (power) types where the episode records palm contact: palm + digit groups
 max_joint_velocity: 5.0       # rad/s spike = teleoperation glitch
 velocity_window_s: 0.03       # velocity over 30 ms: differencing single 100 Hz samples makes ~2.5 rad/s of encoder noise
 max_tactile_dropout: 0.02     # fraction of frames lost per sensor

@@ -206,6 +206,39 @@ def test_too_few_contacts_and_required_fingers(tmp_path, leap):
     assert any(x.startswith("only 1 finger contacts in the stable grasp phase (< 3)") for x in r["reasons"])
 
 
+def _only_thumb(path, leap, grasp_type, palm):
+    """Rewrite an episode: only the thumb touches in the stable phase; palm contact as given (None: unrecorded)."""
+    with h5py.File(path, "a") as f:
+        fc = f["extras/finger_contact"][()]
+        stable = fc.any(axis=1)
+        fc[:, [i for i, k in enumerate(leap.fingers) if k != "thumb"]] = 0
+        f["extras/finger_contact"][...] = fc
+        if palm is not None:
+            f["extras/palm_contact"] = (stable & palm).astype(np.uint8)
+        meta = json.loads(f["metadata"][()])
+        meta["grasp_type"] = grasp_type
+        del f["metadata"]
+        f["metadata"] = json.dumps(meta)
+    return path
+
+
+def test_palm_counts_for_a_wrap_where_recorded(tmp_path, leap):
+    """A small-diameter wrap that bears on the palm and the thumb (the stand-in's marker) is a stable grasp."""
+    from dexfactory.real.qa import palm_opposition
+
+    assert palm_opposition(2) and palm_opposition(3) and not palm_opposition(6) and not palm_opposition(14)
+    wrap = qa_episode(_only_thumb(good_episode(tmp_path / "a", leap), leap, 2, True))
+    assert wrap["accepted"], wrap["reasons"]
+    assert wrap["metrics"]["required_contacts"] == 2 and wrap["metrics"]["palm_counted"]
+    no_palm = qa_episode(_only_thumb(good_episode(tmp_path / "b", leap), leap, 2, False))
+    assert any(x.startswith("only 1 finger + palm contacts in the stable grasp phase (< 2)") for x in no_palm["reasons"])
+    unrecorded = qa_episode(_only_thumb(good_episode(tmp_path / "c", leap), leap, 2, None))
+    assert any(x.startswith("only 1 finger contacts in the stable grasp phase (< 3)") for x in unrecorded["reasons"])
+    # the palm is no virtual finger of a pad grasp: prismatic 4 finger still needs 3 fingers
+    pad = qa_episode(_only_thumb(good_episode(tmp_path / "d", leap), leap, 6, True))
+    assert any(x.startswith("only 1 finger contacts in the stable grasp phase (< 3)") for x in pad["reasons"])
+
+
 def test_stratified_success(tmp_path, leap):
     good_episode(tmp_path, leap, "ep-1", operator="op_a", success=True)
     good_episode(tmp_path, leap, "ep-2", operator="op_a", success=False)
