@@ -64,11 +64,9 @@ def posterior(soft: np.ndarray, f_cand: np.ndarray, f_seen: np.ndarray, ok: np.n
     ``y_i`` in {0, 1}) of the same type and category::
 
         w_ij = exp(-|x_i - f_j|^2 / (2 h^2)),   h = bandwidth * median_j min_i |x_i - f_j|
-
-    (the median over candidates not themselves among the trials)
         p_j  = (prior_strength * s_j + sum_i w_ij y_i) / (prior_strength + sum_i w_ij)
 
-    i.e. a Beta(prior_strength * s_j, prior_strength * (1 - s_j)) prior from sim, updated with
+    (the median over candidates that are not themselves among the trials), i.e. a Beta(prior_strength * s_j, prior_strength * (1 - s_j)) prior from sim, updated with
     each trial counted as ``w_ij`` of a real trial. With no trials ``p_j = s_j`` (the sim policy);
     trials near a candidate move it towards their real rate, far ones (``w -> 0``) leave it alone.
 
