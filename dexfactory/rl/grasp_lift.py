@@ -1,0 +1,291 @@
+"""Grasp-and-lift on MJX: the brax / MuJoCo Playground environment interface, pure jit/vmap-able functions.
+
+``reset(rng) -> State`` puts the hand at a stored validated grasp's pregrasp pose over the
+object resting on the table (the lift test's placement: palm down, ``validate.lift``), and
+``step(state, action) -> State`` applies one 20 Hz action: joint-target deltas for every hand
+joint plus one wrist (mocap) height rate, then runs the physics steps of one control period.
+The scene is the lift test's (``scene.assemble`` with a table) with the protocol's physics,
+gravity on (``EnvConfig.physics`` may override fields of :class:`~dexfactory.protocol.PhysicsOptions`).
+
+Observation (one flat float32 vector): hand joint positions and velocities, the previous
+action, the object position (palm frame) and orientation (first two columns of its rotation
+matrix in the palm frame), the wrist height above its start, and the stored grasp's joint
+targets minus the current targets (the grasp library as the prior).
+
+Reward per step: ``w_contact`` x fraction of fingers touching the object, minus ``w_prior`` x
+the mean distance (rad) of the joint targets from the stored grasp's, ``w_lift`` x the
+object's rise over the target height (clipped to [0, 1]), ``w_hold`` while at the target
+height, ``w_success`` once the hold lasted ``hold_steps``; penalties ``w_eject`` when the object
+leaves the palm (the episode ends) and ``w_limit`` x rad the raw joint targets asked past the
+hand's safe range (they are clipped to it). ``State.metrics``: ``contact_per_step``,
+``prior_per_step`` (rad), ``height_per_step`` (m), ``limit_per_step``, ``success`` and
+``ejected`` (1 on the step it happens).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import jax
+import jax.numpy as jnp
+import mujoco
+import numpy as np
+from brax.envs.base import Env, State
+
+from dexfactory.data.record import Grasps
+from dexfactory.errors import ConfigError
+from dexfactory.rl.config import EnvConfig
+from dexfactory.validate.lift import tabletop_placement, tabletop_scene
+
+
+@dataclass(frozen=True)
+class ResetSet:
+    """The grasps resets start from: one object at one scale, poses in the object frame."""
+
+    object_id: str
+    object_category: str
+    scale: float
+    grasps: Grasps
+    grasp_type: np.ndarray  # (G,) Feix id of each grasp
+    grasp_ids: list[str]  # where each came from (shard:row)
+
+
+def select_reset_set(table, object_id: str | None = None) -> ResetSet:
+    """Pick the grasps of one (object, scale) from a grasp table: ``object_id`` or the most common object.
+
+    Args:
+      table: a :class:`dexfactory.data.GraspTable` of validated grasps of one hand.
+      object_id: the object to keep (None: the one with the most rows; ties by name).
+
+    Returns:
+      The rows of that object at its most common scale.
+
+    Raises:
+      ConfigError: no rows, or ``object_id`` has none.
+    """
+    if len(table) == 0:
+        raise ConfigError("rl: no validated grasps of the selected types; choose other --types or another --grasps job")
+    objects = np.asarray(table["object_id"]).astype(str)
+    if object_id is None:
+        names, counts = np.unique(objects, return_counts=True)
+        object_id = str(names[np.argmax(counts)])
+    rows = np.flatnonzero(objects == object_id)
+    if not len(rows):
+        raise ConfigError(f"rl: env.object {object_id!r} has no validated grasps of the selected types; "
+                          f"objects with some: {sorted(set(objects))}")
+    scales = np.round(np.asarray(table["object_scale"], float)[rows], 6)
+    values, counts = np.unique(scales, return_counts=True)
+    rows = rows[scales == values[np.argmax(counts)]]
+    sub = table.select(rows)
+    ids = [f"row:{int(r)}" for r in rows]
+    return ResetSet(object_id, str(sub["object_category"][0]), float(values[np.argmax(counts)]), sub.grasps(),
+                    np.asarray(sub["grasp_type"], int), ids)
+
+
+def _rot6(m: jax.Array) -> jax.Array:
+    """First two columns of a 3x3 rotation matrix, flattened (a continuous orientation code)."""
+    return m[:, :2].T.reshape(-1)
+
+
+class GraspLiftEnv(Env):
+    """Lift an object from the table with a hand started at a validated grasp's pregrasp pose.
+
+    Args:
+      hand: a :class:`dexfactory.scene.hands.Hand`.
+      obj: the :class:`~dexfactory.scene.objects.ObjectAsset` of ``resets``.
+      resets: the grasps resets draw from (:func:`select_reset_set`).
+      config: the task's :class:`EnvConfig`.
+    """
+
+    def __init__(self, hand, obj, resets: ResetSet, config: EnvConfig | None = None):
+        from mujoco import mjx
+
+        self.config = config or EnvConfig()
+        self.hand, self.obj, self.resets = hand, obj, resets
+        self.scene = tabletop_scene(hand, obj, resets.scale, self.config.physics_options())
+        sc, m = self.scene, self.scene.model
+        g = resets.grasps
+        place = tabletop_placement(hand, obj, g, resets.scale)
+        qpos = sc.initial_qpos(g.pregrasp_q, place.obj_pos, place.obj_quat, root_pos=place.mocap_pos[:, 0],
+                               root_quat=place.mocap_quat[:, 0])
+        self._mx = mjx.put_model(m, impl="jax")
+        self._data0 = mjx.make_data(m, impl="jax")
+        f32 = lambda a: jnp.asarray(a, jnp.float32)  # noqa: E731
+        self._qpos0 = f32(qpos)
+        self._mocap_pos0 = f32(place.mocap_pos[:, 0])
+        self._mocap_quat0 = f32(place.mocap_quat[:, 0])
+        self._pregrasp = f32(g.pregrasp_q)
+        self._grasp_q = f32(np.clip(g.grasp_q, hand.safe_lower, hand.safe_upper))
+        self._rest_z = f32(place.obj_pos[:, 2])
+        self._lo, self._hi = f32(hand.safe_lower), f32(hand.safe_upper)
+        self._qadr = jnp.asarray(sc.hand_qpos_adr)
+        self._dadr = jnp.asarray(sc.hand_dof_adr)
+        self._act = jnp.asarray(sc.actuator_ids)
+        self._root = int(sc.hand_bodies[0])
+        self._obj_body = int(sc.object_body)
+        self._obj_qadr = int(sc.object_qpos_adr)
+        palm = hand.config.palm_frame
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, np.asarray(palm.quat, float))
+        self._palm_pos, self._palm_rot = f32(palm.pos), f32(rot.reshape(3, 3))
+        # Finger of each geom (-1: not a finger collider); object geoms flagged.
+        finger_of = -np.ones(m.ngeom, np.int32)
+        fingers = [f for f in hand.contact_groups() if f != "palm"]
+        for k, f in enumerate(fingers):
+            bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in hand.contact_groups()[f]}
+            for gid in sc.hand_collider_geoms:
+                if int(m.geom_bodyid[gid]) in bodies:
+                    finger_of[gid] = k
+        is_obj = np.zeros(m.ngeom, bool)
+        is_obj[sc.object_geoms] = True
+        self._finger_of, self._is_obj = jnp.asarray(finger_of), jnp.asarray(is_obj)
+        self._n_fingers = max(len(fingers), 1)
+        self._dof = int(hand.dof)
+        self._dt = 1.0 / self.config.control_hz
+
+    # -- the interface ----------------------------------------------------------------------
+
+    @property
+    def observation_size(self) -> int:
+        return 4 * self._dof + 1 + 3 + 6 + 1  # q, qd, previous action (dof + 1), object pose, wrist, prior
+
+    @property
+    def action_size(self) -> int:
+        return self._dof + 1
+
+    @property
+    def backend(self) -> str:
+        return "mjx"
+
+    @property
+    def dt(self) -> float:
+        """Seconds per control step."""
+        return self._dt
+
+    @property
+    def n_grasps(self) -> int:
+        return int(self._qpos0.shape[0])
+
+    def reset(self, rng: jax.Array) -> State:
+        """A new episode from a uniformly drawn grasp of the reset set.
+
+        Args:
+          rng: a PRNG key.
+
+        Returns:
+          The first :class:`brax.envs.base.State` (``info['grasp']`` is the grasp's row).
+        """
+        from mujoco import mjx
+
+        rng, key = jax.random.split(rng)
+        i = jax.random.randint(key, (), 0, self.n_grasps)
+        return self._reset_at(rng, i, mjx)
+
+    def reset_to(self, rng: jax.Array, grasp: jax.Array) -> State:
+        """:meth:`reset` from a given grasp row (rollouts walk the reset set in order).
+
+        Args:
+          rng: a PRNG key.
+          grasp: the row of the reset set.
+
+        Returns:
+          The first state.
+        """
+        from mujoco import mjx
+
+        return self._reset_at(rng, jnp.asarray(grasp, jnp.int32), mjx)
+
+    def _reset_at(self, rng, i, mjx) -> State:
+        target = self._pregrasp[i]
+        d = self._data0.replace(qpos=self._qpos0[i], ctrl=self._data0.ctrl.at[self._act].set(target),
+                                mocap_pos=self._data0.mocap_pos.at[self.scene.mocap_id].set(self._mocap_pos0[i]),
+                                mocap_quat=self._data0.mocap_quat.at[self.scene.mocap_id].set(self._mocap_quat0[i]))
+        d = mjx.forward(self._mx, d)
+        zero = jnp.zeros(())
+        info = {"rng": rng, "grasp": i, "hold": jnp.zeros((), jnp.int32), "succeeded": zero,
+                "palm_dist0": self._palm_distance(d)}
+        metrics = {"contact_per_step": zero, "prior_per_step": zero, "height_per_step": zero,
+                   "limit_per_step": zero, "success": zero, "ejected": zero}
+        return State(d, self._obs(d, i, jnp.zeros(self.action_size)), zero, zero, metrics, info)
+
+    def step(self, state: State, action: jax.Array) -> State:
+        """One control step: targets moved by the action, the physics of one control period.
+
+        Args:
+          state: the current state.
+          action: (dof + 1,) in [-1, 1] (clipped): joint-target deltas in units of
+            ``joint_delta``, then the wrist height rate in units of ``lift_speed``.
+
+        Returns:
+          The next state (``done`` = ejected or non-finite physics).
+        """
+        from mujoco import mjx
+
+        c, info = self.config, dict(state.info)
+        d = state.pipeline_state
+        i = info["grasp"]
+        # Episode variables live in the physics state (targets = ctrl, wrist = mocap height), and
+        # the counters restart where its clock does: brax's auto-reset swaps the first physics
+        # state and observation back in, not ``info``.
+        fresh = d.time <= 0.0
+        a = jnp.clip(action, -1.0, 1.0)
+        raw = d.ctrl[self._act] + a[: self._dof] * c.joint_delta
+        target = jnp.clip(raw, self._lo, self._hi)
+        abuse = jnp.sum(jnp.abs(raw - target))
+        start = self._mocap_pos0[i]
+        lift = d.mocap_pos[self.scene.mocap_id, 2] - start[2]
+        lift = jnp.clip(lift + a[self._dof] * c.lift_speed * self._dt, 0.0, c.max_lift)
+        mocap = start + jnp.array([0.0, 0.0, 1.0]) * lift
+        d = d.replace(ctrl=d.ctrl.at[self._act].set(target), mocap_pos=d.mocap_pos.at[self.scene.mocap_id].set(mocap))
+        d = jax.lax.fori_loop(0, c.substeps, lambda _, x: mjx.step(self._mx, x), d)
+
+        touching = self._fingers_touching(d)
+        rise = d.qpos[self._obj_qadr + 2] - self._rest_z[i]
+        at_target = rise >= c.target_height - c.height_tolerance
+        hold = jnp.where(at_target, jnp.where(fresh, 0, info["hold"]) + 1, 0)
+        succeeded = jnp.where(fresh, 0.0, info["succeeded"])
+        newly = (hold >= c.hold_steps) & (succeeded == 0)
+        ejected = self._palm_distance(d) - info["palm_dist0"] > c.eject_distance
+        finite = jnp.all(jnp.isfinite(d.qpos)) & jnp.all(jnp.isfinite(d.qvel))
+        prior = jnp.mean(jnp.abs(self._grasp_q[i] - target))
+        reward = (c.w_contact * touching - c.w_prior * prior + c.w_lift * jnp.clip(rise / c.target_height, 0.0, 1.0)
+                  + c.w_hold * at_target + c.w_success * newly - c.w_eject * ejected - c.w_limit * abuse)
+        reward = jnp.where(finite, reward, -c.w_eject)
+        done = (ejected | ~finite).astype(jnp.float32)
+        info.update(hold=hold, succeeded=jnp.maximum(succeeded, newly.astype(jnp.float32)))
+        obs = jnp.where(finite, self._obs(d, i, a), 0.0)
+        metrics = {"contact_per_step": touching, "prior_per_step": prior, "height_per_step": rise,
+                   "limit_per_step": abuse, "success": newly.astype(jnp.float32),
+                   "ejected": ejected.astype(jnp.float32)}
+        return state.replace(pipeline_state=d, obs=obs, reward=reward.astype(jnp.float32), done=done,
+                             metrics=metrics, info=info)
+
+    # -- pieces -----------------------------------------------------------------------------
+
+    def _palm(self, d):
+        r = d.xmat[self._root]
+        return d.xpos[self._root] + r @ self._palm_pos, r @ self._palm_rot
+
+    def _palm_distance(self, d) -> jax.Array:
+        p, _ = self._palm(d)
+        return jnp.linalg.norm(d.xpos[self._obj_body] - p)
+
+    def _fingers_touching(self, d) -> jax.Array:
+        """Fraction of fingers with a collider within ``contact_margin`` of the object."""
+        con = d._impl.contact  # MJX-JAX's contact rows: one per candidate of each explicit pair
+        g1, g2 = con.geom[:, 0], con.geom[:, 1]
+        finger = jnp.where(self._is_obj[g2], self._finger_of[g1], self._finger_of[g2])
+        hit = (con.dist < self.config.contact_margin) & (self._is_obj[g1] | self._is_obj[g2]) & (finger >= 0)
+        per_finger = jnp.zeros(self._n_fingers).at[jnp.where(hit, finger, 0)].max(hit.astype(jnp.float32))
+        return jnp.mean(per_finger)
+
+    def _obs(self, d, i, prev_action) -> jax.Array:
+        p, r = self._palm(d)
+        target = d.ctrl[self._act]
+        lift = d.mocap_pos[self.scene.mocap_id, 2] - self._mocap_pos0[i, 2]
+        rel_pos = r.T @ (d.xpos[self._obj_body] - p)
+        rel_rot = r.T @ d.xmat[self._obj_body]
+        return jnp.concatenate([
+            d.qpos[self._qadr], d.qvel[self._dadr], prev_action, rel_pos, _rot6(rel_rot),
+            lift[None], self._grasp_q[i] - target,
+        ]).astype(jnp.float32)
