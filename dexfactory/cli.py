@@ -244,6 +244,7 @@ def _add_stage_apps() -> None:
     from dexfactory.mix.cli import register as register_mix
     from dexfactory.learn.cli import evaluate_cmd, finetune_cmd, train_cmd
     from dexfactory.real.cli import app as real_app
+    from dexfactory.rl.cli import app as rl_app
     from dexfactory.scene.cli import app as hands_app
     from dexfactory.synth.cli import app as synth_app
     from dexfactory.synth.templates_cli import app as templates_app
@@ -257,6 +258,7 @@ def _add_stage_apps() -> None:
     app.add_typer(real_app, name="real", help="Real-robot collection")
     app.add_typer(export_app, name="export", help="Export episodes to LeRobot / RLDS / robomimic")
     app.add_typer(viz_app, name="viz", help="Episode videos and grasp pictures")
+    app.add_typer(rl_app, name="rl", help="Grasp-and-lift policies: brax PPO on MJX, rollouts as episodes")
     register_mix(app)
     from dexfactory.data import cli as data_cli
     from dexfactory.episodes.cli import episodes
