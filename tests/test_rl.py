@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 pytest.importorskip("brax")
-pytestmark = pytest.mark.mjx
+# The environment and PPO tests compile MJX and brax for minutes on 2 cores: `-m rl` runs them
+# (not in the default run, which keeps CI near its time goal); the config test always runs.
 
 import jax  # noqa: E402
 import jax.numpy as jnp  # noqa: E402
@@ -51,6 +52,8 @@ def trained(job, tiny, tmp_path_factory):
     return out, summary
 
 
+@pytest.mark.mjx
+@pytest.mark.rl
 def test_env_reset_step_shapes_jit_vmap_and_determinism(env):
     reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
     keys = jax.random.split(jax.random.PRNGKey(0), 4)
@@ -76,6 +79,8 @@ def test_env_reset_step_shapes_jit_vmap_and_determinism(env):
     np.testing.assert_allclose(np.asarray(push.metrics["limit_per_step"]), asked, rtol=1e-5)
 
 
+@pytest.mark.mjx
+@pytest.mark.rl
 def test_reset_starts_at_a_stored_pregrasp(env):
     s = jax.jit(env.reset_to)(jax.random.PRNGKey(0), jnp.int32(1))
     q = np.asarray(s.pipeline_state.qpos)[env.scene.hand_qpos_adr]
@@ -84,6 +89,8 @@ def test_reset_starts_at_a_stored_pregrasp(env):
                                env.resets.grasps.pregrasp_q[1], atol=1e-6)
 
 
+@pytest.mark.mjx
+@pytest.mark.rl
 def test_tiny_ppo_run_return_rises_and_checkpoints(trained, tiny):
     from dexfactory.rl.train import METRICS_FILE, latest_checkpoint, train
 
@@ -98,6 +105,8 @@ def test_tiny_ppo_run_return_rises_and_checkpoints(trained, tiny):
     assert again.resumed_from == step and again.metrics == []
 
 
+@pytest.mark.mjx
+@pytest.mark.rl
 def test_rollout_episodes_pass_the_schema_check(trained, tmp_path):
     from dexfactory.data.episodes import check_episode_dirs, read_metadata
     from dexfactory.rl.rollout import rollout
