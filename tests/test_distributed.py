@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import secrets
 import shutil
 import signal
 import socket
@@ -39,18 +40,29 @@ def _free_port() -> int:
 
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    """A Ray head on 127.0.0.1 with 2 CPUs (two worker processes), stopped at the end."""
+    """A Ray head on 127.0.0.1 with 2 CPUs (two worker processes), stopped at the end.
+
+    Ray 2.61 starts clusters with token authentication on: the cluster gets a token of its own
+    (``RAY_AUTH_TOKEN``), given to the job's processes and to this one, not written to ~/.ray."""
     tmp = tmp_path_factory.mktemp("ray")
     port = _free_port()
+    auth = {"RAY_AUTH_MODE": "token", "RAY_AUTH_TOKEN": secrets.token_hex(32)}
+    saved = {k: os.environ.get(k) for k in auth}
+    os.environ.update(auth)  # this process connects too (ray.init in the failing-unit test)
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0")
-    start = subprocess.run([RAY, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
-                            "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={tmp / 'r'}"],
-                           env=env, capture_output=True, text=True, timeout=180)
-    assert start.returncode == 0, start.stdout[-2000:] + start.stderr[-2000:]
     try:
+        start = subprocess.run([RAY, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
+                                "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={tmp / 'r'}"],
+                               env=env, capture_output=True, text=True, timeout=180)
+        assert start.returncode == 0, start.stdout[-2000:] + start.stderr[-2000:]
         yield dict(address=f"127.0.0.1:{port}", env=env, tmp=tmp)
     finally:
         subprocess.run([RAY, "stop", "--force"], env=env, capture_output=True, timeout=120)
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
 
 
 @pytest.fixture(scope="module")
