@@ -111,6 +111,19 @@ def test_a_worker_killed_mid_unit_loses_and_duplicates_nothing(cluster, referenc
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)  # cpu engine: equal bit for bit
 
 
+def test_a_client_without_the_clusters_token_gets_one_clear_error(cluster, reference):
+    cfg_path, _ = reference
+    env = {k: v for k, v in cluster["env"].items() if k != "RAY_AUTH_TOKEN"}
+    env["RAY_AUTH_TOKEN_PATH"] = str(cluster["tmp"] / "no-such-token")
+    out = cluster["tmp"] / "no-token"
+    r = subprocess.run([sys.executable, "-m", "dexfactory.cli", "synth", "--config", str(cfg_path), "--out", str(out),
+                        "--quiet", "--ray", cluster["address"]], env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 2, r.stdout[-2000:] + r.stderr[-2000:]
+    said = r.stdout + r.stderr
+    assert "uses token authentication" in said and "RAY_AUTH_TOKEN" in said, said[-2000:]
+    assert "Traceback" not in said and "no Ray cluster there" not in said
+
+
 def test_a_unit_that_keeps_failing_is_reported_with_its_error(cluster, reference):
     from dexfactory.synth.context import load_context
     from dexfactory.synth.distributed import RayExecutor, ray_config

@@ -137,6 +137,10 @@ class RayExecutor:
             else:
                 try:
                     ray.init(address=address, **kwargs)
+                except ray.exceptions.AuthenticationError as exc:  # a ConnectionError: named before it
+                    raise ConfigError(f"--ray {address!r}: the cluster uses token authentication and this process "
+                                      "has no matching token; set RAY_AUTH_TOKEN (or RAY_AUTH_TOKEN_PATH) to the "
+                                      "cluster's token") from exc
                 except (ConnectionError, RuntimeError, ValueError) as exc:
                     raise ConfigError(f"--ray {address!r}: no Ray cluster there ({exc}); start one with "
                                       "`ray start --head`, or use --ray local") from exc
