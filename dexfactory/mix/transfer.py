@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -209,10 +209,8 @@ def replay_limits(limits, g: TrialGrasp, protocol):
     Returns:
       ``SafetyLimits`` (``limits`` itself when the ramps are within its velocity limit).
     """
-    import dataclasses  # noqa: PLC0415
-
     need = replay_velocity(g, protocol) * (1.0 + 1e-6)
-    return limits if need <= limits.max_velocity else dataclasses.replace(limits, max_velocity=need)
+    return limits if need <= limits.max_velocity else replace(limits, max_velocity=need)
 
 
 def clamped_deg(g: TrialGrasp, limits) -> float:
