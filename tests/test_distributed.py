@@ -1,9 +1,11 @@
-"""The synthesis job over a real Ray cluster on 127.0.0.1: a worker killed mid-unit, the same rows
-as the single-process job, and a unit that keeps failing reported with its error."""
+"""Jobs over a real Ray cluster on 127.0.0.1: the synthesis job with a worker killed mid-unit, the
+same rows as the single-process job, a unit that keeps failing reported with its error; and
+``episodes --ray`` / ``transfer --ray``, the same episodes and trial rows as without."""
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import os
 import secrets
 import shutil
@@ -18,7 +20,11 @@ import numpy as np
 import pytest
 import yaml
 
+from dexfactory.cluster import WorkerPool, connect, small_units, split_runs
 from dexfactory.data import load_manifest, open_grasps
+from dexfactory.data.episodes import list_episodes, read_episode
+from dexfactory.episodes import EpisodeConfig, run_episodes
+from dexfactory.mix.transfer import read_trials, run_transfer
 from dexfactory.synth.config import load_config
 from dexfactory.synth.distributed import UnitFailed, split_wave
 from dexfactory.synth.pipeline import run_job
@@ -27,6 +33,7 @@ ray = pytest.importorskip("ray", reason="the ray extra is not installed")
 psutil = pytest.importorskip("psutil")
 
 sys.path.insert(0, str(Path(__file__).parent))
+from example_job import write_example_job  # noqa: E402
 from test_synth_job import tiny_config  # noqa: E402
 
 RAY = shutil.which("ray", path=str(Path(sys.executable).parent)) or "ray"
@@ -152,3 +159,107 @@ def test_waves_split_into_consecutive_runs_of_about_equal_size():
     assert [r for run in runs for r in run] == reqs and len(runs) == 3
     assert [sum(10 if c < 6 else 40 for c, _ in run) for run in runs] == [30, 30, 40]
     assert split_wave(reqs[:2], [5, 5], 4) == [[reqs[0]], [reqs[1]]]
+
+
+# ------------------------------------------------------------------ episodes --ray, transfer --ray, the pool
+# test_episodes_sim's short phases and 32x24 images: a few seconds an episode
+FAST = dict(width=32, height=24, approach_s=0.3, pregrasp_s=0.2, lift_s=0.5, hold_s=0.5, place_s=0.3, release_s=0.2)
+
+
+@pytest.fixture(scope="module")
+def connected(cluster):
+    """This process as a driver of the cluster (as the commands' ``--ray HOST:PORT`` connect)."""
+    connect(cluster["address"])
+    try:
+        yield cluster
+    finally:
+        ray.shutdown()
+
+
+def _episode(path: Path) -> dict:
+    e = read_episode(path)
+    return {"joint_positions": e.joint_positions, "actions": e.actions, "joint_torques": e.joint_torques,
+            **{f"image/{k}": v for k, v in e.images.items()}, **{f"tactile/{k}": v for k, v in e.tactile.items()}}
+
+
+def test_distributed_episodes_are_the_single_process_episodes(connected, tmp_path):
+    job = write_example_job(tmp_path / "job", hand="leap")
+    cfg = EpisodeConfig(**FAST)
+    n = 3
+    single = run_episodes(job, tmp_path / "single", n, cfg, workers=1)
+    seen = []
+    dist = run_episodes(job, tmp_path / "dist", n, cfg, ray=connected["address"],
+                        progress=lambda event, info: seen.append((event, info)))
+    assert dist.written == single.written == n and not dist.failed and dist.successes == single.successes
+    assert seen[0][0] == "cluster" and seen[0][1]["workers"] == 2
+    assert sum(event == "episode" for event, _ in seen) == n
+    names = [p.name for p in list_episodes(tmp_path / "single")]
+    assert [p.name for p in list_episodes(tmp_path / "dist")] == names and len(names) == n
+    for name in names:
+        a, b = _episode(tmp_path / "single" / name), _episode(tmp_path / "dist" / name)
+        assert a.keys() == b.keys()
+        for k in a:
+            np.testing.assert_array_equal(a[k], b[k], err_msg=f"{name} {k}")
+    jobs = [json.loads((tmp_path / d / "episodes.json").read_text()) for d in ("single", "dist")]
+
+    def entries(doc):
+        return {k: {f: v for f, v in e.items() if f != "seconds"} for k, e in doc["episodes"].items()}
+
+    assert entries(jobs[0]) == entries(jobs[1])
+    assert jobs[1]["runs"][-1]["ray"] == connected["address"] and jobs[1]["runs"][-1]["workers"] == 2
+
+
+def _trial_rows(directory: Path) -> dict:
+    rows = {}
+    for r in read_trials(directory):
+        r = dict(r)
+        r["episode"] = Path(r["episode"]).name if r["episode"] else None  # the directory differs
+        rows[r["trial_id"]] = r
+    return rows
+
+
+def test_distributed_transfer_writes_the_single_process_rows(connected, tmp_path):
+    job = write_example_job(tmp_path / "job", hand="allegro")
+    single, dist = tmp_path / "single", tmp_path / "dist"
+    run_transfer(job, single, per_type=1, hardware="sim_allegro", reality="default")
+    seen, done = [], []
+    run_transfer(job, dist, per_type=1, hardware="sim_allegro", reality="default", ray=connected["address"],
+                 notify=lambda event, **info: seen.append((event, info)),
+                 progress=lambda n, total, row: done.append((n, total)))
+    assert seen == [("cluster", dict(workers=2, nodes=1, cpus=2.0, gpus=0.0))]
+    assert done == [(1, 3), (2, 3), (3, 3)]
+    a, b = _trial_rows(single), _trial_rows(dist)
+    assert len(a) == 3 and a == b  # the same rows (any order)
+    for tid, row in a.items():  # and the same episodes: each trial's sensor noise is its own
+        x, y = _episode(single / "episodes" / row["episode"]), _episode(dist / "episodes" / row["episode"])
+        for k in x:
+            np.testing.assert_array_equal(x[k], y[k], err_msg=f"{tid} {k}")
+
+
+def test_a_unit_that_keeps_failing_names_its_unit_and_error(connected):
+    @ray.remote
+    class Flaky:
+        def run(self, unit):
+            if unit == ["bad"]:
+                raise ValueError("no such grasp")
+            return unit
+
+    pool = WorkerPool(ray, Flaky, retries=1)
+    try:
+        units = [["a"], ["bad"], ["b"]]
+        got = []
+        with pytest.raises(UnitFailed, match=r"work unit of items \['bad'\] failed 2 times.*ValueError: no such grasp"):
+            for u, result in pool.run(units, lambda w, unit: w.run.remote(unit), lambda unit: f"items {unit}",
+                                      ordered=True):
+                got.append(result)
+        assert ["b"] not in got  # in order: nothing after the failing unit is yielded
+    finally:
+        pool.close()
+
+
+def test_small_units_cover_the_work_in_order():
+    items = list(range(11))
+    runs = small_units(items, workers=2, most=4)
+    assert [i for run in runs for i in run] == items and len(runs) == 4 and max(map(len, runs)) <= 4
+    assert len(small_units(items, workers=8, most=4)) == 11  # never an empty unit
+    assert split_runs(items[:3], [1, 1, 1], 1) == [items[:3]]

@@ -6,6 +6,7 @@ from __future__ import annotations
 import io
 import json
 import time
+from pathlib import Path
 
 from rich.console import Console
 
@@ -112,7 +113,7 @@ def test_episodes_off_a_terminal_logs_each_episode_and_the_total(monkeypatch, tm
     from dexfactory.episodes import cli
     from dexfactory.episodes.config import EpisodeConfig
 
-    def fake_run(source, out, n, cfg, workers=None, progress=None):
+    def fake_run(source, out, n, cfg, workers=None, progress=None, ray=None):
         progress("start", {"total": n, "skipped": 1, "todo": 2})
         progress("episode", {"file": "ep-000001.h5", "grasp": 3, "grasp_type": 11, "object_id": "tennis_ball",
                              "success": True, "seconds": 2.0})
@@ -128,3 +129,65 @@ def test_episodes_off_a_terminal_logs_each_episode_and_the_total(monkeypatch, tm
     assert "episodes: episode ep-000001.h5: grasp 3 type 11 on tennis_ball: success" in text
     assert "episodes: episode ep-000002.h5 failed: boom" in text
     assert "episodes: 3/3 episodes (100%)" in text and "| finished" in text
+
+
+def _trial(i: int, ok: bool) -> dict:
+    return {"trial_id": f"job-{i:06d}", "grasp_name": "tripod", "object_id": "egg", "real_success": ok,
+            "sim_success": True}
+
+
+def test_transfer_off_a_terminal_logs_each_trial_and_ends_with_a_final_line(monkeypatch, tmp_path):
+    from typer.testing import CliRunner
+
+    import dexfactory.mix.transfer as transfer
+    from dexfactory.cli import _add_stage_apps, app
+
+    def fake_transfer(job, out, progress=None, notify=None, ray=None, **kw):
+        if ray:
+            notify("cluster", workers=2, nodes=1, cpus=2.0, gpus=0.0)
+        rows = [_trial(1, True), _trial(2, False)]
+        for i, row in enumerate(rows):
+            progress(i + 1, len(rows), row)
+        return rows
+
+    monkeypatch.setattr(transfer, "run_transfer", fake_transfer)
+    _add_stage_apps()
+    args = ["transfer", "--grasps", str(tmp_path), "--out", str(tmp_path / "t"), "--hardware", "sim_allegro"]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    assert "transfer: [1/2] job-000001 tripod egg: real ok, sim ok" in res.output
+    assert "transfer: [2/2] job-000002 tripod egg: real fail, sim ok" in res.output
+    assert "transfer: 2/2 trials (100%)" in res.output and "| finished" in res.output
+    res = CliRunner().invoke(app, args + ["--log-json", "--ray", "local:2"])
+    assert res.exit_code == 0, res.output
+    rows = [json.loads(line) for line in res.output.splitlines() if line.startswith("{")]
+    assert rows[0]["event"] == "ray: 2 workers on 1 node(s) (2 CPUs, 0 GPUs)" and rows[0]["workers"] == 2
+    assert [r["trial_id"] for r in rows if "trial_id" in r] == ["job-000001", "job-000002"]
+    assert rows[-1]["stage"] == "transfer" and rows[-1]["done"] == rows[-1]["total"] == 2 and rows[-1]["final"]
+
+
+def test_real_collect_off_a_terminal_logs_each_episode(monkeypatch, tmp_path):
+    from types import SimpleNamespace
+
+    from typer.testing import CliRunner
+
+    import dexfactory.real.collect as collect
+    from dexfactory.real.cli import app
+    from dexfactory.real.sessions import SessionPlan
+
+    def fake_session(plan, out, progress=None, **kw):
+        for i, demo in enumerate(plan.demos[:2]):
+            progress(i + 1, len(plan.demos), demo, SimpleNamespace(status="complete"))
+        Path(out).mkdir(parents=True, exist_ok=True)
+        return collect.SessionResult(str(out), 2, 0, 0, 2, 0, 1.0, 0.5, 0.5, str(Path(out) / "qa_report.json"), [])
+
+    monkeypatch.setattr(collect, "run_session", fake_session)
+    plan = tmp_path / "plan.json"
+    assert CliRunner().invoke(app, ["plan", "--out", str(plan), "--demos", "3", "--hand", "leap"]).exit_code == 0
+    demos = SessionPlan.load(plan).demos
+    res = CliRunner().invoke(app, ["collect", "--out", str(tmp_path / "s"), "--plan", str(plan), "--log-json"])
+    assert res.exit_code == 0, res.output
+    rows = [json.loads(line) for line in res.output.splitlines() if line.startswith("{")]
+    assert [r["episode"] for r in rows if "episode" in r] == [d.episode_id for d in demos[:2]]
+    assert rows[-1]["stage"] == "collect" and rows[-1]["done"] == 2 and rows[-1]["total"] == len(demos)
+    assert rows[-1]["final"] is True

@@ -7,6 +7,8 @@ from pathlib import Path
 import typer
 from rich.console import Console
 
+from dexfactory.cluster import RAY_HELP
+
 
 def episodes(
     source: Path = typer.Option(..., "--from", help="synthesis job directory (its validated grasps are rolled out)"),
@@ -22,6 +24,7 @@ def episodes(
     workers: int = typer.Option(None, min=1, help="processes [every core]"),
     quiet: bool = typer.Option(False, help="no progress display"),
     log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines (also DEXFACTORY_LOG_JSON=1)"),
+    ray: str = typer.Option(None, "--ray", help=RAY_HELP + "; --out on a filesystem every node sees"),
 ) -> None:
     """Roll out validated grasps as full sim episodes (approach, pre-grasp, grasp, lift, hold, place)."""
     from dexfactory.episodes.config import EpisodeConfig
@@ -42,13 +45,14 @@ def episodes(
         except pydantic.ValidationError as exc:
             raise ConfigError(format_validation_error("dexfactory episodes flags", exc)) from None
     try:
-        _run(source, n, out, cfg, workers, quiet, console, log_json)
+        _run(source, n, out, cfg, workers, quiet, console, log_json, ray)
     except KeyboardInterrupt:
         console.print(f"interrupted: every episode file in {out} is complete; run the same command again to resume")
         raise typer.Exit(130) from None
 
 
-def _run(source, n, out, cfg, workers, quiet, console, log_json=False) -> None:
+def _run(source, n, out, cfg, workers, quiet, console, log_json=False, ray=None) -> None:
+    from dexfactory.cluster import describe_cluster
     from dexfactory.episodes.job import run_episodes
     from dexfactory.progress import JobProgress
 
@@ -58,7 +62,12 @@ def _run(source, n, out, cfg, workers, quiet, console, log_json=False) -> None:
         bar.update(status="starting workers")
 
         def progress(event, info):
-            if event == "start":
+            if event == "cluster":  # on a terminal a line of its own, not the bar's passing status
+                if bar.mode == "rich":
+                    console.print(describe_cluster(info))
+                else:
+                    bar.event(describe_cluster(info), **info)
+            elif event == "start":
                 bar.update(info["skipped"], status=f"{info['skipped']} already done")
                 bar.event(f"{info['todo']} to roll out, {info['skipped']} already in {out}", todo=info["todo"],
                           skipped=info["skipped"])
@@ -75,7 +84,7 @@ def _run(source, n, out, cfg, workers, quiet, console, log_json=False) -> None:
                     bar.event(f"episode {info['file']} failed: {info['error']}", file=str(info["file"]),
                               error=str(info["error"]))
 
-        summary = run_episodes(source, out, n, cfg, workers=workers, progress=progress)
+        summary = run_episodes(source, out, n, cfg, workers=workers, progress=progress, ray=ray)
     console.print(f"{summary.written} episodes written, {summary.skipped} already there, {len(summary.failed)} failed "
                   f"in {summary.seconds:.0f} s ({summary.episodes_per_minute:.2f} episodes/min); "
                   f"{summary.successes} successful in {out}")

@@ -241,16 +241,22 @@ def _write_job(out: Path, doc: dict) -> None:
 
 
 def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig | None = None, *,
-                 workers: int | None = None, progress: Callable[[str, dict], None] | None = None) -> EpisodesSummary:
+                 workers: int | None = None, progress: Callable[[str, dict], None] | None = None,
+                 ray: str | None = None) -> EpisodesSummary:
     """Write ``n`` sim episodes of ``run``'s validated grasps to ``out`` (resumable).
 
     Args:
       run: a synthesis job directory.
-      out: the episode directory (episodes, ``normalization.json``, ``episodes.json``).
+      out: the episode directory (episodes, ``normalization.json``, ``episodes.json``); with
+        ``ray``, on a filesystem every worker node sees (workers write the episode files).
       n: episodes wanted in ``out`` in all (those already there are skipped).
       config: rollout config (defaults: 20 Hz, 640x480 overview + wrist with depth, preset "default").
-      workers: processes (default: every core; 1 runs in this process).
-      progress: ``progress(event, info)`` with events "start", "episode", "failed".
+      workers: processes (default: every core; 1 runs in this process); ignored with ``ray``.
+      progress: ``progress(event, info)`` with events "start", "episode", "failed", and with
+        ``ray`` "cluster" (workers, nodes, cpus, gpus) first.
+      ray: a Ray cluster address (``auto``, ``HOST:PORT``, ``local[:N]``): the episodes run as
+        work units on one worker per CPU of the cluster (:mod:`dexfactory.episodes.distributed`);
+        the files are those of the run without it.
 
     Returns:
       What this run wrote and skipped, and the success count over the directory.
@@ -282,18 +288,25 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
     done = {p.name for p in list_episodes(out)}
     plan = plan_episodes(src.rows["grasp_type"], n, config.seed)
     counts = tactile_counts(src.object_set, src.rows["object_id"][plan]) if len(plan) else {}
+    target = out.resolve() if ray else out  # Ray workers may run in another directory
     tasks = []
     for i, row in enumerate(plan):
         name = episode_name(i)
         if name in done:
             continue
         g = {k: _plain(v[row]) for k, v in src.rows.items() if k not in ("tactile_depth", "tactile_contact")}
-        tasks.append({"index": i, "path": str(out / name), "grasp": g, "grasp_id": src.ids[row], "run": run_text,
+        tasks.append({"index": i, "path": str(target / name), "grasp": g, "grasp_id": src.ids[row], "run": run_text,
                       "hand": src.hand, "object_set": src.object_set, "config": config.model_dump(mode="json"),
                       "grasp_name": feix(int(g["grasp_type"])).name, "tactile_counts": counts})
     # grouped by object: a worker reuses its scene and renderer (an episode does not depend on the order)
     tasks.sort(key=lambda t: (t["grasp"]["object_id"], round(float(t["grasp"]["object_scale"]), 6), t["index"]))
     summary = EpisodesSummary(out, n, 0, n - len(tasks))
+    pool = None
+    if ray and tasks:
+        from dexfactory.episodes.distributed import EpisodePool
+
+        pool = EpisodePool(ray, notify=(lambda event, **info: progress(event, info)) if progress else None)
+        workers = len(pool.workers)
     if progress:
         progress("start", {"total": n, "skipped": summary.skipped, "todo": len(tasks)})
 
@@ -301,6 +314,8 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
     # this run's rate, kept current so that a killed run still records it
     run_log = {"started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"), "workers": workers,
                "todo": len(tasks), "written": 0, "seconds": 0.0}
+    if ray:
+        run_log["ray"] = ray
     job.setdefault("runs", []).append(run_log)
 
     def finished(result: dict) -> None:
@@ -312,41 +327,65 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
         if progress:
             progress("episode", result)
 
-    def failed(task: dict, exc: BaseException) -> None:
-        summary.failed.append(f"{Path(task['path']).name} ({task['grasp_id']}): {exc}")
+    def failed(task: dict, error: str) -> None:
+        summary.failed.append(f"{Path(task['path']).name} ({task['grasp_id']}): {error}")
         if progress:
-            progress("failed", {"file": Path(task["path"]).name, "error": str(exc)})
+            progress("failed", {"file": Path(task["path"]).name, "error": error})
 
     _write_job(out, job)
-    if workers == 1 or len(tasks) <= 1:
-        for task in tasks:
-            try:
-                finished(roll_and_write(task))
-            except DexfactoryError as exc:  # one bad grasp (diverged physics) does not stop the job
-                failed(task, exc)
+    if pool is not None:
+        results = pool.run(tasks)
+    elif workers == 1 or len(tasks) <= 1:
+        results = _in_process(tasks)
     else:
-        # spawn: the parent may hold JAX / GL state that must not be forked
-        with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=get_context("spawn")) as pool:
-            pending = {pool.submit(roll_and_write, t): t for t in tasks}
-            try:
-                while pending:
-                    ready, _ = wait(pending, return_when=FIRST_COMPLETED)
-                    for fut in ready:
-                        task = pending.pop(fut)
-                        exc = fut.exception()
-                        if exc is None:
-                            finished(fut.result())
-                        elif isinstance(exc, DexfactoryError):
-                            failed(task, exc)
-                        else:
-                            raise exc
-            except KeyboardInterrupt:  # Ctrl-C: queued episodes are cancelled; those already handed to a worker end atomically
-                pool.shutdown(wait=True, cancel_futures=True)
-                for fut in pending:
-                    if fut.done() and not fut.cancelled() and fut.exception() is None:
-                        finished(fut.result())
-                raise
+        results = _in_pool(tasks, workers)
+    try:
+        for task, result, error in results:
+            if error is None:
+                finished(result)
+            else:
+                failed(task, error)
+    finally:
+        if pool is not None:
+            pool.close()
     listed = {p.name for p in list_episodes(out)}
     summary.successes = sum(1 for k, v in job["episodes"].items() if k in listed and v["success"])
     summary.seconds = time.perf_counter() - t0
     return summary
+
+
+def _in_process(tasks: list[dict]):
+    """Roll out ``tasks`` here; yields ``(task, summary, None)`` or ``(task, None, error)``."""
+    for task in tasks:
+        try:
+            yield task, roll_and_write(task), None
+        except DexfactoryError as exc:  # one bad grasp (diverged physics) does not stop the job
+            yield task, None, str(exc)
+
+
+def _in_pool(tasks: list[dict], workers: int):
+    """Roll out ``tasks`` in a process pool; yields as :func:`_in_process`, as each finishes."""
+    # spawn: the parent may hold JAX / GL state that must not be forked
+    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=get_context("spawn")) as pool:
+        pending = {pool.submit(roll_and_write, t): t for t in tasks}
+        try:
+            while pending:
+                ready, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in ready:
+                    task = pending.pop(fut)
+                    exc = fut.exception()
+                    if exc is None:
+                        yield task, fut.result(), None
+                    elif isinstance(exc, DexfactoryError):
+                        yield task, None, str(exc)
+                    else:
+                        raise exc
+        except KeyboardInterrupt:  # Ctrl-C: queued episodes are cancelled; those already handed to a worker end atomically
+            pool.shutdown(wait=True, cancel_futures=True)
+            for fut, task in pending.items():
+                if fut.done() and not fut.cancelled() and fut.exception() is None:
+                    yield task, fut.result(), None
+            raise
+        except GeneratorExit:  # the caller stopped reading (its own Ctrl-C): queued episodes are cancelled
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 from typing import Optional
 
 import typer
+
+from dexfactory.cluster import RAY_HELP
+from dexfactory.progress import JobProgress
 
 
 def _console():
@@ -32,10 +34,13 @@ def transfer(
     qa: str = typer.Option("default", help="QA thresholds (real_finetune/qa/)"),
     episodes: bool = typer.Option(True, help="write each trial's gravity-down run as an episode + QA"),
     seed: int = typer.Option(0),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
+    log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines (also DEXFACTORY_LOG_JSON=1); "
+                                                            "off a terminal, plain lines every 30 s otherwise"),
+    ray: Optional[str] = typer.Option(None, "--ray", help=RAY_HELP + "; --out on a filesystem every node sees"),
 ) -> None:
     """Replay a stratified sample of a job's grasps on the station; record each as a real-side trial."""
-    from rich.progress import Progress  # noqa: PLC0415
-
+    from dexfactory.cluster import describe_cluster  # noqa: PLC0415
     from dexfactory.errors import ConfigError  # noqa: PLC0415
     from dexfactory.mix.transfer import plan_cells, read_trials, run_transfer, tried_rows  # noqa: PLC0415
 
@@ -50,21 +55,29 @@ def transfer(
     ex = tried_rows(exclude, grasps) if exclude else None
     pooled = [r for d in trials for r in read_trials(d)]
     cells = plan_cells(plan) if plan else None
-    tty = sys.stderr.isatty()
-    with Progress(transient=True, disable=not tty, console=_console()) as bar:
-        task = bar.add_task("replaying", total=None)
+    console = _console()
+    # Rich bar on a terminal; off one (a batch job's log) a line every 30 s plus one per trial, or JSON lines.
+    with JobProgress("transfer", None, unit="trials", mode="none" if quiet else "auto", console=console,
+                     log_json=log_json) as bar:
+        bar.update(status="sampling grasps")
 
-        def progress(i, n, row):
-            bar.update(task, completed=i, total=n, description=f"{row['grasp_name']} / {row['object_id']}: "
-                                                                 f"{'held' if row['real_success'] else 'dropped'}")
-            if not tty:
-                print(f"[{i}/{n}] {row['trial_id']} {row['grasp_name']} {row['object_id']}: real "
-                      f"{'ok' if row['real_success'] else 'fail'}, sim {'ok' if row['sim_success'] else 'fail'}",
-                      file=sys.stderr, flush=True)
+        def progress(done, total, row):
+            verdict = f"real {'ok' if row['real_success'] else 'fail'}, sim {'ok' if row['sim_success'] else 'fail'}"
+            bar.update(done, total=total, status=f"{row['grasp_name']} / {row['object_id']}: {verdict}")
+            if bar.mode != "rich":
+                bar.event(f"[{done}/{total}] {row['trial_id']} {row['grasp_name']} {row['object_id']}: {verdict}",
+                          trial_id=row["trial_id"], real_success=bool(row["real_success"]),
+                          sim_success=bool(row["sim_success"]))
+
+        def notify(event, **info):  # on a terminal a line of its own, not the bar's passing status
+            if bar.mode == "rich":
+                console.print(describe_cluster(info))
+            else:
+                bar.event(describe_cluster(info), **info)
 
         rows = run_transfer(grasps, out, per_type=per_type, hardware=hardware, reality=reality, qa=qa, seed=seed,
                             types=type_list, validated_only=validated_only, episodes=episodes, exclude=ex,
-                            cells=cells, policy=select, trials=pooled, progress=progress)
+                            cells=cells, policy=select, trials=pooled, progress=progress, ray=ray, notify=notify)
     ok = sum(r["real_success"] for r in rows)
     sim_ok = sum(bool(r["sim_success"]) for r in rows)
     typer.echo(f"{len(rows)} trials in {out}: real success {ok}/{len(rows)}, sim success {sim_ok}/{len(rows)} "

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import os
+import zlib
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -358,18 +359,27 @@ class Station:
                                      timestep=self.protocol.physics.timestep)
         return self._rigs[key]
 
+    def check(self, g: TrialGrasp) -> None:
+        """Refuse a grasp of another hand than the station's (a ``ConfigError`` naming ``--hardware``)."""
+        if g.hand != self.hand.name:
+            raise ConfigError(f"grasp {g.trial_id} is for hand {g.hand!r} but hardware profile {self.profile.name!r} "
+                              f"drives {self.hand.name!r}; pass --hardware with a profile for {g.hand!r} "
+                              f"(e.g. sim_allegro for allegro)")
+
     def trial(self, g: TrialGrasp, episodes_dir: Path | None = None) -> dict:
-        """Run one grasp in all six directions; returns the trial row (and writes its episode + QA)."""
+        """Run one grasp in all six directions; returns the trial row (and writes its episode + QA).
+
+        The trial's sensor noise is seeded by its id (``SimRig.reseed``): the row is the same
+        whichever trials ran on the station before it (what ``transfer --ray`` relies on).
+        """
         from dexfactory.data.episodes import NormBounds, write_sidecar  # noqa: PLC0415
         from dexfactory.real.qa import qa_episode  # noqa: PLC0415
         from dexfactory.taxonomy import grasp_type  # noqa: PLC0415
         from dexfactory.validate.disturbance import DIRECTIONS  # noqa: PLC0415
 
-        if g.hand != self.hand.name:
-            raise ConfigError(f"grasp {g.trial_id} is for hand {g.hand!r} but hardware profile {self.profile.name!r} "
-                              f"drives {self.hand.name!r}; pass --hardware with a profile for {g.hand!r} "
-                              f"(e.g. sim_allegro for allegro)")
+        self.check(g)
         rig = self.rig(g)
+        rig.reseed(zlib.crc32(g.trial_id.encode()))
         rate = replay_rate(self.profile, self.protocol)
         disp, rot, fail = [], [], None
         log = None
@@ -472,7 +482,8 @@ def demo_trials(directory: str | Path) -> list[dict]:
 def run_transfer(job: str | Path, out: str | Path, *, per_type: int = 10, hardware="sim", reality="default",
                  qa="default", seed: int = 0, types=None, validated_only: bool = False, episodes: bool = True,
                  exclude: set[int] | None = None, cells: dict | None = None, policy: str | None = None,
-                 trials: list[dict] | None = None, progress=None) -> list[dict]:
+                 trials: list[dict] | None = None, progress=None, ray: str | None = None,
+                 notify=None) -> list[dict]:
     """Replay a stratified sample of ``job`` on the station; append each trial to ``out/trials.jsonl``.
 
     Resumable: trials already in ``trials.jsonl`` are kept and not run again. ``trials.parquet``
@@ -480,7 +491,8 @@ def run_transfer(job: str | Path, out: str | Path, *, per_type: int = 10, hardwa
 
     Args:
       job: synthesis job directory.
-      out: transfer directory (trials, ``episodes/``, ``transfer.json``).
+      out: transfer directory (trials, ``episodes/``, ``transfer.json``); with ``ray``, on a
+        filesystem every worker node sees (workers write the episodes).
       per_type: grasps per type.
       hardware, reality, qa: real-module profiles (names or paths).
       seed: sampling seed.
@@ -488,16 +500,25 @@ def run_transfer(job: str | Path, out: str | Path, *, per_type: int = 10, hardwa
       validated_only: replay only validated grasps.
       episodes: write each trial's gravity-down run as an episode and QA it.
       exclude, cells, policy, trials: see :func:`sample_grasps` (a plan's cells, a selection policy).
-      progress: optional callable (done, total, row).
+      progress: optional callable ``(done, total, row)`` after each trial (``done`` counts the
+        sample's trials in ``out``, earlier runs' included).
+      ray: a Ray cluster address (``auto``, ``HOST:PORT``, ``local[:N]``): the trials run as
+        work units on one station per CPU of the cluster (:mod:`dexfactory.mix.distributed`);
+        the rows are those of the run without it, in the order units return.
+      notify: ``notify(event, **info)``: with ``ray``, ``"cluster"`` once (workers, nodes, cpus, gpus).
 
     Returns:
       All trial rows of ``out``.
     """
+    from dexfactory.data.episodes import NormBounds, write_sidecar  # noqa: PLC0415
+
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     station = Station(hardware, reality, qa)
     grasps = sample_grasps(job, per_type, seed=seed, types=types, validated_only=validated_only, exclude=exclude,
                            cells=cells, policy=policy, trials=trials)
+    for g in grasps:  # every input before --out is touched
+        station.check(g)
+    out.mkdir(parents=True, exist_ok=True)
     info = {"job": str(Path(job).resolve()), "per_type": per_type, "seed": seed, "hardware": station.profile.name,
             "reality": station.reality.model_dump(), "qa": station.qa.name, "validated_only": validated_only,
             "protocol": station.protocol.model_dump(), "n_grasps": len(grasps), "policy": policy,
@@ -511,18 +532,32 @@ def run_transfer(job: str | Path, out: str | Path, *, per_type: int = 10, hardwa
     _atomic_text(info_path, json.dumps(info, indent=1))
     trials_path = out / TRIALS
     done = {r["trial_id"] for r in read_trials(trials_path)} if trials_path.exists() else set()
+    todo = [g for g in grasps if g.trial_id not in done]
+    n_done = len(grasps) - len(todo)
+    episodes_dir = out / "episodes" if episodes else None
+    if episodes_dir is not None and todo:
+        write_sidecar(episodes_dir, NormBounds.from_hand(station.hand))  # before any worker: they only compare
+    pool = None
+    if ray and todo:
+        from dexfactory.mix.distributed import TransferPool  # noqa: PLC0415
+
+        pool = TransferPool(ray, station.profile, station.reality, station.qa, notify=notify)
+        if episodes_dir is not None:
+            episodes_dir = episodes_dir.resolve()  # workers may run in another directory
     try:
         with trials_path.open("a") as fh:
-            for i, g in enumerate(grasps):
-                if g.trial_id in done:
-                    continue
-                row = station.trial(g, out / "episodes" if episodes else None)
+            results = pool.run(todo, episodes_dir) if pool is not None else \
+                ((g, station.trial(g, episodes_dir)) for g in todo)
+            for _, row in results:
                 fh.write(json.dumps(row, default=float) + "\n")
                 fh.flush()
+                n_done += 1
                 if progress is not None:
-                    progress(i + 1, len(grasps), row)
+                    progress(n_done, len(grasps), row)
     finally:
         station.close()
+        if pool is not None:
+            pool.close()
     rows = read_trials(trials_path)
     write_parquet(rows, out / "trials.parquet")
     return rows

@@ -50,10 +50,14 @@ def collect(
     qa: str = typer.Option("default", help="QA thresholds (real_finetune/qa/)"),
     cameras: bool = typer.Option(True, help="render the sim cameras"),
     seed: int = typer.Option(0),
+    quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
+    log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines (also DEXFACTORY_LOG_JSON=1); "
+                                                            "off a terminal, plain lines every 30 s otherwise"),
 ) -> None:
     """Run a whole session end to end: plan -> record -> QA -> coverage."""
-    from rich.progress import Progress  # noqa: PLC0415
+    from rich.console import Console  # noqa: PLC0415
 
+    from dexfactory.progress import JobProgress  # noqa: PLC0415
     from dexfactory.real.collect import run_session  # noqa: PLC0415
     from dexfactory.real.profiles import load_hardware, load_session_template  # noqa: PLC0415
     from dexfactory.real.sessions import SessionPlan, make_plan  # noqa: PLC0415
@@ -64,11 +68,16 @@ def collect(
         tpl = load_session_template(template)
         tpl = tpl.model_copy(update={"hand": load_hardware(hardware).hand})
         p = make_plan(tpl, n_demos=demos)
-    with Progress(transient=True) as bar:
-        task = bar.add_task("recording", total=len(p.demos))
+    # Rich bar on a terminal; off one (a batch job's log) a line every 30 s plus one per episode, or JSON lines.
+    with JobProgress("collect", len(p.demos), unit="episodes", mode="none" if quiet else "auto",
+                     console=Console(stderr=True, soft_wrap=True), log_json=log_json) as bar:
+        bar.update(status="starting the station")
 
         def progress(i, n, demo, res):
-            bar.update(task, completed=i, description=f"{demo.episode_id} {demo.grasp_name} / {demo.object_id}: {res.status}")
+            what = f"{demo.episode_id} {demo.grasp_name} / {demo.object_id}: {res.status}"
+            bar.update(i, status=what)
+            if bar.mode != "rich":
+                bar.event(f"[{i}/{n}] {what}", episode=demo.episode_id, status=res.status)
 
         res = run_session(p, out, robot=robot, operator=operator, hardware=hardware, reality=reality, qa=qa,
                           cameras=cameras, seed=seed, progress=progress)

@@ -195,6 +195,15 @@ class SimRig:
         self._support = False
         self._apply_loads()
 
+    def reseed(self, *seed: int) -> None:
+        """Restart the sensor-noise stream (joints, torques, cameras, tactile) from ``seed``.
+
+        Args:
+          *seed: integers (``default_rng`` entropy); the reality profile's seed is prepended,
+            so a trial seeded by its own id reads the same noise wherever and after whatever it runs.
+        """
+        self.rng = np.random.default_rng([int(self.reality.seed), *map(int, seed)])
+
     def place_root(self, pos, quat) -> None:
         """Put the hand root (and its mocap target) at a pose instantly, before an episode starts."""
         pos = clamp_wrist(pos, self.limits)

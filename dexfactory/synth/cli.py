@@ -11,6 +11,7 @@ from typing import Optional
 
 import typer
 
+from dexfactory.cluster import RAY_HELP
 from dexfactory.errors import DexfactoryError, print_user_error
 
 
@@ -32,8 +33,7 @@ def synth(
     quiet: bool = typer.Option(False, "--quiet", help="no progress display"),
     log_json: bool = typer.Option(False, "--log-json", help="progress as JSON lines (also DEXFACTORY_LOG_JSON=1); "
                                                             "off a terminal, plain lines every 30 s otherwise"),
-    ray: Optional[str] = typer.Option(None, "--ray", help="run over a Ray cluster: auto | HOST:PORT | local[:N] "
-                                                           "(same rows as without; pip install 'dexfactory[ray]')"),
+    ray: Optional[str] = typer.Option(None, "--ray", help=RAY_HELP),
     ray_gpus: Optional[float] = typer.Option(None, "--ray-gpus", help="GPUs per Ray worker [1 for mjx on a GPU cluster, else 0]"),
 ) -> None:
     """Synthesise validated, taxonomy-labelled grasps into columnar HDF5 shards + a report."""
@@ -57,13 +57,13 @@ def _run(out, config_path, quiet, console, log_json=False, ray_address=None, ray
     cfg = load_config(config_path, **overrides)
     executor = None
     if ray_address:
+        from dexfactory.cluster import describe_cluster
         from dexfactory.synth.distributed import RayExecutor, ray_config
 
         cfg = ray_config(cfg)
 
         def cluster(event, **info):
-            console.print(f"ray: {info['workers']} workers on {info['nodes']} node(s) ({info['cpus']:g} CPUs, "
-                          f"{info['gpus']:g} GPUs); waves of {cfg.batch_candidates} candidates")
+            console.print(f"{describe_cluster(info)}; waves of {cfg.batch_candidates} candidates")
 
         executor = RayExecutor(cfg, ray_address, gpus_per_worker=ray_gpus, notify=cluster)
     # Rich bar on a terminal; off one (a batch job's log) a line every 30 s, or JSON lines.

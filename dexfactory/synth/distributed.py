@@ -18,11 +18,12 @@ differ). A config with ``batch_candidates: 0`` has one-chunk waves, so nothing w
 parallel: ``--ray`` then sets ``batch_candidates`` (which enters the config hash), and the
 single-process equivalent is the job with that value.
 
-**Faults.** A worker that dies (killed, out of memory, node lost) is restarted by Ray and its
-unit run again; the driver stores a chunk once, when its unit returns, so nothing is lost or
-stored twice. A unit that raises is retried ``retries`` times, then the job stops with the
-unit's error (:class:`UnitFailed`); what was stored stays, and rerunning the command resumes,
-as it does after the driver itself is killed.
+**Faults** (:mod:`dexfactory.cluster`, the one pool behind every ``--ray``): a worker that
+dies (killed, out of memory, node lost) is restarted by Ray and its unit run again; the driver
+stores a chunk once, when its unit returns, so nothing is lost or stored twice. A unit that
+raises is retried ``retries`` times, then the job stops with the unit's error
+(:class:`UnitFailed`); what was stored stays, and rerunning the command resumes, as it does
+after the driver itself is killed.
 """
 
 from __future__ import annotations
@@ -30,16 +31,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from dexfactory.errors import ConfigError, DexfactoryError
+from dexfactory.cluster import UnitFailed, WorkerPool, cluster_resources, connect, split_runs
 from dexfactory.synth.config import SynthConfig
+
+__all__ = ["DEFAULT_RAY_WAVE", "RayExecutor", "UnitFailed", "ray_config", "split_wave"]
 
 # A wave for --ray when the config has none: enough chunks of the cpu sizing to keep a few
 # workers busy, few enough that pruning still sees results often.
 DEFAULT_RAY_WAVE = 1024
-
-
-class UnitFailed(DexfactoryError):
-    """A work unit failed on every try; the job stopped with its chunks unstored."""
 
 
 def ray_config(config: SynthConfig) -> SynthConfig:
@@ -62,7 +61,7 @@ def ray_config(config: SynthConfig) -> SynthConfig:
 
 
 def split_wave(requests: list, sizes: list[int], units: int) -> list[list]:
-    """Consecutive runs of ``requests`` with about equal candidate counts.
+    """Consecutive runs of a wave's ``requests`` with about equal candidate counts.
 
     Args:
       requests: the wave's ``(chunk, skip types)`` in job order.
@@ -70,23 +69,9 @@ def split_wave(requests: list, sizes: list[int], units: int) -> list[list]:
       units: how many runs at most.
 
     Returns:
-      Non-empty runs, in order, covering ``requests``.
+      Non-empty runs, in order, covering ``requests`` (:func:`dexfactory.cluster.split_runs`).
     """
-    units = max(1, min(units, len(requests)))
-    total = sum(sizes) or len(requests)
-    out, run, acc = [], [], 0
-    for req, size in zip(requests, sizes):
-        size = size or 1
-        share = total * (len(out) + 1) / units  # where the current run should end
-        # Close the run before this request when taking it would overshoot more than stopping short.
-        if run and len(out) < units - 1 and acc + size - share > share - acc:
-            out.append(run)
-            run = []
-        run.append(req)
-        acc += size
-    if run:
-        out.append(run)
-    return out
+    return split_runs(requests, sizes, units)
 
 
 def _worker_class(ray):
@@ -124,90 +109,39 @@ class RayExecutor:
 
     def __init__(self, config: SynthConfig, address: str = "auto", *, gpus_per_worker: float | None = None,
                  cpus_per_worker: float = 1.0, retries: int = 2, notify: Callable | None = None):
-        try:
-            import ray
-        except ImportError as exc:
-            raise ConfigError("--ray needs Ray: pip install 'dexfactory[ray]'") from exc
-        self._ray = ray
-        if not ray.is_initialized():
-            kwargs = dict(include_dashboard=False, logging_level="WARNING", configure_logging=True)
-            if address.startswith("local"):
-                _, _, n = address.partition(":")
-                ray.init(num_cpus=int(n) if n else None, **kwargs)
-            else:
-                try:
-                    ray.init(address=address, **kwargs)
-                except ray.exceptions.AuthenticationError as exc:  # a ConnectionError: named before it
-                    raise ConfigError(f"--ray {address!r}: the cluster uses token authentication and this process "
-                                      "has no matching token; set RAY_AUTH_TOKEN (or RAY_AUTH_TOKEN_PATH) to the "
-                                      "cluster's token") from exc
-                except (ConnectionError, RuntimeError, ValueError) as exc:
-                    raise ConfigError(f"--ray {address!r}: no Ray cluster there ({exc}); start one with "
-                                      "`ray start --head`, or use --ray local") from exc
-        resources = ray.cluster_resources()
-        gpus = float(resources.get("GPU", 0.0))
+        ray = connect(address)
         if gpus_per_worker is None:
-            gpus_per_worker = 1.0 if config.engine == "mjx" and gpus >= 1 else 0.0
-        if gpus_per_worker > 0:
-            slots = int(gpus // gpus_per_worker)
-        else:
-            slots = int(float(resources.get("CPU", 0.0)) // cpus_per_worker)
-        if slots < 1:
-            raise ConfigError(f"--ray: the cluster has {resources.get('CPU', 0)} CPUs and {gpus} GPUs, not enough "
-                              f"for one worker of {cpus_per_worker} CPU / {gpus_per_worker} GPU")
-        cls = _worker_class(ray).options(num_cpus=cpus_per_worker, num_gpus=gpus_per_worker,
-                                         max_restarts=-1, max_task_retries=3)
-        config_json = config.model_dump(mode="json")
-        self.workers = [cls.remote(config_json) for _ in range(slots)]
-        self.retries = retries
+            gpus_per_worker = 1.0 if config.engine == "mjx" and cluster_resources(ray)["gpus"] >= 1 else 0.0
+        self.pool = WorkerPool(ray, _worker_class(ray), (config.model_dump(mode="json"),),
+                               cpus_per_worker=cpus_per_worker, gpus_per_worker=gpus_per_worker, retries=retries,
+                               notify=notify)
         self._plans: dict[int, tuple] = {}
-        (notify or (lambda event, **info: None))(
-            "cluster", workers=slots, cpus=float(resources.get("CPU", 0.0)), gpus=gpus,
-            nodes=len([n for n in ray.nodes() if n.get("Alive")]))
+
+    @property
+    def workers(self) -> list:
+        """The pool's actors (assignable: a benchmark keeps only some of them)."""
+        return self.pool.workers
+
+    @workers.setter
+    def workers(self, actors: list) -> None:
+        self.pool.workers = actors
 
     def _plan_ref(self, plan):
         key = id(plan)
         if key not in self._plans:  # one copy of the round's plan in the object store
-            self._plans = {key: (plan, self._ray.put(plan))}  # the plan object pins its id
+            self._plans = {key: (plan, self.pool.put(plan))}  # the plan object pins its id
         return self._plans[key][1]
 
     def __call__(self, ctx, plan, requests):
         """Compute one wave; yields ``(chunk, columns, params, stats)`` in request order."""
-        ray = self._ray
         sizes = [len(plan.chunks[c]) for c, _ in requests]
         # A few units per worker, so a slow unit does not leave the others idle.
         units = split_wave(requests, sizes, 1 if len(self.workers) == 1 else 2 * len(self.workers))
         plan_ref = self._plan_ref(plan)
-        done: dict[int, list] = {}
-        tries = [0] * len(units)
-        queue = list(range(len(units)))
-        idle = list(self.workers)
-        flight: dict = {}  # ref -> (unit, worker)
-        next_out = 0
-        while next_out < len(units):
-            while queue and idle:
-                u, w = queue.pop(0), idle.pop(0)
-                flight[w.run.remote(plan_ref, units[u])] = (u, w)
-            ready, _ = ray.wait(list(flight), num_returns=1)
-            u, w = flight.pop(ready[0])
-            idle.append(w)
-            try:
-                done[u] = ray.get(ready[0])
-            except (ray.exceptions.RayTaskError, ray.exceptions.RayActorError) as exc:
-                tries[u] += 1
-                if tries[u] > self.retries:
-                    chunks = [c for c, _ in units[u]]
-                    cause = getattr(exc, "cause", None) or exc
-                    raise UnitFailed(f"work unit of chunks {chunks} (round {plan.round}) failed {tries[u]} times; "
-                                     f"last error: {type(cause).__name__}: {cause}. Chunks stored so far stay; "
-                                     "fix the cause and rerun the command to resume") from None
-                queue.insert(0, u)
-            while next_out in done:  # stored in job order, as soon as the next unit is back
-                yield from done.pop(next_out)
-                next_out += 1
+        for _, results in self.pool.run(units, lambda w, unit: w.run.remote(plan_ref, unit),
+                                        lambda unit: f"chunks {[c for c, _ in unit]} (round {plan.round})"):
+            yield from results  # stored in job order, as soon as the next unit is back
 
     def close(self) -> None:
         """Stop the workers (the cluster stays up)."""
-        for w in self.workers:
-            self._ray.kill(w)
-        self.workers = []
+        self.pool.close()
