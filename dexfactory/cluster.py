@@ -17,6 +17,7 @@ A command needs Ray only with ``--ray`` (the ``ray`` extra); this module imports
 
 from __future__ import annotations
 
+import socket
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -60,6 +61,7 @@ def connect(address: str):
             raise ConfigError(f"--ray {address!r}: use local or local:N with N a number of CPUs") from None
         ray.init(num_cpus=cpus, **kwargs)
         return ray
+    _listening(address)
     auth_error = getattr(ray.exceptions, "AuthenticationError", ())  # Ray >= 2.5x; a ConnectionError
     try:
         ray.init(address=address, **kwargs)
@@ -70,6 +72,18 @@ def connect(address: str):
         raise ConfigError(f"--ray {address!r}: no Ray cluster there ({exc}); start one with `ray start --head`, "
                           "or use --ray local") from exc
     return ray
+
+
+def _listening(address: str) -> None:
+    """A ``HOST:PORT`` where nothing listens is "no cluster there" (Ray would first complain of a missing token)."""
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not port.isdigit() or address.startswith("ray://"):
+        return  # auto, or a client address: Ray's own error
+    try:
+        socket.create_connection((host, int(port)), timeout=5).close()
+    except OSError as exc:
+        raise ConfigError(f"--ray {address!r}: no Ray cluster there ({exc}); start one with `ray start --head`, "
+                          "or use --ray local") from None
 
 
 def cluster_resources(ray) -> dict:

@@ -166,6 +166,19 @@ def test_waves_split_into_consecutive_runs_of_about_equal_size():
 FAST = dict(width=32, height=24, approach_s=0.3, pregrasp_s=0.2, lift_s=0.5, hold_s=0.5, place_s=0.3, release_s=0.2)
 
 
+def test_no_cluster_at_the_address_is_one_error_before_out_is_touched(tmp_path):
+    """(Before the tests that keep this process connected: a connection made earlier is reused.)"""
+    from dexfactory.errors import ConfigError
+
+    job = write_example_job(tmp_path / "job", hand="allegro")
+    address = f"127.0.0.1:{_free_port()}"  # nothing listens there
+    with pytest.raises(ConfigError, match="no Ray cluster there"):
+        run_episodes(job, tmp_path / "eps", 1, EpisodeConfig(**FAST), ray=address)
+    with pytest.raises(ConfigError, match="no Ray cluster there"):
+        run_transfer(job, tmp_path / "trials", per_type=1, hardware="sim_allegro", ray=address)
+    assert not (tmp_path / "eps").exists() and not (tmp_path / "trials").exists()
+
+
 @pytest.fixture(scope="module")
 def connected(cluster):
     """This process as a driver of the cluster (as the commands' ``--ray HOST:PORT`` connect)."""
@@ -263,3 +276,4 @@ def test_small_units_cover_the_work_in_order():
     assert [i for run in runs for i in run] == items and len(runs) == 4 and max(map(len, runs)) <= 4
     assert len(small_units(items, workers=8, most=4)) == 11  # never an empty unit
     assert split_runs(items[:3], [1, 1, 1], 1) == [items[:3]]
+

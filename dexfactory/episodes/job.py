@@ -273,6 +273,10 @@ def run_episodes(run: str | Path, out: str | Path, n: int, config: EpisodeConfig
 
     hand = load_hand(src.hand)
     load_preset(config.randomization)
+    if ray:  # and the cluster (no Ray, no cluster there, no matching token: one error, --out untouched)
+        from dexfactory.cluster import connect
+
+        connect(ray)
     out.mkdir(parents=True, exist_ok=True)
     job = _read_job(out)
     run_text = str(Path(run).resolve())

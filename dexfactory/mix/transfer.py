@@ -518,6 +518,10 @@ def run_transfer(job: str | Path, out: str | Path, *, per_type: int = 10, hardwa
                            cells=cells, policy=policy, trials=trials)
     for g in grasps:  # every input before --out is touched
         station.check(g)
+    if ray:  # and the cluster (no Ray, no cluster there, no matching token: one error)
+        from dexfactory.cluster import connect  # noqa: PLC0415
+
+        connect(ray)
     out.mkdir(parents=True, exist_ok=True)
     info = {"job": str(Path(job).resolve()), "per_type": per_type, "seed": seed, "hardware": station.profile.name,
             "reality": station.reality.model_dump(), "qa": station.qa.name, "validated_only": validated_only,
