@@ -21,6 +21,7 @@ from dexfactory.errors import ConfigError
 from dexfactory.learn.dataset import decode_outputs, object_points
 from dexfactory.learn.model import sample
 from dexfactory.learn.trainer import atomic_write_json, restore_run_params
+from dexfactory.real.profiles import station_hardware
 
 
 class Generator:
@@ -134,24 +135,6 @@ def _is_set_name(name: str) -> bool:
     from dexfactory.scene.objects import list_object_sets
 
     return name in list_object_sets()
-
-
-def station_hardware(hand_name: str) -> str:
-    """The shipped hardware profile of the sim stand-in (driver ``sim``) for a hand.
-
-    Raises:
-      ConfigError: no shipped stand-in profile drives that hand.
-    """
-    from dexfactory.real.profiles import load_hardware  # noqa: PLC0415
-    from dexfactory.resources import tree  # noqa: PLC0415
-
-    names = sorted(p.stem for p in (tree("real_finetune") / "hardware").glob("*.yaml"))
-    for name in names:
-        prof = load_hardware(name)
-        if prof.driver == "sim" and prof.hand == hand_name:
-            return name
-    raise ConfigError(f"real_finetune/hardware/: no sim stand-in profile for hand {hand_name!r} (profiles: "
-                      f"{', '.join(names)}); add one with driver: sim and hand: {hand_name}")
 
 
 def station_success(station, obj, grasps, grasp_type: int, *, scale: float, tag: str) -> np.ndarray:

@@ -169,6 +169,30 @@ def load_reality(name_or_path: str | Path = "default") -> RealityProfile:
     return _load("reality", name_or_path, RealityProfile)
 
 
+def station_hardware(hand_name: str) -> str:
+    """The shipped hardware profile of the sim stand-in (driver ``sim``) for a hand.
+
+    Args:
+      hand_name: the hand the station drives.
+
+    Returns:
+      The profile's name (``real_finetune/hardware/<name>.yaml``).
+
+    Raises:
+      ConfigError: no shipped stand-in profile drives that hand.
+    """
+    from dexfactory.errors import ConfigError  # noqa: PLC0415
+    from dexfactory.resources import tree  # noqa: PLC0415
+
+    names = sorted(p.stem for p in (tree("real_finetune") / "hardware").glob("*.yaml"))
+    for name in names:
+        prof = load_hardware(name)
+        if prof.driver == "sim" and prof.hand == hand_name:
+            return name
+    raise ConfigError(f"real_finetune/hardware/: no sim stand-in profile for hand {hand_name!r} (profiles: "
+                      f"{', '.join(names)}); add one with driver: sim and hand: {hand_name}")
+
+
 def load_qa(name_or_path: str | Path = "default") -> QAThresholds:
     return _load("qa", name_or_path, QAThresholds)
 

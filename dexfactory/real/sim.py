@@ -206,6 +206,20 @@ class SimRig:
         self.data.mocap_quat[self.scene.mocap_id] = quat
         mujoco.mj_forward(self.model, self.data)
 
+    def place_object(self, pos, quat) -> None:
+        """Put the object at a pose (world frame, at rest) before an episode starts, as an operator
+        sets it down; the hand stays where it is.
+
+        Args:
+          pos: (3,) position of the object body.
+          quat: (4,) wxyz orientation.
+        """
+        a = self.scene.object_qpos_adr
+        self.data.qpos[a:a + 3] = np.asarray(pos, float)
+        self.data.qpos[a + 3:a + 7] = np.asarray(quat, float) / np.linalg.norm(quat)
+        self.data.qvel[self.scene.object_dof_adr:self.scene.object_dof_adr + 6] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
     def set_gravity(self, direction) -> None:
         """Gravity along ``direction`` (world frame): the station turned so that the object's weight pulls that way."""
         d = np.asarray(direction, float)
