@@ -35,6 +35,10 @@ class EnvConfig(pydantic.BaseModel):
     w_success: float = pydantic.Field(5.0, description="reward once, on the step that completes the hold")
     w_eject: float = pydantic.Field(10.0, ge=0, description="penalty on the step the object is ejected")
     w_limit: float = pydantic.Field(1.0, ge=0, description="penalty x rad the raw targets were asked past the safe range")
+    randomization: str = pydantic.Field(
+        "default", description="randomisation preset (name in randomization/ or a YAML path); 'none' for nominal physics")
+    worlds: int = pydantic.Field(64, ge=1, description="distinct worlds drawn from the preset (seeded by the run's seed); "
+                                 "each reset picks one")
     # The protocol's 4 ms step does not divide the 50 ms control period; 2.5 ms does (20 steps).
     physics: dict[str, Any] = pydantic.Field(
         default_factory=lambda: {"timestep": 0.0025},

@@ -20,6 +20,17 @@ leaves the palm (the episode ends) and ``w_limit`` x rad the raw joint targets a
 hand's safe range (they are clipped to it). ``State.metrics``: ``contact_per_step``,
 ``prior_per_step`` (rad), ``height_per_step`` (m), ``limit_per_step``, ``success`` and
 ``ejected`` (1 on the step it happens).
+
+Randomisation: given :class:`~dexfactory.randomize.WorldParams` (W drawn worlds), every reset
+draws one of them (``info['world']``) and every physics step of that episode runs with that
+world's model fields, the arrays ``sim.world_fields`` gives the engines (friction, object mass,
+actuator gain, joint damping, table height), swapped into the MJX model as the mjx engine does;
+the table height moves the object and the wrist start with the table top. Object scale is
+geometry: one environment holds one scale (its reset set's).
+
+:func:`observation` and :func:`task_step` are the observation layout and the success / ejection
+bookkeeping as pure functions of arrays, so a policy can be run on other physics (the real
+module's stand-in, ``rl/evaluate.py``) with the inputs it was trained on.
 """
 
 from __future__ import annotations
@@ -34,7 +45,9 @@ from brax.envs.base import Env, State
 
 from dexfactory.data.record import Grasps
 from dexfactory.errors import ConfigError
+from dexfactory.randomize import WorldParams
 from dexfactory.rl.config import EnvConfig
+from dexfactory.sim import world_fields
 from dexfactory.validate.lift import tabletop_placement, tabletop_scene
 
 
@@ -87,6 +100,47 @@ def _rot6(m: jax.Array) -> jax.Array:
     return m[:, :2].T.reshape(-1)
 
 
+def observation(q, qd, prev_action, palm_pos, palm_rot, obj_pos, obj_rot, lift, prior_delta) -> jax.Array:
+    """The environment's observation vector from its parts (any physics that can measure them).
+
+    Args:
+      q, qd: (dof,) hand joint positions and velocities.
+      prev_action: (dof + 1,) the previous action.
+      palm_pos, palm_rot: the palm frame in the world, (3,) and (3, 3).
+      obj_pos, obj_rot: the object body's pose in the world, (3,) and (3, 3).
+      lift: m the wrist is above its start.
+      prior_delta: (dof,) the stored grasp's joint targets minus the current targets.
+
+    Returns:
+      (4 dof + 11,) float32.
+    """
+    palm_rot = jnp.asarray(palm_rot)
+    rel_pos = palm_rot.T @ (jnp.asarray(obj_pos) - palm_pos)
+    rel_rot = palm_rot.T @ jnp.asarray(obj_rot)
+    return jnp.concatenate([jnp.asarray(q), jnp.asarray(qd), jnp.asarray(prev_action), rel_pos, _rot6(rel_rot),
+                            jnp.reshape(lift, (1,)), jnp.asarray(prior_delta)]).astype(jnp.float32)
+
+
+def task_step(config: EnvConfig, rise, palm_gain, hold, succeeded):
+    """One control step of the lift-and-hold bookkeeping.
+
+    Args:
+      config: the task (target height, tolerance, hold steps, eject distance).
+      rise: m the object is above where it rested.
+      palm_gain: m the object is farther from the palm than at reset.
+      hold: control steps at the target height in a row before this one.
+      succeeded: 1 if the episode already succeeded, else 0.
+
+    Returns:
+      ``(at_target, hold, newly, ejected)``: at the target height now, the new hold count, the
+      hold completed on this step (the first time), the object left the palm.
+    """
+    at_target = rise >= config.target_height - config.height_tolerance
+    hold = jnp.where(at_target, hold + 1, 0)
+    newly = (hold >= config.hold_steps) & (succeeded == 0)
+    return at_target, hold, newly, palm_gain > config.eject_distance
+
+
 class GraspLiftEnv(Env):
     """Lift an object from the table with a hand started at a validated grasp's pregrasp pose.
 
@@ -95,9 +149,11 @@ class GraspLiftEnv(Env):
       obj: the :class:`~dexfactory.scene.objects.ObjectAsset` of ``resets``.
       resets: the grasps resets draw from (:func:`select_reset_set`).
       config: the task's :class:`EnvConfig`.
+      worlds: per-world physics each reset draws one row of (None: the scene's nominal physics).
     """
 
-    def __init__(self, hand, obj, resets: ResetSet, config: EnvConfig | None = None):
+    def __init__(self, hand, obj, resets: ResetSet, config: EnvConfig | None = None,
+                 worlds: WorldParams | None = None):
         from mujoco import mjx
 
         self.config = config or EnvConfig()
@@ -124,6 +180,7 @@ class GraspLiftEnv(Env):
         self._root = int(sc.hand_bodies[0])
         self._obj_body = int(sc.object_body)
         self._obj_qadr = int(sc.object_qpos_adr)
+        self._root_qadr = int(sc.root_qpos_adr)
         palm = hand.config.palm_frame
         rot = np.zeros(9)
         mujoco.mju_quat2Mat(rot, np.asarray(palm.quat, float))
@@ -142,6 +199,11 @@ class GraspLiftEnv(Env):
         self._n_fingers = max(len(fingers), 1)
         self._dof = int(hand.dof)
         self._dt = 1.0 / self.config.control_hz
+        self.worlds = worlds
+        n_w = 1 if worlds is None else worlds.n_worlds
+        self._fields = {k: jnp.asarray(v).reshape((n_w,) + getattr(self._mx, k).shape)
+                        for k, v in world_fields(sc, worlds).items()}
+        self._table_z = f32(np.zeros(1) if worlds is None else worlds.table_height)
 
     # -- the interface ----------------------------------------------------------------------
 
@@ -166,6 +228,31 @@ class GraspLiftEnv(Env):
     def n_grasps(self) -> int:
         return int(self._qpos0.shape[0])
 
+    @property
+    def n_worlds(self) -> int:
+        """Distinct physics worlds resets draw from (1: nominal)."""
+        return int(self._table_z.shape[0])
+
+    @property
+    def palm_offset(self) -> tuple[np.ndarray, np.ndarray]:
+        """The palm frame in the hand root's frame: position (3,) and rotation (3, 3)."""
+        return np.asarray(self._palm_pos), np.asarray(self._palm_rot)
+
+    @property
+    def grasp_targets(self) -> np.ndarray:
+        """(G, dof) the reset set's grasp joint targets, clipped to the safe range (the prior)."""
+        return np.asarray(self._grasp_q)
+
+    def model(self, world: jax.Array):
+        """The MJX model of one world (the nominal model when there are no drawn worlds)."""
+        if not self._fields:
+            return self._mx
+        return self._mx.tree_replace({k: v[world] for k, v in self._fields.items()})
+
+    def _start(self, i, w) -> jax.Array:
+        """The wrist (mocap) start of grasp ``i`` in world ``w`` (the table top moves it)."""
+        return self._mocap_pos0[i] + jnp.array([0.0, 0.0, 1.0]) * self._table_z[w]
+
     def reset(self, rng: jax.Array) -> State:
         """A new episode from a uniformly drawn grasp of the reset set.
 
@@ -173,7 +260,8 @@ class GraspLiftEnv(Env):
           rng: a PRNG key.
 
         Returns:
-          The first :class:`brax.envs.base.State` (``info['grasp']`` is the grasp's row).
+          The first :class:`brax.envs.base.State` (``info['grasp']`` is the grasp's row,
+          ``info['world']`` the drawn world's).
         """
         from mujoco import mjx
 
@@ -196,17 +284,21 @@ class GraspLiftEnv(Env):
         return self._reset_at(rng, jnp.asarray(grasp, jnp.int32), mjx)
 
     def _reset_at(self, rng, i, mjx) -> State:
+        rng, key = jax.random.split(rng)
+        w = jax.random.randint(key, (), 0, self.n_worlds)
         target = self._pregrasp[i]
-        d = self._data0.replace(qpos=self._qpos0[i], ctrl=self._data0.ctrl.at[self._act].set(target),
-                                mocap_pos=self._data0.mocap_pos.at[self.scene.mocap_id].set(self._mocap_pos0[i]),
+        dz = self._table_z[w]
+        qpos = self._qpos0[i].at[self._obj_qadr + 2].add(dz).at[self._root_qadr + 2].add(dz)
+        d = self._data0.replace(qpos=qpos, ctrl=self._data0.ctrl.at[self._act].set(target),
+                                mocap_pos=self._data0.mocap_pos.at[self.scene.mocap_id].set(self._start(i, w)),
                                 mocap_quat=self._data0.mocap_quat.at[self.scene.mocap_id].set(self._mocap_quat0[i]))
-        d = mjx.forward(self._mx, d)
+        d = mjx.forward(self.model(w), d)
         zero = jnp.zeros(())
-        info = {"rng": rng, "grasp": i, "hold": jnp.zeros((), jnp.int32), "succeeded": zero,
+        info = {"rng": rng, "grasp": i, "world": w, "hold": jnp.zeros((), jnp.int32), "succeeded": zero,
                 "palm_dist0": self._palm_distance(d)}
         metrics = {"contact_per_step": zero, "prior_per_step": zero, "height_per_step": zero,
                    "limit_per_step": zero, "success": zero, "ejected": zero}
-        return State(d, self._obs(d, i, jnp.zeros(self.action_size)), zero, zero, metrics, info)
+        return State(d, self._obs(d, i, jnp.zeros(self.action_size), w), zero, zero, metrics, info)
 
     def step(self, state: State, action: jax.Array) -> State:
         """One control step: targets moved by the action, the physics of one control period.
@@ -223,7 +315,7 @@ class GraspLiftEnv(Env):
 
         c, info = self.config, dict(state.info)
         d = state.pipeline_state
-        i = info["grasp"]
+        i, w = info["grasp"], info["world"]
         # Episode variables live in the physics state (targets = ctrl, wrist = mocap height), and
         # the counters restart where its clock does: brax's auto-reset swaps the first physics
         # state and observation back in, not ``info``.
@@ -232,20 +324,19 @@ class GraspLiftEnv(Env):
         raw = d.ctrl[self._act] + a[: self._dof] * c.joint_delta
         target = jnp.clip(raw, self._lo, self._hi)
         abuse = jnp.sum(jnp.abs(raw - target))
-        start = self._mocap_pos0[i]
+        start = self._start(i, w)
         lift = d.mocap_pos[self.scene.mocap_id, 2] - start[2]
         lift = jnp.clip(lift + a[self._dof] * c.lift_speed * self._dt, 0.0, c.max_lift)
         mocap = start + jnp.array([0.0, 0.0, 1.0]) * lift
         d = d.replace(ctrl=d.ctrl.at[self._act].set(target), mocap_pos=d.mocap_pos.at[self.scene.mocap_id].set(mocap))
-        d = jax.lax.fori_loop(0, c.substeps, lambda _, x: mjx.step(self._mx, x), d)
+        mx = self.model(w)
+        d = jax.lax.fori_loop(0, c.substeps, lambda _, x: mjx.step(mx, x), d)
 
         touching = self._fingers_touching(d)
-        rise = d.qpos[self._obj_qadr + 2] - self._rest_z[i]
-        at_target = rise >= c.target_height - c.height_tolerance
-        hold = jnp.where(at_target, jnp.where(fresh, 0, info["hold"]) + 1, 0)
+        rise = d.qpos[self._obj_qadr + 2] - self._rest_z[i] - self._table_z[w]
         succeeded = jnp.where(fresh, 0.0, info["succeeded"])
-        newly = (hold >= c.hold_steps) & (succeeded == 0)
-        ejected = self._palm_distance(d) - info["palm_dist0"] > c.eject_distance
+        at_target, hold, newly, ejected = task_step(c, rise, self._palm_distance(d) - info["palm_dist0"],
+                                                    jnp.where(fresh, 0, info["hold"]), succeeded)
         finite = jnp.all(jnp.isfinite(d.qpos)) & jnp.all(jnp.isfinite(d.qvel))
         prior = jnp.mean(jnp.abs(self._grasp_q[i] - target))
         reward = (c.w_contact * touching - c.w_prior * prior + c.w_lift * jnp.clip(rise / c.target_height, 0.0, 1.0)
@@ -253,7 +344,7 @@ class GraspLiftEnv(Env):
         reward = jnp.where(finite, reward, -c.w_eject)
         done = (ejected | ~finite).astype(jnp.float32)
         info.update(hold=hold, succeeded=jnp.maximum(succeeded, newly.astype(jnp.float32)))
-        obs = jnp.where(finite, self._obs(d, i, a), 0.0)
+        obs = jnp.where(finite, self._obs(d, i, a, w), 0.0)
         metrics = {"contact_per_step": touching, "prior_per_step": prior, "height_per_step": rise,
                    "limit_per_step": abuse, "success": newly.astype(jnp.float32),
                    "ejected": ejected.astype(jnp.float32)}
@@ -279,13 +370,8 @@ class GraspLiftEnv(Env):
         per_finger = jnp.zeros(self._n_fingers).at[jnp.where(hit, finger, 0)].max(hit.astype(jnp.float32))
         return jnp.mean(per_finger)
 
-    def _obs(self, d, i, prev_action) -> jax.Array:
+    def _obs(self, d, i, prev_action, w) -> jax.Array:
         p, r = self._palm(d)
-        target = d.ctrl[self._act]
-        lift = d.mocap_pos[self.scene.mocap_id, 2] - self._mocap_pos0[i, 2]
-        rel_pos = r.T @ (d.xpos[self._obj_body] - p)
-        rel_rot = r.T @ d.xmat[self._obj_body]
-        return jnp.concatenate([
-            d.qpos[self._qadr], d.qvel[self._dadr], prev_action, rel_pos, _rot6(rel_rot),
-            lift[None], self._grasp_q[i] - target,
-        ]).astype(jnp.float32)
+        lift = d.mocap_pos[self.scene.mocap_id, 2] - self._start(i, w)[2]
+        return observation(d.qpos[self._qadr], d.qvel[self._dadr], prev_action, p, r, d.xpos[self._obj_body],
+                           d.xmat[self._obj_body], lift, self._grasp_q[i] - d.ctrl[self._act])
