@@ -4,7 +4,8 @@ A run directory holds ``run.json`` (the config, hand, types, grasp source), ``me
 (one line per PPO update: the mean return, length and task metrics of the last 100 training
 episodes brax saw end, with the absolute env step) and ``checkpoints/<step>/`` (brax's PPO checkpoint:
 normaliser, policy and value parameters plus the network config, written by Orbax, which
-renames a step's directory into place only when complete).
+renames a step's directory into place only when complete), and ``curve.png`` (the learning
+curve drawn from ``metrics.jsonl`` at the end of each call, :func:`write_curve`).
 
 Resume: the same command on the same ``--out`` reads the newest complete checkpoint, starts
 brax from its parameters (brax restores those, not the optimiser's moments) and trains the
@@ -28,6 +29,7 @@ from dexfactory.rl.config import RLConfig
 
 RUN_FILE = "run.json"
 METRICS_FILE = "metrics.jsonl"
+CURVE_FILE = "curve.png"
 CHECKPOINTS = "checkpoints"
 RUN_FORMAT = "dexfactory-rl-run"
 
@@ -57,20 +59,24 @@ def latest_checkpoint(out: str | Path) -> tuple[int, Path] | None:
     return max(steps) if steps else None
 
 
-def build_env(hand_name: str, types, config: RLConfig, grasps: str | Path):
-    """The environment of a run: its hand, the validated grasps of ``types`` from ``grasps``.
+def build_env(hand_name: str, types, config: RLConfig, grasps: str | Path, *, randomization: str | None = None,
+              seed: int | None = None):
+    """The environment of a run: its hand, the validated grasps of ``types`` from ``grasps``, its worlds.
 
     Args:
       hand_name: the hand (its grasps in the job must be of it).
       types: Feix ids/names (``taxonomy.parse_types`` spec) or None for every type.
-      config: the run's config (``env``).
+      config: the run's config (``env``, ``seed``).
       grasps: a synthesis job directory.
+      randomization: preset the worlds are drawn from (default ``config.env.randomization``).
+      seed: seed of the draw (default ``config.seed``).
 
     Returns:
       A :class:`~dexfactory.rl.grasp_lift.GraspLiftEnv`.
 
     Raises:
-      DataError / ConfigError: the job is unreadable, of another hand, or has no grasps that fit.
+      DataError / ConfigError: the job is unreadable, of another hand, or has no grasps that fit;
+        the preset is unknown.
     """
     from dexfactory.data import open_grasps
     from dexfactory.rl.grasp_lift import GraspLiftEnv, select_reset_set
@@ -85,7 +91,29 @@ def build_env(hand_name: str, types, config: RLConfig, grasps: str | Path):
     object_set = str((table.manifest or {}).get("config", {}).get("objects", "household"))
     resets = select_reset_set(table, config.env.object)
     hand = load_hand(hand_name)
-    return GraspLiftEnv(hand, get_object(resets.object_id, set=object_set), resets, config.env)
+    worlds = draw_worlds(randomization or config.env.randomization, config, config.seed if seed is None else seed)
+    return GraspLiftEnv(hand, get_object(resets.object_id, set=object_set), resets, config.env, worlds)
+
+
+def draw_worlds(preset: str, config: RLConfig, seed: int):
+    """``config.env.worlds`` worlds drawn from a randomisation preset around the environment's nominal physics.
+
+    Args:
+      preset: preset name or YAML path.
+      config: the run's config (``env.worlds``, ``env.physics``).
+      seed: seed of the draw.
+
+    Returns:
+      :class:`~dexfactory.randomize.WorldParams`, or None when the preset randomises nothing
+      the environment uses (``none``): the scene's nominal physics, no per-world fields.
+    """
+    from dexfactory.randomize import draw, load_preset
+
+    p = load_preset(preset)
+    if all(getattr(p, k) is None for k in ("friction", "object_mass", "actuator_gain", "joint_damping", "table_height")):
+        return None
+    physics = config.env.physics_options()
+    return draw(p, config.env.worlds, seed, friction=physics.friction[0], object_mass=physics.object_mass)
 
 
 def _types(spec):
@@ -238,4 +266,68 @@ def train(out: str | Path, *, hand: str, types, config: RLConfig, grasps: str | 
               policy_params_fn=save, restore_checkpoint_path=None if restore is None else str(restore.resolve()),
               **kw)
     final = latest_checkpoint(out)
+    write_curve(out)
     return TrainSummary(out, final[0] if final else start, start, time.perf_counter() - t0, written)
+
+
+def read_metrics(out: str | Path) -> list[dict]:
+    """The JSON lines of a run's ``metrics.jsonl`` (empty when there is none yet).
+
+    Args:
+      out: the run directory.
+
+    Returns:
+      One dict per line, in file order.
+
+    Raises:
+      DataError: a line is not JSON.
+    """
+    path = Path(out) / METRICS_FILE
+    if not path.exists():
+        return []
+    lines = []
+    for k, ln in enumerate(path.read_text().splitlines(), 1):
+        if ln.strip():
+            try:
+                lines.append(json.loads(ln))
+            except ValueError as exc:
+                raise DataError(f"{path}:{k}: not a JSON metrics line ({exc}); delete the line or the run") from exc
+    return lines
+
+
+def write_curve(out: str | Path) -> Path | None:
+    """The learning curve of a run as ``curve.png``: mean training return and success rate per env step.
+
+    Args:
+      out: the run directory.
+
+    Returns:
+      The PNG's path, or None when ``metrics.jsonl`` has no line yet.
+    """
+    import os
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    lines = read_metrics(out)
+    if not lines:
+        return None
+    step = np.array([ln["step"] for ln in lines], float)
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(step, [ln["sum_reward"] for ln in lines], "o-", color="#4c72b0", ms=3, label="return")
+    ax.set_xlabel("env steps")
+    ax.set_ylabel("mean episode return", color="#4c72b0")
+    right = ax.twinx()
+    right.plot(step, [ln.get("success", np.nan) for ln in lines], "s--", color="#dd8452", ms=3, label="success")
+    right.set_ylabel("lift-and-hold success", color="#dd8452")
+    right.set_ylim(-0.02, 1.02)
+    ax.set_title(f"{Path(out).name}: training episodes (brax PPO)")
+    fig.tight_layout()
+    path = Path(out) / CURVE_FILE
+    tmp = path.with_name(path.stem + ".partial.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
