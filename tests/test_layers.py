@@ -21,7 +21,7 @@ ALLOWED = {
     "real": {"tactile", "sim", "scene", "randomize", "data"},
     "mix": {"real", "validate", "scene", "data"},
     "learn": {"mix", "real", "synth", "validate", "sim", "scene", "data"},
-    "rl": {"validate", "sim", "scene", "randomize", "data"},
+    "rl": {"mix", "real", "validate", "sim", "scene", "randomize", "data"},
 }
 
 

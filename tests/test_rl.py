@@ -1,7 +1,8 @@
 """Closed-loop grasp-and-lift (dexfactory.rl): the MJX environment, a tiny brax PPO run, rollout episodes.
 
-The environment and the run use the CPU config shipped with the stage (``rl/configs/tiny-cpu.yaml``)
-on the bundled example grasps written as a job (tests/example_job.py), Allegro on the tennis ball.
+The environment and the run use the CPU config shipped with the stage (``rl/configs/tiny-cpu.yaml``,
+the default randomisation preset) on the bundled example grasps written as a job
+(tests/example_job.py), Allegro on the tennis ball; LEAP's environment is built from LEAP's examples.
 """
 
 from __future__ import annotations
@@ -101,6 +102,7 @@ def test_tiny_ppo_run_return_rises_and_checkpoints(trained, tiny):
     assert lines[-1]["sum_reward"] > lines[0]["sum_reward"], [ln["sum_reward"] for ln in lines]
     step, _ = latest_checkpoint(out)
     assert step == tiny.ppo.num_timesteps
+    assert (out / "curve.png").stat().st_size > 0
     again = train(out, hand="allegro", types=None, config=tiny)  # finished: nothing trains, nothing is added
     assert again.resumed_from == step and again.metrics == []
 
@@ -118,6 +120,166 @@ def test_rollout_episodes_pass_the_schema_check(trained, tmp_path):
     assert not any(problems.values()), problems
     meta = read_metadata(s.written[0])
     assert meta["source"] == "sim" and meta["policy_id"] == s.policy_id and meta["operator_id"] == "policy"
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_worlds_carry_the_preset_physics(env):
+    from dexfactory.sim import world_fields
+
+    assert env.n_worlds == env.config.worlds and env.worlds is not None
+    mass = np.asarray(env.worlds.object_mass)
+    assert mass.std() > 0  # drawn, not nominal
+    reset = jax.jit(env.reset_to)
+    ob, a = env.scene.object_body, env.scene.object_qpos_adr
+    seen = set()
+    for k in range(6):
+        s = reset(jax.random.PRNGKey(k), jnp.int32(0))
+        w = int(s.info["world"])
+        seen.add(w)
+        # the world's model is the engines' fields for that world
+        fields = world_fields(env.scene, env.worlds.take(np.array([w])))
+        np.testing.assert_allclose(np.asarray(env.model(w).body_mass)[ob], fields["body_mass"][0, ob], rtol=1e-6)
+        np.testing.assert_allclose(np.asarray(env.model(w).pair_friction), fields["pair_friction"][0], rtol=1e-6)
+        # the table top moved the object (and the wrist) with it
+        z = float(np.asarray(s.pipeline_state.qpos)[a + 2])
+        np.testing.assert_allclose(z - float(env._rest_z[0]), env.worlds.table_height[w], atol=1e-6)
+    assert len(seen) > 1
+
+
+def test_preset_none_is_the_nominal_scene(job, tiny):
+    from dexfactory.rl.train import build_env
+
+    env = build_env("allegro", None, tiny, job, randomization="none")
+    assert env.n_worlds == 1 and env.worlds is None and env.model(0) is env._mx
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_resume_after_a_kill_between_checkpoints(trained, tiny, tmp_path):
+    """A kill after the first of two checkpoints leaves checkpoint 1 and metric lines past it;
+    the same command resumes from checkpoint 1, drops those lines and ends where the
+    uninterrupted run ends. Deterministic: two resumes from the same checkpoint give the same
+    parameters and metrics, bit for bit (brax restores the parameters, not the optimiser's
+    moments, env states or PRNG stream, so the resumed run is not the uninterrupted one)."""
+    import shutil
+
+    from brax.training.agents.ppo import checkpoint as ppo_checkpoint
+
+    from dexfactory.rl.train import CHECKPOINTS, latest_checkpoint, read_metrics, train
+
+    out, _ = trained
+    saved = sorted((int(p.name), p.name) for p in (out / CHECKPOINTS).iterdir() if p.name.isdigit())
+    assert len(saved) == tiny.ppo.num_checkpoints == 2, saved
+    (first, _), (last, last_dir) = saved
+    finals = []
+    for name in ("a", "b"):
+        killed = tmp_path / name
+        shutil.copytree(out, killed)
+        shutil.rmtree(killed / CHECKPOINTS / last_dir)  # the kill came before the second checkpoint
+        s = train(killed, hand="allegro", types=None, config=tiny)
+        assert s.resumed_from == first and s.steps == last == tiny.ppo.num_timesteps
+        lines = read_metrics(killed)
+        assert [ln["step"] for ln in lines] == sorted({ln["step"] for ln in lines})  # none twice
+        before = [ln for ln in read_metrics(out) if ln["step"] <= first]
+        assert lines[: len(before)] == before and lines[-1]["step"] == last and len(lines) > len(before)
+        assert (killed / "curve.png").stat().st_size > 0
+        finals.append((ppo_checkpoint.load(str(latest_checkpoint(killed)[1])), lines))
+    (pa, la), (pb, lb) = finals
+    for x, y in zip(jax.tree_util.tree_leaves(pa), jax.tree_util.tree_leaves(pb), strict=True):
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(y))
+    drop = lambda ls: [{k: v for k, v in ln.items() if k not in ("time_s", "sps", "walltime")} for ln in ls]  # noqa: E731
+    assert drop(la) == drop(lb)
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_stand_in_observation_matches_the_env_at_reset(job, tiny):
+    """The stand-in builds the policy's observation from its own readings; at reset (nominal
+    world, no encoder noise) it is the environment's, entry for entry."""
+    from dexfactory.rl.evaluate import StandIn
+    from dexfactory.rl.train import build_env
+
+    env = build_env("allegro", None, tiny, job, randomization="none")
+    station = StandIn(env, reality="ideal")
+    try:
+        for g in (0, 2):
+            ours = station.reset(g)
+            theirs = np.asarray(jax.jit(env.reset_to)(jax.random.PRNGKey(0), jnp.int32(g)).obs)
+            np.testing.assert_allclose(ours, theirs, atol=2e-4)
+            # the policy's actions move the station's targets as they move the environment's
+            r = station.step(np.full(env.action_size, 0.5), 0.0)
+            assert not r["diverged"] and r["obs"].shape == theirs.shape
+    finally:
+        station.close()
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_evaluate_writes_per_type_sim_and_stand_in_rows(trained, tmp_path):
+    from dexfactory.mix.gaps import ALL, compute_gaps
+    from dexfactory.mix.transfer import read_trials
+    from dexfactory.rl.evaluate import EVALUATE_JSON, EVALUATE_MD, evaluate
+
+    out, _ = trained
+    s = evaluate(out, 2, tmp_path / "eval", reality="default")
+    types = sorted({t["grasp_type"] for t in s.trials})
+    assert len(s.trials) == 2 * len(types) and len(types) == 3  # the example job's three types
+    per_type = [r for r in s.rows if r.category == ALL]
+    assert [r.grasp_type for r in per_type] == types and all(r.n_sim == r.n_real == 2 for r in per_type)
+    for r in per_type:
+        mine = [t for t in s.trials if t["grasp_type"] == r.grasp_type]
+        assert r.sim_success == np.mean([t["sim_success"] for t in mine])
+        assert r.real_success == np.mean([t["real_success"] for t in mine])
+    # the mixing layer reads the directory as a transfer directory and gets the same rows
+    again = compute_gaps(read_trials(tmp_path / "eval"))
+    assert [r.to_json() for r in again] == [r.to_json() for r in s.rows]
+    doc = json.loads((tmp_path / "eval" / EVALUATE_JSON).read_text())
+    assert doc["rows"] == [r.to_json() for r in s.rows] and doc["randomization"] == "default"
+    md = (tmp_path / "eval" / EVALUATE_MD).read_text()
+    assert sum(ln.startswith("| allegro |") for ln in md.splitlines()) == len(types)
+    # the stand-in really ran: the ball never fell through the table, and no world diverged
+    assert all(t["real_max_rise"] > -0.01 and not t["diverged"] for t in s.trials)
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_leap_env_resets_and_steps(tmp_path, tiny):
+    from dexfactory.rl.train import build_env
+
+    leap_job = write_example_job(tmp_path / "leap-job", hand="leap")
+    env = build_env("leap", None, tiny, leap_job)
+    assert env.hand.name == "leap" and env.action_size == env.hand.dof + 1
+    s0 = jax.jit(env.reset_to)(jax.random.PRNGKey(0), jnp.int32(0))
+    q = np.asarray(s0.pipeline_state.qpos)[env.scene.hand_qpos_adr]
+    np.testing.assert_allclose(q, env.resets.grasps.pregrasp_q[0], atol=1e-6)
+    s1 = jax.jit(env.step)(s0, jnp.zeros(env.action_size))
+    assert s1.obs.shape == (env.observation_size,) and np.isfinite(np.asarray(s1.obs)).all()
+    assert float(s1.done) == 0.0 and abs(float(s1.metrics["height_per_step"])) < 0.01  # resting, not ejected
+
+
+def test_curve_png_from_metrics_lines(tmp_path):
+    import matplotlib.image
+
+    from dexfactory.rl.train import CURVE_FILE, METRICS_FILE, write_curve
+
+    assert write_curve(tmp_path) is None  # no metrics yet: no curve
+    lines = [{"step": 160 * k, "sum_reward": -5.0 + k, "success": 0.1 * k} for k in range(1, 6)]
+    (tmp_path / METRICS_FILE).write_text("".join(json.dumps(ln) + "\n" for ln in lines))
+    path = write_curve(tmp_path)
+    assert path == tmp_path / CURVE_FILE
+    img = matplotlib.image.imread(path)
+    assert img.ndim == 3 and img.shape[0] > 100 and img.std() > 0  # a drawn image, not a blank one
+
+
+def test_evaluate_without_a_checkpoint_is_one_clear_error(tmp_path):
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-c", "from dexfactory.cli import main; main()", "rl", "evaluate", "--ckpt",
+                        str(tmp_path), "--n", "1", "--out", str(tmp_path / "eval")], capture_output=True, text=True)
+    assert r.returncode == 2, r.stdout + r.stderr
+    assert "no complete checkpoint" in r.stdout + r.stderr and not (tmp_path / "eval").exists()
 
 
 def test_bad_config_names_the_field(tmp_path):

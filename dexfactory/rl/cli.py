@@ -1,4 +1,4 @@
-"""``dexfactory rl``: train a grasp-and-lift policy with brax PPO, roll it out as episodes (command code)."""
+"""``dexfactory rl``: train a grasp-and-lift policy with brax PPO, roll it out as episodes, evaluate it (command code)."""
 
 from __future__ import annotations
 
@@ -87,3 +87,27 @@ def rollout_cmd(
     s = rollout(ckpt, n, out, seed=seed)
     Console(soft_wrap=True).print(f"{len(s.written)} episodes in {out}, {s.successes} lifted and held; "
                                   f"policy {s.policy_id}")
+
+
+@app.command("evaluate")
+def evaluate_cmd(
+    ckpt: Path = typer.Option(..., "--ckpt", help="run directory (newest checkpoint) or checkpoints/<step>"),
+    n: int = typer.Option(..., "--n", min=1, help="episodes per grasp type, in sim and on the stand-in each"),
+    out: Path = typer.Option(..., "--out", help="directory for trials.jsonl, evaluate.json, evaluate.md"),
+    profile: str = typer.Option("default", "--profile", help="the stand-in's reality profile (real_finetune/reality/)"),
+    hardware: str = typer.Option(None, help="the stand-in's hardware profile [the sim profile of the run's hand]"),
+    randomization: str = typer.Option(None, help="preset of the sim worlds [the run's env.randomization]"),
+    seed: int = typer.Option(0, help="seed of the sim worlds and resets"),
+) -> None:
+    """Lift-and-hold success per grasp type in sim (MJX, randomised) and on the real module's stand-in."""
+    from dexfactory.rl.evaluate import evaluate
+
+    _need_brax()
+    console = Console(soft_wrap=True)
+    console.print("compiling the environment and policy (minutes on a CPU)")
+    s = evaluate(ckpt, n, out, seed=seed, randomization=randomization, hardware=hardware, reality=profile,
+                 progress=lambda done, total, phase: console.print(f"{phase}: {done}/{total} episodes"))
+    sim = sum(t["sim_success"] for t in s.trials)
+    real = sum(t["real_success"] for t in s.trials)
+    console.print(f"{len(s.trials)} episodes: sim success {sim}/{len(s.trials)}, stand-in {real}/{len(s.trials)}; "
+                  f"per-type table in {out / 'evaluate.md'} (`dexfactory gaps {out}` reads it too)")
