@@ -272,6 +272,18 @@ def test_curve_png_from_metrics_lines(tmp_path):
     assert img.ndim == 3 and img.shape[0] > 100 and img.std() > 0  # a drawn image, not a blank one
 
 
+def test_a_run_from_before_randomised_worlds_reads_as_nominal(tmp_path):
+    from dexfactory.rl.config import RLConfig
+    from dexfactory.rl.train import RUN_FILE, RUN_FORMAT, load_run
+
+    env = RLConfig().env.model_dump(mode="json")
+    env.pop("randomization"), env.pop("worlds")
+    (tmp_path / RUN_FILE).write_text(json.dumps({"format": RUN_FORMAT, "hand": "allegro", "types": None,
+                                                 "grasps": str(tmp_path), "config": {"env": env}}))
+    assert RLConfig.model_validate(load_run(tmp_path)["config"]).env.randomization == "none"
+    assert RLConfig().env.randomization == "default"  # new runs train randomised
+
+
 def test_evaluate_without_a_checkpoint_is_one_clear_error(tmp_path):
     import subprocess
     import sys

@@ -161,7 +161,8 @@ def load_run(out: str | Path) -> dict:
       out: the run directory.
 
     Returns:
-      The document (``hand``, ``types``, ``grasps``, ``config``).
+      The document (``hand``, ``types``, ``grasps``, ``config``; a run written before
+      ``env.randomization`` existed reads as ``none``, the nominal physics it trained in).
 
     Raises:
       DataError: missing or not a dexfactory RL run.
@@ -173,6 +174,9 @@ def load_run(out: str | Path) -> dict:
         raise DataError(f"{path}: not readable ({exc}); pass a directory written by `dexfactory rl train`") from exc
     if doc.get("format") != RUN_FORMAT:
         raise DataError(f"{path}: not a dexfactory RL run (format {doc.get('format')!r})")
+    env = doc.get("config", {}).get("env")
+    if isinstance(env, dict) and "randomization" not in env:
+        env["randomization"] = "none"  # written before the environment had randomised worlds: it trained nominal
     return doc
 
 
