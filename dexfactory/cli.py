@@ -246,6 +246,7 @@ def _add_stage_apps() -> None:
     from dexfactory.real.cli import app as real_app
     from dexfactory.rl.cli import app as rl_app
     from dexfactory.scene.cli import app as hands_app
+    from dexfactory.scene.objects_cli import app as objects_app
     from dexfactory.synth.cli import app as synth_app
     from dexfactory.synth.templates_cli import app as templates_app
     from dexfactory.tactile.cli import app as tactile_app
@@ -253,6 +254,7 @@ def _add_stage_apps() -> None:
 
     app.add_typer(synth_app, name="synth", help="Grasp synthesis")
     app.add_typer(hands_app, name="hands", help="Check a hand against the conventions")
+    app.add_typer(objects_app, name="objects", help="Object sets: generate procedural families, import user meshes")
     app.add_typer(templates_app, name="templates", help="Grasp templates")
     app.add_typer(tactile_app, name="tactile", help="Tactile proxies")
     app.add_typer(real_app, name="real", help="Real-robot collection")

@@ -7,7 +7,7 @@ from pathlib import Path
 import dexfactory
 
 PACKAGE = Path(dexfactory.__file__).parent
-TOP = {"errors", "resources", "yamlconfig", "taxonomy", "protocol", "batching", "compile_cache", "progress", "__version__"}
+TOP = {"errors", "resources", "yamlconfig", "taxonomy", "protocol", "batching", "compile_cache", "progress", "staging", "__version__"}
 ALLOWED = {
     "data": set(),
     "scene": set(),

@@ -5,18 +5,24 @@
 mugs, tools and other concave shapes. Every hull is reduced to at most ``max_hull_vertices``
 (default 64, the MJX-friendly limit) so the collider MuJoCo builds is the same polytope the
 signed distance and surface samples use.
+
+:func:`import_folder` (``dexfactory objects import``) turns a folder of such files into an object
+set: units stated, CoACD parts, a report of every rejected file and why.
 """
 
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import trimesh
 from scipy.spatial import ConvexHull, QhullError
 
-from dexfactory.errors import AssetError
+from dexfactory.errors import AssetError, ConfigError
+from dexfactory.scene.families import MAX_EXTENT, MAX_SMALLEST_EXTENT, MIN_EXTENT
 from dexfactory.scene.geometry import MAX_HULL_VERTICES
 from dexfactory.scene.objects import ObjectAsset, Part
 
@@ -126,7 +132,7 @@ def _coacd_pieces(mesh: trimesh.Trimesh, threshold: float, max_parts: int | None
     except ImportError as exc:
         raise AssetError(
             f"{source}: method='coacd' needs the CoACD package; install it with 'pip install coacd' "
-            "(or 'pip install dexfactory[coacd]'), or use method='hull'"
+            "(or 'pip install dexfactory[objects]'), or use method='hull'"
         ) from exc
     coacd.set_log_level("error")
     pieces = coacd.run_coacd(
@@ -206,3 +212,164 @@ def import_mesh(
     oid = object_id or re.sub(r"[^A-Za-z0-9_\-]+", "_", source.stem) or "mesh"
     extent = float((mesh.bounds[1] - mesh.bounds[0]).max())
     return ObjectAsset(oid, category, extent, float(mass), tuple(parts))
+
+
+# ---------------------------------------------------------------------------------------------
+# A folder of user meshes -> an object set (``dexfactory objects import``)
+# ---------------------------------------------------------------------------------------------
+
+UNITS = {"mm": 0.001, "cm": 0.01, "m": 1.0}
+DEFAULT_DENSITY = 500.0  # kg/m^3 (wood, filled plastic) for the mass of an imported mesh
+DEFAULT_MAX_PARTS = 16  # convex parts per imported object (stage 1 pads every object to the set's most)
+
+
+@dataclass
+class FolderImport:
+    """What :func:`import_folder` made of a folder.
+
+    Attributes:
+      source: the folder.
+      units: the unit its files are in (``mm``, ``cm``, ``m``).
+      objects: object-set entries (mappings) of the imported meshes, one per file, sorted by path.
+      imported: per imported file: ``file``, ``id``, ``parts``, ``vertices`` (of all parts),
+        ``source_vertices``, ``size_mm`` (bounding box), ``mass_kg``.
+      rejected: per rejected file: ``file``, ``reason`` (a code: ``unsupported``, ``empty``,
+        ``unreadable``, ``not_solid``, ``too_small``, ``too_big``, ``too_many_parts``,
+        ``decomposition_failed``) and ``message`` (what is wrong and how to fix it).
+    """
+
+    source: Path
+    units: str
+    objects: list[dict] = field(default_factory=list)
+    imported: list[dict] = field(default_factory=list)
+    rejected: list[dict] = field(default_factory=list)
+
+    def report(self) -> dict:
+        """Returns: the JSON report (``report.json``)."""
+        return {"source": str(self.source), "units": self.units, "imported": self.imported, "rejected": self.rejected}
+
+    def report_markdown(self) -> str:
+        """Returns: the Markdown report (``report.md``): imported objects, then rejected files and why."""
+        lines = [f"# Mesh import of `{self.source}` ({self.units})", "",
+                 f"{len(self.imported)} imported, {len(self.rejected)} rejected.", ""]
+        if self.imported:
+            lines += ["## Imported", "", "| file | id | parts | vertices | size (mm) | mass (kg) |", "|---|---|---|---|---|---|"]
+            lines += [f"| {r['file']} | {r['id']} | {r['parts']} | {r['vertices']} (of {r['source_vertices']}) | "
+                      f"{' x '.join(f'{s:.0f}' for s in r['size_mm'])} | {r['mass_kg']:.3f} |" for r in self.imported]
+            lines.append("")
+        if self.rejected:
+            lines += ["## Rejected", "", "| file | reason | detail |", "|---|---|---|"]
+            lines += [f"| {r['file']} | {r['reason']} | {r['message'].replace('|', '/')} |" for r in self.rejected]
+            lines.append("")
+        return "\n".join(lines)
+
+
+class _Rejected(Exception):
+    def __init__(self, reason: str, message: str):
+        super().__init__(message)
+        self.reason = reason
+
+
+def _part_entry(part: Part) -> dict:
+    return {"kind": "mesh", "vertices": np.round(part.vertices, 6).tolist()}
+
+
+def _import_one(path: Path, scale: float, category: str, density: float, max_parts: int,
+                coacd_threshold: float) -> tuple[ObjectAsset, trimesh.Trimesh]:
+    if path.suffix.lower() not in SUPPORTED_SUFFIXES:
+        raise _Rejected("unsupported", f"not a mesh format dexfactory reads; use one of {', '.join(SUPPORTED_SUFFIXES)}")
+    if path.stat().st_size == 0:
+        raise _Rejected("empty", "the file is empty (0 bytes); re-export it")
+    try:
+        mesh = load_mesh(path, require_watertight=False)
+    except AssetError as exc:
+        raise _Rejected("unreadable", str(exc)) from None
+    if not mesh.is_watertight:
+        raise _Rejected("not_solid", "the mesh is not watertight (holes or non-manifold edges), so it has no inside; "
+                                     "close the holes and re-export")
+    mesh.apply_scale(scale)
+    edges = mesh.bounds[1] - mesh.bounds[0]
+    size = " x ".join(f"{1000 * e:.1f}" for e in edges) + " mm"
+    if edges.max() < MIN_EXTENT:
+        raise _Rejected("too_small", f"{size}: smaller than {1000 * MIN_EXTENT:.0f} mm for a hand; check --units")
+    if edges.max() > MAX_EXTENT:
+        raise _Rejected("too_big", f"{size}: longer than {1000 * MAX_EXTENT:.0f} mm for a hand; check --units")
+    if edges.min() > MAX_SMALLEST_EXTENT:
+        raise _Rejected("too_big", f"{size}: no side thinner than {1000 * MAX_SMALLEST_EXTENT:.0f} mm for a hand to span")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        volume = abs(float(mesh.volume))
+    try:
+        obj = import_mesh(path, method="coacd", category=category, mass=max(density * volume, 1e-6), scale=scale,
+                          coacd_threshold=coacd_threshold, max_parts=max_parts)
+    except AssetError as exc:
+        raise _Rejected("decomposition_failed", str(exc)) from None
+    if len(obj.parts) > max_parts:
+        raise _Rejected("too_many_parts", f"CoACD made {len(obj.parts)} convex parts, more than {max_parts}; "
+                                          "simplify the mesh or raise --max-parts")
+    return obj, mesh
+
+
+def import_folder(folder: str | Path, units: str, category: str = "user", *, density: float = DEFAULT_DENSITY,
+                  max_parts: int = DEFAULT_MAX_PARTS, coacd_threshold: float = 0.05,
+                  on_file: Callable[[Path], None] | None = None) -> FolderImport:
+    """Import every mesh file under ``folder`` (recursively, sorted) as an object of convex parts.
+
+    Each file is scaled from ``units`` to metres, centred at its bounding-box centre and split
+    into convex parts with CoACD (:func:`import_mesh`, ``method="coacd"``); its mass is
+    ``density`` times the mesh volume. A file that cannot become a graspable solid is rejected
+    with a reason and the rest go on.
+
+    Args:
+      folder: the folder of OBJ/STL/GLB/PLY files.
+      units: ``mm``, ``cm`` or ``m``: the unit the files are in.
+      category: every object's category.
+      density: kg/m^3.
+      max_parts: the most convex parts per object (CoACD merges down to it).
+      coacd_threshold: CoACD's concavity tolerance (smaller: more, tighter parts).
+      on_file: called with each file before it is imported (progress).
+
+    Returns:
+      The :class:`FolderImport` (objects, imported and rejected rows).
+
+    Raises:
+      ConfigError: the folder is missing or holds no files, bad units, density or max_parts.
+    """
+    folder = Path(folder).expanduser()
+    if units not in UNITS:
+        raise ConfigError(f"--units {units!r}: give the unit the mesh files are in: {', '.join(UNITS)}")
+    if not folder.is_dir():
+        raise ConfigError(f"{folder}: not a directory; pass a folder of mesh files (OBJ/STL/GLB/PLY)")
+    if not (np.isfinite(density) and density > 0):
+        raise ConfigError(f"--density {density}: give a positive density in kg/m^3 (e.g. {DEFAULT_DENSITY:g})")
+    if max_parts < 1:
+        raise ConfigError(f"--max-parts {max_parts}: allow at least one convex part")
+    if not re.fullmatch(r"[A-Za-z0-9_\-]+", category):
+        raise ConfigError(f"--category {category!r}: use letters, digits, '_' and '-' only")
+    files = sorted(p for p in folder.rglob("*") if p.is_file() and not any(s.startswith(".") for s in p.relative_to(folder).parts))
+    if not files:
+        raise ConfigError(f"{folder}: holds no files; put the mesh files (OBJ/STL/GLB/PLY) there")
+    result = FolderImport(folder, units)
+    seen: set[str] = set()
+    for path in files:
+        rel = str(path.relative_to(folder))
+        if on_file:
+            on_file(path)
+        try:
+            obj, mesh = _import_one(path, UNITS[units], category, density, max_parts, coacd_threshold)
+        except _Rejected as rej:
+            result.rejected.append({"file": rel, "reason": rej.reason, "message": str(rej)})
+            continue
+        oid, k = obj.id, 2
+        while oid in seen:  # cup.obj and cup.stl
+            oid, k = f"{obj.id}_{k}", k + 1
+        seen.add(oid)
+        lo, hi = obj.bounds()
+        result.objects.append({
+            "id": oid, "category": category, "description": f"Imported from {rel} ({units}).",
+            "nominal_size": round(obj.nominal_size, 6), "mass": round(obj.mass, 6),
+            "parts": [_part_entry(p) for p in obj.parts]})
+        result.imported.append({"file": rel, "id": oid, "parts": len(obj.parts),
+                                "vertices": int(sum(len(p.vertices) for p in obj.parts)),
+                                "source_vertices": int(len(mesh.vertices)),
+                                "size_mm": [round(1000 * float(e), 1) for e in hi - lo], "mass_kg": round(obj.mass, 6)})
+    return result

@@ -40,6 +40,7 @@ import mujoco
 import numpy as np
 import pydantic
 import trimesh as _trimesh
+import yaml
 from scipy.spatial import ConvexHull, QhullError
 
 from dexfactory import resources
@@ -709,3 +710,43 @@ def get_object(object_id: str, set: str | Path = "household") -> ObjectAsset:  #
     raise UnknownNameError(
         f"unknown object {object_id!r} in object set {str(set)!r}; known: {', '.join(o.id for o in objects)}"
     )
+
+
+def object_from_dict(raw: dict, source: str | Path = "<object>", index: int = 0) -> ObjectAsset:
+    """Validate and build one object written as an object-set YAML entry (a dict).
+
+    Args:
+      raw: the object's mapping (``id``, ``category``, ``nominal_size``, ``mass``, ``parts`` ...).
+      source: the file it belongs to (messages name it; ``file:`` mesh parts resolve beside it).
+      index: its position in the set (names it in messages when it has no id).
+
+    Returns:
+      The :class:`ObjectAsset`, exactly as :func:`load_object_set` would build it.
+
+    Raises:
+      ConfigError: a field is invalid (object and field named).
+    """
+    return _build_object(raw, index, Path(source))
+
+
+def write_object_set(path: str | Path, objects: list[dict], name: str | None = None, description: str = "",
+                     header: str = "") -> Path:
+    """Write an object-set YAML that :func:`load_object_set` reads (``objects`` as YAML entries).
+
+    Leaf lists (sizes, positions, vertices) are written inline, one object after another.
+
+    Args:
+      path: the YAML file to write (its directory must exist).
+      objects: the objects' mappings, in set order.
+      name: the set's name (default: the file stem).
+      description: one line saying what the set holds.
+      header: comment lines put at the top of the file (without ``#``).
+
+    Returns:
+      ``path``.
+    """
+    path = Path(path)
+    top = {"name": name or path.stem, "description": description, "objects": objects}
+    comment = "".join(f"# {line}".rstrip() + "\n" for line in header.splitlines())
+    path.write_text(comment + yaml.safe_dump(top, sort_keys=False, default_flow_style=None, width=160))
+    return path

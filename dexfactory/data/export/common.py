@@ -3,10 +3,6 @@ the output directory all at once (a staging directory renamed when complete)."""
 
 from __future__ import annotations
 
-import contextlib
-import os
-import shutil
-import tempfile
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,6 +13,7 @@ import numpy as np
 from dexfactory.data.episodes import LoadedEpisode, NormBounds, list_episodes, read_episode, read_sidecar
 from dexfactory.data.splits import MANIFEST_NAME, SPLIT_NAMES, read_split_manifest
 from dexfactory.errors import DataError
+from dexfactory.staging import staged_output  # noqa: F401 (the exporters import it from here)
 
 
 @dataclass(frozen=True)
@@ -149,39 +146,6 @@ def task_text(metadata: dict) -> str:
         except Exception:  # an unknown id still exports, named by its number
             name = f"grasp type {metadata.get('grasp_type')}"
     return f"{name} grasp of the {str(metadata.get('object_id', 'object')).replace('_', ' ')}, lift and hold"
-
-
-@contextlib.contextmanager
-def staged_output(out: str | Path, *, overwrite: bool = False) -> Iterator[Path]:
-    """Yield a staging directory beside ``out``; rename it to ``out`` only if the block succeeds.
-
-    A failure (an exception, Ctrl-C) removes the staging directory, so ``out`` is either absent,
-    untouched, or the complete export.
-
-    Args:
-        out: the export directory to create.
-        overwrite: replace an existing ``out`` (only after the new export is complete).
-
-    Raises:
-        DataError: ``out`` exists and ``overwrite`` is False.
-    """
-    out = Path(out)
-    if out.exists() and not overwrite:
-        raise DataError(f"{out}: already exists; choose another --out or pass --overwrite")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-    try:
-        yield stage
-    except BaseException:
-        shutil.rmtree(stage, ignore_errors=True)
-        raise
-    if out.exists():
-        old = out.with_name(f".{out.name}.old-{os.getpid()}")
-        os.replace(out, old)
-        os.replace(stage, out)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.replace(stage, out)
 
 
 ProgressFn = Callable[[int], None]
