@@ -219,14 +219,17 @@ def generate_object(family: str, seed: int, index: int) -> dict:
     parts, description = fam.sample(rng)
     raw = {"id": f"{family}_s{seed}_{index:05d}", "category": family, "description": description,
            "nominal_size": 1.0, "mass": 1.0, "rgba": list(fam.rgba), "parts": parts}
-    obj = object_from_dict(raw, source=f"<family {family}>")
-    lo, hi = obj.bounds()
+    where = f"<family {family}>"
+    for part in parts:
+        if "size" in part:
+            part["size"] = [round(float(s), _DIGITS) for s in part["size"]]
+    lo, hi = object_from_dict(raw, source=where).bounds()
     centre = (lo + hi) / 2
     for part in parts:
         part["pos"] = [round(float(p - c), _DIGITS) for p, c in zip(part.get("pos", (0.0, 0.0, 0.0)), centre)]
-        if "size" in part:
-            part["size"] = [round(float(s), _DIGITS) for s in part["size"]]
-    raw["nominal_size"] = round(float((hi - lo).max()), _DIGITS)
+    obj = object_from_dict(raw, source=where)  # as written: sizes and mass from the rounded parts
+    lo, hi = obj.bounds()
+    raw["nominal_size"] = round(float((hi - lo).max()), 6)
     raw["mass"] = round(float(fam.density * sum(p.volume() for p in obj.parts)), 6)
     return raw
 

@@ -47,7 +47,7 @@ from dexfactory import resources
 from dexfactory.scene.frames import quat_to_mat
 from dexfactory.scene.geometry import KIND_CODES, MAX_HULL_VERTICES, hull_data, local_signed_distance, pad_parts
 from dexfactory.errors import AssetError, ConfigError, UnknownNameError
-from dexfactory.yamlconfig import format_validation_error, read_yaml
+from dexfactory.yamlconfig import SafeDumper, format_validation_error, read_yaml
 
 # Hull sizes: MJX-JAX collides convex pairs with a separating-axis test whose cost grows with
 # vertices and faces (< 32 vertices advised convex-vs-convex, and MJX treats boxes as meshes),
@@ -748,5 +748,5 @@ def write_object_set(path: str | Path, objects: list[dict], name: str | None = N
     path = Path(path)
     top = {"name": name or path.stem, "description": description, "objects": objects}
     comment = "".join(f"# {line}".rstrip() + "\n" for line in header.splitlines())
-    path.write_text(comment + yaml.safe_dump(top, sort_keys=False, default_flow_style=None, width=160))
+    path.write_text(comment + yaml.dump(top, Dumper=SafeDumper, sort_keys=False, default_flow_style=None, width=160))
     return path
