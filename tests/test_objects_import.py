@@ -99,3 +99,13 @@ def test_missing_or_empty_folder_and_existing_out_exit_2(tmp_path, mesh_folder):
     r = invoke(mesh_folder, "--units", "mm", "--out", tmp_path / "taken")
     assert r.exit_code == 2 and "already exists" in r.output
     assert not (tmp_path / "a").exists() and list((tmp_path / "taken").iterdir()) == []
+
+
+def test_missing_coacd_is_one_install_hint(mesh_folder, tmp_path, monkeypatch):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "coacd" else real(name, *a))
+    r = invoke(mesh_folder, "--units", "mm", "--out", tmp_path / "set")
+    assert r.exit_code == 2 and "pip install coacd" in r.output and r.output.count("coacd") <= 3, r.output
+    assert not (tmp_path / "set").exists()

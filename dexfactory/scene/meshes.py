@@ -12,6 +12,7 @@ set: units stated, CoACD parts, a report of every rejected file and why.
 
 from __future__ import annotations
 
+import importlib.util
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -345,6 +346,9 @@ def import_folder(folder: str | Path, units: str, category: str = "user", *, den
         raise ConfigError(f"--max-parts {max_parts}: allow at least one convex part")
     if not re.fullmatch(r"[A-Za-z0-9_\-]+", category):
         raise ConfigError(f"--category {category!r}: use letters, digits, '_' and '-' only")
+    if importlib.util.find_spec("coacd") is None:
+        raise ConfigError("objects import splits meshes into convex parts with CoACD; install it with "
+                          "'pip install coacd' (or 'pip install dexfactory[objects]')")
     files = sorted(p for p in folder.rglob("*") if p.is_file() and not any(s.startswith(".") for s in p.relative_to(folder).parts))
     if not files:
         raise ConfigError(f"{folder}: holds no files; put the mesh files (OBJ/STL/GLB/PLY) there")

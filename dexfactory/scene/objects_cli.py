@@ -86,8 +86,8 @@ def import_cmd(
     units: str = typer.Option(..., "--units", help="the unit the files are in: mm | cm | m"),
     out: Path = typer.Option(..., "--out", help="set directory to write objects.yaml, report.md and report.json into"),
     category: str = typer.Option("user", help="every object's category"),
-    density: float = typer.Option(500.0, help="kg/m^3: mass = density x mesh volume"),
-    max_parts: int = typer.Option(16, "--max-parts", help="most convex parts per object (CoACD merges down to it)"),
+    density: Optional[float] = typer.Option(None, help="kg/m^3: mass = density x mesh volume [500]"),
+    max_parts: Optional[int] = typer.Option(None, "--max-parts", help="most convex parts per object (CoACD merges down to it) [16]"),
     overwrite: bool = typer.Option(False, "--overwrite", help="replace an existing --out"),
 ) -> None:
     """Import a folder of user meshes as an object set (convex parts by CoACD) with a report of what was rejected and why.
@@ -95,7 +95,7 @@ def import_cmd(
     Exit 0 when at least one file imported (rejected files are named), 2 when none did or the
     arguments are wrong (then nothing is written).
     """
-    from dexfactory.scene.meshes import import_folder
+    from dexfactory.scene.meshes import DEFAULT_DENSITY, DEFAULT_MAX_PARTS, import_folder
     from dexfactory.scene.objects import load_object_set, write_object_set
     from dexfactory.staging import staged_output
 
@@ -104,7 +104,8 @@ def import_cmd(
     try:
         if out.exists() and not overwrite:  # before minutes of CoACD
             raise ConfigError(f"{out}: already exists; choose another --out or pass --overwrite")
-        result = import_folder(folder, units, category, density=density, max_parts=max_parts,
+        result = import_folder(folder, units, category, density=DEFAULT_DENSITY if density is None else density,
+                               max_parts=DEFAULT_MAX_PARTS if max_parts is None else max_parts,
                                on_file=lambda p: console.print(f"importing {p}"))
         for rej in result.rejected:
             err.print(f"rejected {folder / rej['file']}: {rej['reason']}: {rej['message']}")
