@@ -182,6 +182,17 @@ def print_progress(t0: float, meter: CompileMeter | None = None):
     return progress
 
 
+def coverage_cells(cov: dict) -> dict:
+    """The report's (type x category) grid as JSON: per type, its categories with candidates or
+    rows ({candidates, refined, success}) and how many categories validated a grasp."""
+    out = {}
+    for t in cov["types"]:
+        cells = {c: cov["cells"][(t, c)] for c in cov["categories"]
+                 if cov["cells"][(t, c)]["candidates"] or cov["cells"][(t, c)]["refined"]}
+        out[str(t)] = {"categories_with_success": sum(e["success"] > 0 for e in cells.values()), "cells": cells}
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--engine", choices=("cpu", "mjx"), default="cpu")
@@ -203,12 +214,13 @@ def main(argv=None) -> int:
     ap.add_argument("--progress", action="store_true", help="print a line per round and chunk (stdout)")
     ap.add_argument("--from-job", type=Path, default=None,
                     help="summarise an existing (possibly killed) job directory instead of running one")
+    ap.add_argument("--note", default=None, help="a remark stored with the result (how the machine was loaded, which calls ran)")
     args = ap.parse_args(argv)
 
     from dexfactory.data import load_manifest
     from dexfactory.synth.config import load_config
     from dexfactory.synth.pipeline import run_job
-    from dexfactory.synth.report import summarize
+    from dexfactory.synth.report import coverage, summarize
 
     cfg = load_config(args.config, hand=args.hand, objects=args.objects, types=args.types, n=args.n, engine=args.engine,
                       impl=args.impl, replicas=args.replicas, candidates_per_round=args.candidates_per_round,
@@ -259,11 +271,14 @@ def main(argv=None) -> int:
         "calls": None if args.from_job else calls.summary(meter.compiles, s["success"]),
         "types_with_success": len(s["types_with_success"]),
         "acceptance_per_type": per_type,
+        "objects": len(manifest.get("state", {}).get("objects", {})),
+        "coverage": coverage_cells(coverage(manifest)),
         "replicas": manifest["config"]["replicas"],
         "peak_rss_bytes": None if args.from_job else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
         "peak_device_bytes": gpu_peak_bytes() if args.engine == "mjx" else None,
         "job_dir": str(job_dir),
         "complete": complete,
+        "note": args.note,
     }
     out = args.out or Path(__file__).resolve().parent / "results" / f"synth-{slug(device)}-{args.engine}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
