@@ -55,21 +55,38 @@ class Family:
     Attributes:
       name: the family name, also every object's category.
       density: kg/m^3, times the parts' volume gives the mass.
-      about: what the family is and its dimension ranges.
-      sample: ``rng -> (parts, description)``: part mappings in the YAML schema (any origin;
-        the generator centres them) and a one-line description.
+      what: what the family's objects are (one phrase).
+      ranges: every sampled dimension's uniform range ``(lo, hi)``: metres (half sizes, as
+        MuJoCo sizes are), except names ending in ``_exponent``, ``_ratio`` or ``_share``.
+      sample: ``(rng, ranges) -> (parts, description)``: part mappings in the YAML schema (any
+        origin; the generator centres them) and a one-line description.
       rgba: the colour the family's objects render with.
     """
 
     name: str
     density: float
-    about: str
-    sample: Callable[[np.random.Generator], tuple[list[dict], str]]
+    what: str
+    ranges: dict[str, tuple[float, float]]
+    sample: Callable[[np.random.Generator, dict], tuple[list[dict], str]]
     rgba: tuple[float, float, float, float]
 
+    @property
+    def about(self) -> str:
+        """Returns: the family in one line: what it is, its ranges and its density."""
+        def rng_text(key, lo, hi):
+            if key.endswith("_share"):
+                return f"{key} {lo:g}"
+            if key.endswith(("_exponent", "_ratio")):
+                return f"{key} {lo:g}-{hi:g}"
+            return f"{key} {1000 * lo:g}-{1000 * hi:g} mm"
 
-def _u(rng: np.random.Generator, lo: float, hi: float) -> float:
-    return float(rng.uniform(lo, hi))
+        return f"{self.what}: " + ", ".join(rng_text(k, *v) for k, v in self.ranges.items()) + f"; {self.density:g} kg/m^3"
+
+
+def _u(rng: np.random.Generator, r: dict, key: str, lo: float | None = None, hi: float | None = None) -> float:
+    """A uniform draw from ``r[key]``, optionally narrowed to ``[lo, hi]``."""
+    a, b = r[key]
+    return float(rng.uniform(a if lo is None else max(a, lo), b if hi is None else min(b, hi)))
 
 
 def _mm(x: float) -> str:
@@ -105,58 +122,58 @@ def superquadric_vertices(radii, e1: float, e2: float, segments: int = 8, rings:
     return np.concatenate([[[0.0, 0.0, -c]], ring, [[0.0, 0.0, c]]])
 
 
-def _superquadric(rng):
-    radii = [_u(rng, 0.015, 0.05) for _ in range(3)]
-    e1, e2 = _u(rng, 0.2, 1.5), _u(rng, 0.2, 1.5)
+def _superquadric(rng, r):
+    radii = [_u(rng, r, "semi_axis") for _ in range(3)]
+    e1, e2 = _u(rng, r, "shape_exponent"), _u(rng, r, "shape_exponent")
     verts = np.round(superquadric_vertices(radii, e1, e2), _DIGITS)
-    desc = f"Superquadric {' x '.join(_mm(2 * r) for r in radii)} mm, exponents {e1:.2f} / {e2:.2f}."
+    desc = f"Superquadric {' x '.join(_mm(2 * x) for x in radii)} mm, exponents {e1:.2f} / {e2:.2f}."
     return [{"kind": "mesh", "vertices": verts.tolist()}], desc
 
 
-def _cylinder(rng):
-    r, h = _u(rng, 0.01, 0.045), _u(rng, 0.015, 0.11)
-    return [{"kind": "cylinder", "size": [r, h]}], f"Cylinder {_mm(2 * r)} x {_mm(2 * h)} mm."
+def _cylinder(rng, r):
+    rad, h = _u(rng, r, "radius"), _u(rng, r, "half_height")
+    return [{"kind": "cylinder", "size": [rad, h]}], f"Cylinder {_mm(2 * rad)} x {_mm(2 * h)} mm."
 
 
-def _box(rng):
-    small = _u(rng, 0.008, 0.04)
-    mid = _u(rng, small, 0.06)
-    big = _u(rng, mid, 0.11)
-    return [{"kind": "box", "size": [mid, small, big]}], f"Box {_mm(2 * mid)} x {_mm(2 * small)} x {_mm(2 * big)} mm."
+def _box(rng, r):
+    thin = _u(rng, r, "half_thickness")
+    mid = _u(rng, r, "half_width", lo=thin)
+    big = _u(rng, r, "half_height", lo=mid)
+    return [{"kind": "box", "size": [mid, thin, big]}], f"Box {_mm(2 * mid)} x {_mm(2 * thin)} x {_mm(2 * big)} mm."
 
 
-def _bar(rng):
-    r, h = _u(rng, 0.006, 0.02), _u(rng, 0.04, 0.12)
-    if rng.uniform() < 0.6:
-        return [{"kind": "capsule", "size": [r, h]}], f"Round bar {_mm(2 * r)} mm thick, {_mm(2 * (h + r))} mm long."
-    w = _u(rng, 0.006, 0.02)
-    return [{"kind": "box", "size": [r, w, h + r]}], f"Square bar {_mm(2 * r)} x {_mm(2 * w)} mm, {_mm(2 * (h + r))} mm long."
+def _bar(rng, r):
+    t, h = _u(rng, r, "half_thickness"), _u(rng, r, "half_length")
+    if rng.uniform() < r["round_share"][0]:
+        return [{"kind": "capsule", "size": [t, h]}], f"Round bar {_mm(2 * t)} mm thick, {_mm(2 * (h + t))} mm long."
+    w = _u(rng, r, "half_thickness")
+    return [{"kind": "box", "size": [t, w, h + t]}], f"Square bar {_mm(2 * t)} x {_mm(2 * w)} mm, {_mm(2 * (h + t))} mm long."
 
 
-def _t_handle(rng):
-    rs, hs = _u(rng, 0.006, 0.015), _u(rng, 0.03, 0.08)
-    rc, hc = _u(rng, 0.008, 0.018), _u(rng, 0.03, 0.07)
+def _t_handle(rng, r):
+    rs, hs = _u(rng, r, "stem_radius"), _u(rng, r, "stem_half_length")
+    rc, hc = _u(rng, r, "crossbar_radius"), _u(rng, r, "crossbar_half_length")
     parts = [{"kind": "capsule", "size": [rs, hs]},
              {"kind": "capsule", "size": [rc, hc], "pos": [0.0, 0.0, hs], "quat": _Z_TO_X}]
     return parts, f"T-handle: {_mm(2 * rs)} mm stem {_mm(2 * hs)} mm long, {_mm(2 * rc)} mm crossbar {_mm(2 * (hc + rc))} mm wide."
 
 
-def _mug(rng):
-    r, h = _u(rng, 0.03, 0.048), _u(rng, 0.035, 0.06)
-    rh, gap = _u(rng, 0.005, 0.008), _u(rng, 0.015, 0.028)
-    zh = _u(rng, 0.5, 0.75) * h
+def _mug(rng, r):
+    rad, h = _u(rng, r, "radius"), _u(rng, r, "half_height")
+    rh, gap = _u(rng, r, "handle_radius"), _u(rng, r, "finger_gap")
+    zh = _u(rng, r, "handle_height_ratio") * h
     arm = (gap + rh) / 2  # arm capsules run from the body wall to the grip
-    parts = [{"kind": "cylinder", "size": [r, h]},
-             {"kind": "capsule", "size": [rh, arm], "pos": [r + arm, 0.0, zh], "quat": _Z_TO_X},
-             {"kind": "capsule", "size": [rh, arm], "pos": [r + arm, 0.0, -zh], "quat": _Z_TO_X},
-             {"kind": "capsule", "size": [rh, zh], "pos": [r + gap + rh, 0.0, 0.0]}]
-    return parts, f"Mug {_mm(2 * r)} x {_mm(2 * h)} mm body, handle on +x ({_mm(gap)} mm finger gap)."
+    parts = [{"kind": "cylinder", "size": [rad, h]},
+             {"kind": "capsule", "size": [rh, arm], "pos": [rad + arm, 0.0, zh], "quat": _Z_TO_X},
+             {"kind": "capsule", "size": [rh, arm], "pos": [rad + arm, 0.0, -zh], "quat": _Z_TO_X},
+             {"kind": "capsule", "size": [rh, zh], "pos": [rad + gap + rh, 0.0, 0.0]}]
+    return parts, f"Mug {_mm(2 * rad)} x {_mm(2 * h)} mm body, handle on +x ({_mm(gap)} mm finger gap)."
 
 
-def _bottle(rng):
-    rb, hb = _u(rng, 0.025, 0.045), _u(rng, 0.05, 0.09)
-    shoulder = _u(rng, 0.015, 0.05)
-    rn, hn = _u(rng, 0.010, min(0.017, 0.6 * rb)), _u(rng, 0.01, 0.035)
+def _bottle(rng, r):
+    rb, hb = _u(rng, r, "radius"), _u(rng, r, "half_height")
+    shoulder = _u(rng, r, "shoulder_height")
+    rn, hn = _u(rng, r, "neck_radius", hi=0.6 * rb), _u(rng, r, "neck_half_length")
     seg = 16
     phi = 2 * np.pi * np.arange(seg) / seg
     ring = np.stack([np.cos(phi), np.sin(phi)], -1)
@@ -169,29 +186,39 @@ def _bottle(rng):
     return parts, f"Bottle {_mm(2 * rb)} x {_mm(height)} mm, {_mm(2 * rn)} mm neck."
 
 
-def _ellipsoid(rng):
-    if rng.uniform() < 0.3:
-        r = _u(rng, 0.015, 0.05)
-        return [{"kind": "sphere", "size": [r]}], f"Sphere {_mm(2 * r)} mm."
-    radii = [_u(rng, 0.015, 0.05) for _ in range(3)]
-    return [{"kind": "ellipsoid", "size": radii}], f"Ellipsoid {' x '.join(_mm(2 * r) for r in radii)} mm."
+def _ellipsoid(rng, r):
+    if rng.uniform() < r["sphere_share"][0]:
+        rad = _u(rng, r, "semi_axis")
+        return [{"kind": "sphere", "size": [rad]}], f"Sphere {_mm(2 * rad)} mm."
+    radii = [_u(rng, r, "semi_axis") for _ in range(3)]
+    return [{"kind": "ellipsoid", "size": radii}], f"Ellipsoid {' x '.join(_mm(2 * x) for x in radii)} mm."
 
 
+# The one home of every family's dimensions (half sizes in m, as MuJoCo sizes). A ``*_share``
+# is a probability, given as (p, p). Ranges keep every object inside MIN_EXTENT..MAX_EXTENT with
+# its smallest edge <= MAX_SMALLEST_EXTENT (tests/test_objects_families.py checks 1,000 of them).
 FAMILIES: dict[str, Family] = {f.name: f for f in (
-    Family("proc_superquadric", 700.0, "superellipsoid, semi-axes 15-50 mm, exponents 0.2-1.5 (wood/plastic)",
-           _superquadric, (0.55, 0.75, 0.45, 1.0)),
-    Family("proc_cylinder", 900.0, "cylinder, radius 10-45 mm, height 30-220 mm (a full can or jar)",
-           _cylinder, (0.75, 0.25, 0.20, 1.0)),
-    Family("proc_box", 500.0, "box, edges 16-80 / up to 120 / up to 220 mm (a carton)", _box, (0.85, 0.60, 0.25, 1.0)),
-    Family("proc_bar", 800.0, "round or square bar 12-40 mm thick, 90-280 mm long (a tool handle)",
+    Family("proc_superquadric", 700.0, "superellipsoid with convex exponents (wood, plastic)",
+           {"semi_axis": (0.015, 0.05), "shape_exponent": (0.2, 1.5)}, _superquadric, (0.55, 0.75, 0.45, 1.0)),
+    Family("proc_cylinder", 900.0, "cylinder (a full can or jar)",
+           {"radius": (0.01, 0.045), "half_height": (0.015, 0.11)}, _cylinder, (0.75, 0.25, 0.20, 1.0)),
+    Family("proc_box", 500.0, "box, thickness <= width <= height (a carton)",
+           {"half_thickness": (0.008, 0.04), "half_width": (0.008, 0.06), "half_height": (0.008, 0.11)},
+           _box, (0.85, 0.60, 0.25, 1.0)),
+    Family("proc_bar", 800.0, "straight handle, round (capsule) or square (a tool handle)",
+           {"half_thickness": (0.006, 0.02), "half_length": (0.04, 0.12), "round_share": (0.6, 0.6)},
            _bar, (0.90, 0.75, 0.10, 1.0)),
-    Family("proc_t_handle", 800.0, "T-handle: 12-30 mm stem 60-160 mm long, 16-36 mm crossbar",
-           _t_handle, (0.70, 0.50, 0.30, 1.0)),
-    Family("proc_mug", 700.0, "mug: body radius 30-48 mm, height 70-120 mm, handle gap 15-28 mm (ceramic, empty)",
-           _mug, (0.92, 0.90, 0.82, 1.0)),
-    Family("proc_bottle", 1000.0, "bottle: body radius 25-45 mm, 100-180 mm tall, a 15-50 mm shoulder, a 20-34 mm neck 20-70 mm long (full)",
-           _bottle, (0.25, 0.55, 0.85, 1.0)),
-    Family("proc_ellipsoid", 500.0, "sphere or ellipsoid, semi-axes 15-50 mm (a ball)", _ellipsoid, (0.80, 0.90, 0.20, 1.0)),
+    Family("proc_t_handle", 800.0, "T-handle: a stem with a crossbar at its top",
+           {"stem_radius": (0.006, 0.015), "stem_half_length": (0.03, 0.08), "crossbar_radius": (0.008, 0.018),
+            "crossbar_half_length": (0.03, 0.07)}, _t_handle, (0.70, 0.50, 0.30, 1.0)),
+    Family("proc_mug", 700.0, "mug: cylinder body, three-capsule handle on +x (ceramic, empty)",
+           {"radius": (0.03, 0.048), "half_height": (0.035, 0.06), "handle_radius": (0.005, 0.008),
+            "finger_gap": (0.015, 0.028), "handle_height_ratio": (0.5, 0.75)}, _mug, (0.92, 0.90, 0.82, 1.0)),
+    Family("proc_bottle", 1000.0, "bottle: body, conical shoulder, neck (neck radius <= 0.6 body radius; full)",
+           {"radius": (0.025, 0.045), "half_height": (0.05, 0.09), "shoulder_height": (0.015, 0.05),
+            "neck_radius": (0.010, 0.017), "neck_half_length": (0.01, 0.035)}, _bottle, (0.25, 0.55, 0.85, 1.0)),
+    Family("proc_ellipsoid", 500.0, "sphere or ellipsoid (a ball)",
+           {"semi_axis": (0.015, 0.05), "sphere_share": (0.3, 0.3)}, _ellipsoid, (0.80, 0.90, 0.20, 1.0)),
 )}
 
 
@@ -216,7 +243,7 @@ def generate_object(family: str, seed: int, index: int) -> dict:
     """
     fam = _family(family)
     rng = np.random.default_rng(_seed_of(family, seed, index))
-    parts, description = fam.sample(rng)
+    parts, description = fam.sample(rng, fam.ranges)
     raw = {"id": f"{family}_s{seed}_{index:05d}", "category": family, "description": description,
            "nominal_size": 1.0, "mass": 1.0, "rgba": list(fam.rgba), "parts": parts}
     where = f"<family {family}>"

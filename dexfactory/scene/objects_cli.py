@@ -47,7 +47,7 @@ def generate(
         names = [f.strip() for f in families.split(",") if f.strip()] if families else None
         objects = generate_objects(n, seed=seed, families=names)
         used = names or list(FAMILIES)
-        about = "\n".join(f"  {f}: {FAMILIES[f].about}, {FAMILIES[f].density:g} kg/m^3" for f in used)
+        about = "\n".join(f"  {f}: {FAMILIES[f].about}" for f in used)
         header = (f"Procedural object set: dexfactory objects generate --n {n} --seed {seed} --families {','.join(used)}"
                   + (f" --holdout {holdout}" if holdout is not None else "") + "\nFamilies (density x part volume = mass):\n" + about)
         if holdout is None:
@@ -77,7 +77,7 @@ def list_families() -> None:
 
     console = Console(soft_wrap=True, highlight=False)
     for fam in FAMILIES.values():
-        console.print(f"{fam.name}: {fam.about}; {fam.density:g} kg/m^3")
+        console.print(f"{fam.name}: {fam.about}")
 
 
 @app.command("import")
