@@ -8,7 +8,7 @@ import dexfactory
 
 PACKAGE = Path(dexfactory.__file__).parent
 TOP = {"errors", "resources", "yamlconfig", "taxonomy", "protocol", "batching", "compile_cache", "progress", "cluster",
-       "__version__"}
+       "staging", "__version__"}
 ALLOWED = {
     "data": set(),
     "scene": set(),
