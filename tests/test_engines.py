@@ -8,7 +8,10 @@ import pytest
 
 from dexfactory.randomize import nominal
 from dexfactory.scene.assemble import assemble
-from dexfactory.sim import Phase, Schedule, State, make_backend, world_fields
+from dexfactory.sim import Loop, Phase, Schedule, State, make_backend, world_fields
+from dexfactory.sim.schedule import phase_xfrc
+
+from loop_rule import loop_case
 
 
 @pytest.fixture(scope="module")
@@ -72,6 +75,43 @@ def test_forking_continues_exactly(scene):
     rest = be.run(scene, push(50, 3), half).final
     assert np.allclose(rest.qpos, full.qpos, atol=1e-5)
     assert np.allclose(rest.qpos[0], rest.qpos[2], atol=1e-12)  # the three forks are identical
+
+
+def test_a_loop_runs_its_rule_between_blocks_like_separate_runs(scene):
+    """A Loop equals its blocks run one call each, the rule's numpy formula between them.
+
+    Equal to the solver's tolerance (its warm start does not cross runs, as in forking).
+    """
+    import dataclasses
+
+    rule, state, inputs, carry = loop_case(scene)
+    be = make_backend("cpu")
+    out = be.run(scene, Schedule((Phase("settle", 5), Loop("pull", 4, 25, rule, inputs=inputs, carry=carry))), state)
+    assert out.record_phase == ["settle", "pull"] and out.steps == 5 + 100
+    assert out.carry["blocks"].tolist() == [4, 4]
+    assert np.allclose(out.carry["root"], carry["root"] + 4 * inputs["step"])
+
+    s = be.run(scene, Schedule((Phase("settle", 5),)), state).final
+    c = carry
+    for k in range(4):
+        writes, c = rule(np, k, {"qpos": s.qpos}, inputs, c)
+        s = dataclasses.replace(s, ctrl=writes["ctrl"], mocap_pos=writes["mocap_pos"])
+        s = be.run(scene, Schedule((Phase("block", 25, xfrc=writes["xfrc"]),)), s).final
+    assert np.allclose(out.final.qpos, s.qpos, atol=1e-5)
+    assert np.allclose(out.final.ctrl, s.ctrl) and np.allclose(out.final.mocap_pos, s.mocap_pos)
+    a = scene.object_qpos_adr
+    moved = out.final.qpos[:, a : a + 3] - state.qpos[:, a : a + 3]
+    assert (np.sign(moved[0, 0]), np.sign(moved[1, 1])) == (1.0, -1.0)  # the springs pulled it
+
+
+def test_loop_inputs_must_have_one_row_per_world(scene):
+    rule, state, inputs, carry = loop_case(scene)
+    bad = {**inputs, "target": inputs["target"][:1]}
+    with pytest.raises(ValueError, match="input 'target' has shape"):
+        make_backend("cpu").run(scene, Schedule((Loop("pull", 2, 5, rule, inputs=bad, carry=carry),)), state)
+    with pytest.raises(ValueError, match="iterations and steps must be positive"):
+        Loop("pull", 0, 5, rule)
+    assert phase_xfrc(scene, Phase("p", 1), 2).shape == (2, scene.model.nbody, 6)
 
 
 def test_world_params_change_the_physics_per_world(scene):

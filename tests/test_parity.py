@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from dexfactory.scene.assemble import assemble
-from dexfactory.sim import Phase, Schedule, State, make_backend
+from dexfactory.sim import Loop, Phase, Schedule, State, make_backend
 from dexfactory.validate import Grasps, disturbance_test
 
 pytestmark = pytest.mark.mjx
@@ -49,6 +49,25 @@ def test_trajectories_match_on_a_short_run(allegro, tennis_ball, two_grasps, mjx
     joint_err = np.abs(cpu.records["qpos"][..., scene.hand_qpos_adr] - mjx.records["qpos"][..., scene.hand_qpos_adr]).max()
     assert obj_err < OBJECT_TOL, obj_err
     assert joint_err < JOINT_TOL, joint_err
+
+
+def test_a_loop_matches_the_cpu_engine(allegro, tennis_ball, mjx_backend):
+    """A feedback Loop (its rule traced with jax.numpy, on the device) runs as on the cpu engine."""
+    from loop_rule import loop_case
+
+    if mjx_backend.impl == "jax":
+        pytest.skip("one Loop code path for both impls; checked on impl='warp' (MJX-JAX compiles for minutes)")
+    scene = assemble(allegro, tennis_ball)
+    rule, state, inputs, carry = loop_case(scene)
+    sched = Schedule((Phase("settle", 1), Loop("pull", 4, 25, rule, inputs=inputs, carry=carry)))
+    cpu = make_backend("cpu").run(scene, sched, state)
+    mjx = mjx_backend.run(scene, sched, state)
+    a = scene.object_qpos_adr
+    assert np.abs(cpu.final.qpos[:, a : a + 3] - mjx.final.qpos[:, a : a + 3]).max() < OBJECT_TOL
+    assert np.abs(cpu.final.qpos[:, scene.hand_qpos_adr] - mjx.final.qpos[:, scene.hand_qpos_adr]).max() < JOINT_TOL
+    assert mjx.carry["blocks"].tolist() == [4, 4]
+    assert np.allclose(mjx.carry["root"], cpu.carry["root"], atol=1e-6)
+    assert np.allclose(mjx.final.mocap_pos, cpu.final.mocap_pos, atol=1e-6)
 
 
 def test_success_labels_agree(allegro, tennis_ball, two_grasps, mjx_backend):

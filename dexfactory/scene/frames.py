@@ -11,23 +11,24 @@ from __future__ import annotations
 import numpy as np
 
 
-def quat_to_mat(quat: np.ndarray) -> np.ndarray:
+def quat_to_mat(quat, xp=np):
     """Rotation matrices (..., 3, 3) of quaternions (..., 4) wxyz (normalised first).
 
     Args:
       quat: (..., 4) wxyz quaternions.
+      xp: the array module, ``numpy`` (float64) or ``jax.numpy`` (traceable, its default float).
 
     Returns:
-      (..., 3, 3) float64 rotation matrices.
+      (..., 3, 3) rotation matrices.
     """
-    q = np.asarray(quat, dtype=np.float64)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    return np.stack(
+    q = np.asarray(quat, dtype=np.float64) if xp is np else xp.asarray(quat)
+    q = q / xp.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return xp.stack(
         [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+            xp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            xp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            xp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
         ],
         -2,
     )
@@ -285,16 +286,7 @@ def quat_to_mat_jax(q):
     """
     import jax.numpy as jnp
 
-    q = q / jnp.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return jnp.stack(
-        [
-            jnp.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-            jnp.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-            jnp.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-        ],
-        -2,
-    )
+    return quat_to_mat(q, xp=jnp)
 
 
 def rotvec_to_mat_jax(w):

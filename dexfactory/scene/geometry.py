@@ -100,33 +100,33 @@ def hull_planes(vertices: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 
 
-def local_signed_distance(kind: str, size, p: np.ndarray, planes: np.ndarray | None = None) -> np.ndarray:
+def local_signed_distance(kind: str, size, p, planes=None, xp=np):
     """Signed distance (> 0 outside) of points given in a part's own frame.
 
     Args:
       kind: ``sphere``, ``box``, ``capsule`` or ``mesh``.
       size: the kind's size (MuJoCo convention; trailing entries ignored); unused for meshes.
-      p: (N, 3) points in the part frame.
+      p: (..., 3) points in the part frame.
       planes: (F, 4) face planes of a mesh part (:func:`hull_planes`).
+      xp: the array module, ``numpy`` or ``jax.numpy`` (the same formula traced).
 
     Returns:
-      (N,) signed distances (m).
+      (...,) signed distances (m).
 
     Raises:
       ValueError: an unknown kind, or a mesh without planes.
     """
-    p = np.asarray(p, dtype=float)
+    p = np.asarray(p, dtype=float) if xp is np else xp.asarray(p)
     if kind == "sphere":
-        return np.linalg.norm(p, axis=-1) - size[0]
+        return xp.linalg.norm(p, axis=-1) - size[0]
     if kind == "box":
-        q = np.abs(p) - np.asarray(size[:3], dtype=float)
-        outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
-        return outside + np.minimum(q.max(axis=-1), 0.0)
+        q = xp.abs(p) - xp.asarray(size[:3], dtype=p.dtype)
+        outside = xp.linalg.norm(xp.maximum(q, 0.0), axis=-1)
+        return outside + xp.minimum(q.max(axis=-1), 0.0)
     if kind == "capsule":
         r, h = size[0], size[1]
-        q = p.copy()
-        q[:, 2] -= np.clip(p[:, 2], -h, h)
-        return np.linalg.norm(q, axis=-1) - r
+        on_axis = xp.clip(p[..., 2], -h, h)
+        return xp.linalg.norm(xp.stack([p[..., 0], p[..., 1], p[..., 2] - on_axis], -1), axis=-1) - r
     if kind == "mesh":
         if planes is None:
             raise ValueError("a mesh part's distance needs its face planes")

@@ -14,7 +14,7 @@ import mujoco.batch
 import numpy as np
 
 from dexfactory.randomize import WorldParams
-from dexfactory.sim.schedule import Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
+from dexfactory.sim.schedule import Loop, Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
 
 _STATE_FIELDS = ("qpos", "qvel", "act", "ctrl", "mocap_pos", "mocap_quat")
 _SETCONST_INPUTS = set(mujoco.MjModel._setconst_inputs)
@@ -61,14 +61,23 @@ class CpuBackend:
         for f in _STATE_FIELDS:
             if getattr(state, f).size:
                 bound[f][:] = getattr(state, f).reshape(bound[f].shape)
-        needs_kinematics = any(f not in ("qpos", "qvel", "act", "ctrl") for f in record)
+        loop_reads = {f for p in schedule.phases if isinstance(p, Loop) for f in p.rule.reads}
+        needs_kinematics = any(f not in ("qpos", "qvel", "act", "ctrl") for f in set(record) | loop_reads)
         stage = int(mujoco.mjtStage.mjSTAGE_POS) if needs_kinematics else int(mujoco.mjtStage.mjSTAGE_NONE)
-        outputs = {f: batch.bind(f) for f in record if f not in bound}
+        outputs = {f: batch.bind(f) for f in set(record) | loop_reads if f not in bound}
+        if loop_reads:
+            batch.forward(stage=stage)  # a loop's first block reads the starting state's kinematics
 
         records: dict[str, list[np.ndarray]] = {f: [] for f in record}
         ctrl = state.ctrl.copy()
         mocap = state.mocap_pos.reshape(w, m.nmocap, 3).copy()
+        carry: dict = {}
         for phase in schedule.phases:
+            if isinstance(phase, Loop):
+                ctrl, mocap, carry = self._loop(phase, bound, outputs, ctrl, mocap, stage, batch, w, m)
+                for f in record:
+                    records[f].append(np.array(bound[f] if f in bound else outputs[f], copy=True))
+                continue
             bound["xfrc_applied"][:] = phase_xfrc(scene, phase, w)
             start, target = ctrl, (ctrl if phase.ctrl is None else np.asarray(phase.ctrl, dtype=float))
             mstart = mocap
@@ -99,4 +108,24 @@ class CpuBackend:
             final=final,
             diverged=diverged,
             steps=schedule.total_steps,
+            carry=carry,
         )
+
+    @staticmethod
+    def _loop(loop: Loop, bound, outputs, ctrl, mocap, stage, batch, w, m):
+        """Run a :class:`Loop` on the batch: its rule in numpy between blocks of steps."""
+        carry = {k: np.array(v, copy=True) for k, v in loop.carry.items()}
+        for k in range(loop.iterations):
+            data = {f: np.array(bound[f] if f in bound else outputs[f], copy=True) for f in loop.rule.reads}
+            writes, carry = loop.rule(np, k, data, loop.inputs, carry)
+            if "ctrl" in writes:
+                ctrl = np.asarray(writes["ctrl"], dtype=float).reshape(w, m.nu)
+                bound["ctrl"][:] = ctrl
+            if "mocap_pos" in writes:
+                mocap = np.asarray(writes["mocap_pos"], dtype=float).reshape(w, m.nmocap, 3)
+                bound["mocap_pos"][:] = mocap.reshape(bound["mocap_pos"].shape)
+            if "qpos" in writes:
+                bound["qpos"][:] = writes["qpos"]
+            bound["xfrc_applied"][:] = writes["xfrc"] if "xfrc" in writes else 0.0
+            batch.step(nstep=loop.steps, stage=stage)
+        return ctrl.copy(), mocap.copy(), carry

@@ -23,7 +23,7 @@ from dexfactory.batching import bucket
 from dexfactory.compile_cache import enable_compile_cache
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import WorldParams
-from dexfactory.sim.schedule import Phase, Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
+from dexfactory.sim.schedule import Loop, Phase, Rollout, Schedule, State, check_schedule, phase_xfrc, world_fields
 
 _STATE_FIELDS = ("qpos", "qvel", "act", "ctrl", "mocap_pos", "mocap_quat")
 
@@ -296,6 +296,9 @@ class MjxBackend:
                 out.records[k][rows] = v
             for f in _STATE_FIELDS:
                 getattr(out.final, f)[rows] = getattr(again.final, f)
+            out.carry = {k: v.copy() for k, v in out.carry.items()}
+            for k, v in again.carry.items():
+                out.carry[k][rows] = v
             out.diverged[rows] = again.diverged | again.info.pop("overflowed")
             out.info["rerun_roomy"] = int(rows.size)
         return out
@@ -321,6 +324,7 @@ class MjxBackend:
         out.records = {k: v[:w] for k, v in out.records.items()}
         out.final = out.final.take(keep)
         out.diverged = out.diverged[:w]
+        out.carry = {k: v[:w] for k, v in out.carry.items()}
         out.info["overflowed"] = out.info["overflowed"][:w]
         return out
 
@@ -340,7 +344,16 @@ class MjxBackend:
         records: dict[str, list] = {f: [] for f in record}
         ctrl = jnp.asarray(state.ctrl)
         mocap = jnp.asarray(state.mocap_pos.reshape(w, m.nmocap, 3))
+        carry: dict = {}
         for phase in schedule.phases:
+            if isinstance(phase, Loop):
+                run_loop = _loop_fn(self.impl, phase.rule, tuple(record), tuple(sorted(fields)))
+                d, ctrl, mocap, recs, carry = run_loop(
+                    mx, d, ctrl, mocap, {k: jnp.asarray(v) for k, v in phase.inputs.items()},
+                    {k: jnp.asarray(v) for k, v in phase.carry.items()}, jnp.int32(phase.iterations), jnp.int32(phase.steps))
+                for f in record:
+                    records[f].append(np.asarray(recs[f]))  # (W, 1, ...)
+                continue
             target = ctrl if phase.ctrl is None else jnp.asarray(phase.ctrl)
             mtarget = mocap if phase.mocap_pos is None else jnp.asarray(phase.mocap_pos)
             xfrc = _device_xfrc(scene, phase, w)
@@ -362,6 +375,7 @@ class MjxBackend:
             diverged=diverged,
             steps=schedule.total_steps,
             info={"impl": self.impl, "overflowed": overflowed.reshape(w)},
+            carry={k: np.asarray(v) for k, v in carry.items()},
         )
 
 
@@ -409,7 +423,9 @@ def _device_xfrc(scene, phase: Phase, w: int):
     return jnp.zeros((w, scene.model.nbody, 6)).at[:, scene.object_body, :3].set(force)
 
 
-def _take_phase(phase: Phase, rows: np.ndarray) -> Phase:
+def _take_phase(phase, rows: np.ndarray):
+    if isinstance(phase, Loop):
+        return phase.take(rows)
     per_world = ("ctrl", "mocap_pos", "object_force", "xfrc")
     return replace(phase, **{k: getattr(phase, k)[rows] for k in per_world if getattr(phase, k) is not None})
 
@@ -457,5 +473,50 @@ def _phase_fn(impl: str, n_records: int, record: tuple[str, ...], batched_fields
 
         leaves, recs = jax.lax.scan(one_chunk, d_leaves, jnp.arange(n_records, dtype=jnp.int32) * chunk)
         return jax.tree.unflatten(d_tree, leaves), recs
+
+    return jax.jit(run)
+
+
+@functools.lru_cache(maxsize=16)
+def _loop_fn(impl: str, rule, record: tuple[str, ...], batched_fields: tuple[str, ...]):
+    """A jitted :class:`~dexfactory.sim.schedule.Loop`: ``iterations`` blocks, each the rule
+    (traced with ``jax.numpy``) and then ``steps`` physics steps, all in one device program.
+
+    ``iterations`` and ``steps`` are traced, so loops of any length share one compile per
+    (rule, model structure, batch size); the rule's arrays are arguments, not constants.
+    """
+    mjx = _mjx()
+    del impl  # part of the cache key only
+
+    def run(mx, d, ctrl, mocap, inputs, carry, iterations, steps):
+        fields = {k: getattr(mx, k) for k in batched_fields}
+        d_leaves, d_tree = jax.tree.flatten(d)
+        d_axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
+
+        def step_flat(mx, fields, leaves):
+            d = jax.tree.unflatten(d_tree, leaves)
+            return jax.tree.leaves(mjx.step(mx.tree_replace(fields) if fields else mx, d))
+
+        step_leaves = jax.vmap(step_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
+
+        def block(k, c):
+            leaves, ctrl, mocap, carry = c
+            d = jax.tree.unflatten(d_tree, leaves)
+            writes, new_carry = rule(jnp, k, {f: getattr(d, f) for f in rule.reads}, inputs, carry)
+            carry = {n: new_carry[n].astype(v.dtype).reshape(v.shape) for n, v in carry.items()}
+            if "ctrl" in writes:
+                ctrl = writes["ctrl"].astype(ctrl.dtype).reshape(ctrl.shape)
+            if "mocap_pos" in writes:
+                mocap = writes["mocap_pos"].astype(mocap.dtype).reshape(mocap.shape)
+            xfrc = writes["xfrc"].astype(d.xfrc_applied.dtype) if "xfrc" in writes else jnp.zeros_like(d.xfrc_applied)
+            new = {"ctrl": ctrl, "mocap_pos": mocap, "xfrc_applied": xfrc.reshape(d.xfrc_applied.shape)}
+            if "qpos" in writes:
+                new["qpos"] = writes["qpos"].astype(d.qpos.dtype).reshape(d.qpos.shape)
+            leaves = jax.lax.fori_loop(0, steps, lambda _, lv: step_leaves(mx, fields, lv), jax.tree.leaves(d.replace(**new)))
+            return leaves, ctrl, mocap, carry
+
+        leaves, ctrl, mocap, carry = jax.lax.fori_loop(0, iterations, block, (d_leaves, ctrl, mocap, carry))
+        d = jax.tree.unflatten(d_tree, leaves)
+        return d, ctrl, mocap, {f: getattr(d, f)[:, None] for f in record}, carry
 
     return jax.jit(run)

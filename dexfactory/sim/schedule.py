@@ -7,6 +7,7 @@ The schedule and the metrics computed from its records are written once; each en
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
+from typing import Protocol
 
 import mujoco
 import numpy as np
@@ -48,13 +49,114 @@ class Phase:
         return self.steps // self.chunk
 
 
+class LoopRule(Protocol):
+    """What a :class:`Loop` runs between its blocks: one formula, written once with an array
+    module ``xp`` (``numpy`` on the cpu engine, ``jax.numpy`` traced inside the mjx engine's
+    compiled loop), so both engines compute the same thing and the mjx loop never leaves the
+    device. A rule must be hashable (a frozen dataclass of plain values): it is part of the
+    compiled program's key, its per-world arrays are the loop's ``inputs``.
+
+    Attributes:
+      reads: the Data fields (per world) the rule reads, e.g. ``("qpos", "xpos", "xquat")``.
+      writes: the inputs it sets for the next block, a subset of ``ctrl``, ``mocap_pos``,
+        ``qpos``, ``xfrc`` (a field it does not write keeps its value; ``xfrc`` not written is 0).
+    """
+
+    reads: tuple[str, ...]
+    writes: tuple[str, ...]
+
+    def __call__(self, xp, k, data: dict, inputs: dict, carry: dict) -> tuple[dict, dict]:
+        """The inputs of block ``k`` from the state block ``k - 1`` ended in.
+
+        Args:
+          xp: ``numpy`` or ``jax.numpy``.
+          k: the block index (an int, or a traced scalar on mjx).
+          data: ``reads`` fields, (W, ...) each.
+          inputs: the loop's per-world constants.
+          carry: per-world values the rule keeps across blocks.
+
+        Returns:
+          ``(writes, carry)``: the ``writes`` fields (W, ...) and the new carry (same shapes).
+        """
+        ...
+
+
 @dataclass(frozen=True)
-class Schedule:
-    phases: tuple[Phase, ...]
+class Loop:
+    """``iterations`` blocks of ``steps`` physics steps; before each, ``rule`` sets the block's
+    inputs (controls, mocap, joint positions, applied wrenches) from the state the previous
+    block ended in. A feedback controller as one engine call: the mjx engine compiles the
+    whole loop, so it costs no host round trip per block. Records once, at its end; the final
+    ``carry`` comes back in ``Rollout.carry``.
+
+    Attributes:
+      name: for errors and ``record_phase``.
+      iterations: blocks.
+      steps: physics steps per block.
+      rule: the :class:`LoopRule`.
+      inputs: per-world constants of the rule, (W, ...) each.
+      carry: per-world state of the rule, (W, ...) each.
+    """
+
+    name: str
+    iterations: int
+    steps: int
+    rule: LoopRule
+    inputs: dict = field(default_factory=dict)
+    carry: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.iterations <= 0 or self.steps <= 0:
+            raise ValueError(f"loop {self.name!r}: iterations and steps must be positive, got "
+                             f"{self.iterations} x {self.steps}")
+        unknown = set(self.rule.writes) - {"ctrl", "mocap_pos", "qpos", "xfrc"}
+        if unknown:
+            raise ValueError(f"loop {self.name!r}: a rule writes only ctrl, mocap_pos, qpos, xfrc; got {sorted(unknown)}")
+
+    # What a Phase offers the engines, for a Loop.
+    ctrl = mocap_pos = object_force = xfrc = None
+    record_every = 0
 
     @property
     def total_steps(self) -> int:
-        return sum(p.steps for p in self.phases)
+        return self.iterations * self.steps
+
+    @property
+    def n_records(self) -> int:
+        return 1
+
+    def take(self, rows) -> "Loop":
+        """The loop over worlds ``rows`` (padding, reruns).
+
+        Args:
+          rows: (K,) world indices.
+
+        Returns:
+          A :class:`Loop` of K worlds.
+        """
+        return replace(self, inputs={k: np.asarray(v)[rows] for k, v in self.inputs.items()},
+                       carry={k: np.asarray(v)[rows] for k, v in self.carry.items()})
+
+
+def phase_steps(phase) -> int:
+    """Physics steps of a :class:`Phase` or :class:`Loop`.
+
+    Args:
+      phase: either.
+
+    Returns:
+      Steps per world.
+    """
+    return phase.total_steps if isinstance(phase, Loop) else phase.steps
+
+
+@dataclass(frozen=True)
+class Schedule:
+    phases: tuple  # Phase | Loop
+
+    @property
+    def total_steps(self) -> int:
+        return sum(phase_steps(p) for p in self.phases)
 
     @property
     def record_phase(self) -> list[str]:
@@ -167,6 +269,7 @@ class Rollout:
     diverged: np.ndarray  # (W,) bool
     steps: int = 0  # physics steps per world executed
     info: dict = field(default_factory=dict)
+    carry: dict = field(default_factory=dict)  # a Loop's final carry (W, ...) per name
 
 
 def world_fields(scene, params: WorldParams | None) -> dict[str, np.ndarray]:
@@ -246,6 +349,12 @@ def check_schedule(scene, schedule: Schedule, state: State) -> None:
     """
     m, w = scene.model, state.n_worlds
     for p in schedule.phases:
+        if isinstance(p, Loop):
+            for kind, arrays in (("input", p.inputs), ("carry", p.carry)):
+                for k, v in arrays.items():
+                    if np.shape(v)[:1] != (w,):
+                        raise ValueError(f"loop {p.name!r}: {kind} {k!r} has shape {np.shape(v)}, expected ({w}, ...)")
+            continue
         if p.ctrl is not None and p.ctrl.shape != (w, m.nu):
             raise ValueError(f"phase {p.name!r}: ctrl has shape {p.ctrl.shape}, expected {(w, m.nu)}")
         if p.mocap_pos is not None and p.mocap_pos.shape != (w, m.nmocap, 3):

@@ -5,8 +5,9 @@ world frame is the object frame) and gravity is off. Springs pull every template
 (fixed on its hand body) onto its object point: a wrench in ``Phase.xfrc`` on each contact
 body, recomputed between short phases from the body poses the engine recorded (Dexonomy: normal
 gain 500 N/m, tangential 100 N/m, 20 updates x 10 steps). The position targets follow the joints
-(``ctrl`` = last recorded q), so the springs, not the actuators, shape the grasp. The same code
-runs on either engine: only ``Backend.run`` executes physics.
+(``ctrl`` = last recorded q), so the springs, not the actuators, shape the grasp. The updates are
+a :class:`~dexfactory.sim.Loop` (:class:`SpringRule`): one engine call runs all of them, and on
+the mjx engine the whole loop is one device program. The same rule runs on either engine.
 
 After the last update each candidate's joints are clamped to the hand's safe range (what a
 real station commands: ``hand.safe_lower/upper``, the safety margin inside the stops; a pose
@@ -35,7 +36,8 @@ from dexfactory.batching import padded_batches
 from dexfactory.protocol import PhysicsOptions
 from dexfactory.scene.assemble import place_hand
 from dexfactory.scene.frames import quat_to_mat
-from dexfactory.sim import Phase, Rollout, Schedule, State
+from dexfactory.scene.geometry import local_signed_distance
+from dexfactory.sim import Loop, Phase, Rollout, Schedule, State
 from dexfactory.synth.hostpool import HostPool
 from dexfactory.validate.metrics import balanced_contact_forces, q1_epsilon_later, qp_residual
 
@@ -70,7 +72,7 @@ class RefineResult:
     """Per candidate (N rows): verdict, grasp/squeeze/pregrasp, contacts and analytic metrics."""
 
     reason: np.ndarray  # (N,) int, ACCEPTED or a reject code
-    root_pos: np.ndarray  # (N, 3) refined hand root position, object frame (the root yields, see _move_roots)
+    root_pos: np.ndarray  # (N, 3) refined hand root position, object frame (the root yields, see SpringRule)
     root_quat: np.ndarray  # (N, 4)
     grasp_q: np.ndarray  # (N, dof)
     squeeze_q: np.ndarray
@@ -357,38 +359,177 @@ def _collider_distances(scene, data, info: _SceneInfo, distmax: float, which=Non
 # stage 2
 
 
-def spring_wrenches(scene, inputs: RefineInputs, targets: np.ndarray, target_normals: np.ndarray,
-                    xpos: np.ndarray, xquat: np.ndarray, xipos: np.ndarray, config) -> np.ndarray:
-    """Spring wrenches pulling each template contact to its object point (at the body CoM).
+# MuJoCo geom types a pushing collider's penetration is measured for exactly (others: their box).
+_PUSHER_KINDS = {int(mujoco.mjtGeom.mjGEOM_BOX): "box", int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere",
+                 int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule"}
+
+
+@dataclass(frozen=True)
+class SpringRule:
+    """Stage 2's spring updates as a :class:`~dexfactory.sim.LoopRule` (one formula, numpy or JAX).
+
+    Block ``k < springs``: a spring wrench pulls each template contact (a point fixed on its
+    hand body) onto its object point: normal gain along the contact normal, tangential gain
+    across it, capped per contact, applied at the body's centre of mass with its torque. The
+    position targets follow the joints (``ctrl`` = q), and the hand root, a loose weld, backs
+    out of the object (below). Later blocks release: no springs, targets at the reached q.
+
+    The root's backing out (Dexonomy frees the root; ours is a mocap weld): each pushing
+    collider (the palm's, and the fingers' at ``finger_root_share``) finds the deepest of the
+    object's surface samples inside it; one deeper than ``root_slack`` pushes the root along
+    the object normal there by its depth (times its share), at most ``max_root_step`` a block.
+    Sampled rather than exact (``mj_geomDistance`` is host-only), it only proposes candidates:
+    the refined grasp's penetration is measured exactly afterwards (:func:`measure`).
+
+    Attributes:
+      springs: blocks with springs on.
+      normal_gain, tangent_gain, max_force: the springs (N/m, N/m, N).
+      qpos_adr: the hand joints' qpos addresses; actuator_ids: their actuators; nu, nbody, nq: sizes.
+      root_qpos_adr: the welded root's free-joint qpos address; root_body: its body.
+      pushers: ``(body, kind, size, pos, quat, share)`` per pushing collider, in its body's frame.
+      max_root_step, root_slack: m.
+    """
+
+    springs: int
+    normal_gain: float
+    tangent_gain: float
+    max_force: float
+    qpos_adr: tuple
+    actuator_ids: tuple
+    nu: int
+    nbody: int
+    nq: int
+    root_qpos_adr: int
+    root_body: int = 1
+    pushers: tuple = ()
+    max_root_step: float = 0.0
+    root_slack: float = 0.0
+
+    reads = ("qpos", "xpos", "xquat", "xipos")
+
+    @property
+    def writes(self) -> tuple[str, ...]:
+        return ("ctrl", "xfrc") + (("mocap_pos", "qpos") if self.pushers else ())
+
+    @classmethod
+    def of(cls, scene, info: "_SceneInfo", config) -> "SpringRule":
+        """The rule of a refinement scene under a ``RefineConfig``.
+
+        Args:
+          scene: the fixed-object refinement scene (one mocap: the hand root).
+          info: its tables (:func:`scene_info`).
+          config: the ``RefineConfig``.
+
+        Returns:
+          The rule (``config.iterations`` spring blocks).
+        """
+        m = scene.model
+        pushers = []
+        if config.move_root:
+            palm = info.group_names.index("palm") if "palm" in info.group_names else -2
+            share = np.where((info.collider_group == palm) | ~info.finger_collider, 1.0, config.finger_root_share)
+            for g, w in zip(info.colliders, share):
+                if w <= 0:
+                    continue
+                kind = _PUSHER_KINDS.get(int(m.geom_type[g]))
+                size, pos = m.geom_size[g], m.geom_pos[g]
+                if kind is None:  # a mesh/cylinder/ellipsoid collider: its bounding box stands in
+                    kind, size = "box", m.geom_aabb[g][3:]
+                    pos = pos + quat_to_mat(m.geom_quat[g]) @ m.geom_aabb[g][:3]
+                pushers.append((int(m.geom_bodyid[g]), kind, tuple(map(float, size)), tuple(map(float, pos)),
+                                tuple(map(float, m.geom_quat[g])), float(w)))
+        if pushers and m.nmocap != 1:
+            raise ValueError(f"stage 2 moves one mocap hand root; this scene has {m.nmocap} mocap bodies")
+        return cls(springs=config.iterations, normal_gain=config.normal_gain, tangent_gain=config.tangent_gain,
+                   max_force=config.max_spring_force, qpos_adr=tuple(map(int, info.qpos_adr)),
+                   actuator_ids=tuple(map(int, scene.actuator_ids)), nu=m.nu, nbody=m.nbody, nq=m.nq,
+                   root_qpos_adr=int(scene.root_qpos_adr), root_body=int(scene.hand_bodies[0]), pushers=tuple(pushers),
+                   max_root_step=config.max_root_step, root_slack=config.root_slack)
+
+    def __call__(self, xp, k, data, inputs, carry):
+        on = k < self.springs
+        qpos = data["qpos"]
+        select = np.zeros((len(self.qpos_adr), self.nu))  # hand joint -> its actuator
+        select[np.arange(len(self.qpos_adr)), list(self.actuator_ids)] = 1.0
+        writes = {"ctrl": qpos[:, list(self.qpos_adr)] @ select,
+                  "xfrc": xp.where(on, self.wrenches(xp, data, inputs), 0.0)}
+        if not self.pushers:
+            return writes, carry
+        push = xp.where(on, self.root_push(xp, data, inputs, carry), 0.0)
+        root = carry["root_pos"] + push
+        shift = np.zeros((3, self.nq))  # the welded root's free joint moves with its mocap
+        shift[np.arange(3), self.root_qpos_adr + np.arange(3)] = 1.0
+        writes.update(mocap_pos=root[:, None, :], qpos=qpos + push @ shift)
+        return writes, {"root_pos": root}
+
+    def wrenches(self, xp, data, inputs):
+        """(W, nbody, 6) ``xfrc_applied`` of the springs at the recorded body poses."""
+        body = inputs["contact_body"]
+        valid = body >= 0
+        b = xp.where(valid, body, 0)[..., None]
+        pose = {f: xp.take_along_axis(data[f], b, axis=1) for f in ("xpos", "xquat", "xipos")}  # (W, C, .)
+        rot = quat_to_mat(pose["xquat"], xp)
+        p = pose["xpos"] + xp.einsum("ncij,ncj->nci", rot, inputs["contact_local"])
+        n = inputs["target_normals"]
+        d = inputs["targets"] - p
+        dn = xp.sum(d * n, axis=-1, keepdims=True) * n
+        force = self.normal_gain * dn + self.tangent_gain * (d - dn)
+        mag = xp.linalg.norm(force, axis=-1, keepdims=True)
+        force = force * xp.minimum(1.0, self.max_force / xp.maximum(mag, 1e-12)) * valid[..., None]
+        wrench = xp.concatenate([force, xp.cross(p - pose["xipos"], force)], axis=-1)
+        onehot = (b == xp.arange(self.nbody)) & valid[..., None]  # (W, C, nbody)
+        return xp.einsum("ncb,nck->nbk", onehot.astype(wrench.dtype), wrench)
+
+    def root_push(self, xp, data, inputs, carry):
+        """(W, 3) the root's step out of the object this block (see the class doc)."""
+        points, normals = inputs["surface_points"], inputs["surface_normals"]  # (W, S, 3), outward
+        # Measured at the commanded root pose (the mocap, where the grasp is stored), not where
+        # contact forces have pushed the weld to: each body's pose relative to the physical root.
+        root_rot = quat_to_mat(data["xquat"][:, self.root_body], xp)
+        mocap_rot = quat_to_mat(inputs["root_quat"], xp)
+        pushes = []
+        for body, kind, size, pos, quat, share in self.pushers:
+            body_rot = quat_to_mat(data["xquat"][:, body], xp)
+            rel_rot = xp.einsum("nji,njk->nik", root_rot, body_rot)
+            rel_pos = xp.einsum("nji,nj->ni", root_rot, data["xpos"][:, body] - data["xpos"][:, self.root_body])
+            body_rot = mocap_rot @ rel_rot
+            rot = body_rot @ quat_to_mat(np.asarray(quat))  # geom -> world
+            centre = carry["root_pos"] + xp.einsum("nij,nj->ni", mocap_rot, rel_pos) + \
+                xp.einsum("nij,j->ni", body_rot, np.asarray(pos))
+            local = xp.einsum("nji,nsj->nsi", rot, points - centre[:, None, :])
+            depth = -local_signed_distance(kind, size, local, xp=xp)  # (W, S), > 0 inside the collider
+            j = xp.argmax(depth, axis=1)[:, None]
+            deepest = xp.take_along_axis(depth, j, axis=1)
+            normal = xp.take_along_axis(normals, j[..., None], axis=1)[:, 0]
+            pushes.append(xp.where(deepest > self.root_slack, share * deepest * normal, 0.0))
+        pushes = xp.stack(pushes, axis=1)  # (W, P, 3)
+        push = xp.maximum(pushes.max(axis=1), 0.0) + xp.minimum(pushes.min(axis=1), 0.0)
+        norm = xp.linalg.norm(push, axis=-1, keepdims=True)
+        push = push * xp.minimum(1.0, self.max_root_step / xp.maximum(norm, 1e-12))
+        return xp.where(xp.isfinite(push), push, 0.0)  # a diverged world does not move its root
+
+
+_SURFACE_CACHE: dict = {}
+
+
+def surface_points(obj, scale: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` outer-surface points of the scaled object and their outward normals (fixed seed,
+    cached per object and scale): what the root's backing-out measures with.
 
     Args:
-      scene: the refinement scene.
-      inputs: the candidates (contact bodies and body-frame points).
-      targets: (N, C, 3) object points.
-      target_normals: (N, C, 3) contact normals there (either sign: only ``n nᵀ`` is used).
-      xpos: (N, nbody, 3) body positions.
-      xquat: (N, nbody, 4) body orientations.
-      xipos: (N, nbody, 3) body centres of mass.
-      config: the ``RefineConfig`` (gains, force cap).
+      obj: an ``ObjectAsset``.
+      scale: its scale.
+      n: points.
 
     Returns:
-      (N, nbody, 6) ``xfrc_applied``.
+      ``(points (n, 3), normals (n, 3))`` in the object frame.
     """
-    n, c = inputs.contact_body.shape
-    valid = inputs.contact_body >= 0
-    body = np.where(valid, inputs.contact_body, 0)
-    rows = np.arange(n)[:, None]
-    rot = quat_to_mat(xquat[rows, body])  # (N, C, 3, 3)
-    p = xpos[rows, body] + np.einsum("ncij,ncj->nci", rot, inputs.contact_local)
-    d = targets - p
-    dn = np.sum(d * target_normals, axis=-1, keepdims=True) * target_normals
-    force = config.normal_gain * dn + config.tangent_gain * (d - dn)
-    mag = np.linalg.norm(force, axis=-1, keepdims=True)
-    force = force * np.minimum(1.0, config.max_spring_force / np.maximum(mag, 1e-12)) * valid[..., None]
-    torque = np.cross(p - xipos[rows, body], force)
-    xfrc = np.zeros((n, scene.model.nbody, 6))
-    np.add.at(xfrc, (np.broadcast_to(rows, body.shape), body), np.concatenate([force, torque], axis=-1))
-    return xfrc
+    key = (obj.id, len(obj.parts), float(scale), int(n))
+    if key not in _SURFACE_CACHE:
+        if len(_SURFACE_CACHE) > 256:
+            _SURFACE_CACHE.clear()
+        _SURFACE_CACHE[key] = obj.surface_samples(n, np.random.default_rng(0), scale=scale)
+    return _SURFACE_CACHE[key]
 
 
 def contact_points_world(scene, inputs: RefineInputs, xpos, xquat) -> np.ndarray:
@@ -505,10 +646,18 @@ def _drive(programs, run, members=None):
     return results
 
 
-def _stack_phases(phases: list[Phase]) -> Phase:
+def _stack_phases(phases: list) -> Phase | Loop:
     """One phase over the stacked worlds of several same-shaped phases (per-world inputs
     concatenated; the phases must agree in everything else)."""
     first = phases[0]
+    if isinstance(first, Loop):
+        if any(not isinstance(p, Loop) or (p.rule, p.iterations, p.steps) != (first.rule, first.iterations, first.steps)
+               for p in phases):
+            raise ValueError("stage-2 loops of different rules or lengths cannot run in one batch")
+        return replace(first, inputs={k: np.concatenate([p.inputs[k] for p in phases]) for k in first.inputs},
+                       carry={k: np.concatenate([p.carry[k] for p in phases]) for k in first.carry})
+    if any(isinstance(p, Loop) for p in phases):
+        raise ValueError("stage-2 phases and loops cannot run in one batch")
     stacked = {}
     for k in ("ctrl", "mocap_pos", "object_force", "xfrc"):
         values = [getattr(p, k) for p in phases]
@@ -523,97 +672,53 @@ def _stack_phases(phases: list[Phase]) -> Phase:
 
 def _refine_program(scene, inputs: RefineInputs, config, pool=None):
     """Stage 2 of :func:`refine` as a generator: yields ``(schedule, state)`` for the engine,
-    is sent each ``Rollout``, returns the :class:`RefineResult` (Q1 deferred)."""
-    pool = pool or HostPool(0)
+    is sent each ``Rollout``, returns the :class:`RefineResult` (Q1 deferred).
+
+    One engine call: settle one step, then the spring loop (``config.iterations`` updates and
+    a release of the same length, :class:`SpringRule`). Without stage-1 targets the contacts
+    are projected onto the surface after the settle, which takes a second call.
+    """
     m = scene.model
     info = scene_info(scene)
     qpos0 = scene.initial_qpos(inputs.q)
     state = State.initial(m, qpos0, ctrl=_ctrl_rows(scene, inputs.q),
                           mocap_pos=inputs.root_pos[:, None, :], mocap_quat=inputs.root_quat[:, None, :])
-    steps = 0
-    out = yield Schedule((Phase("settle", 1),)), state
-    steps += 1
-    rec = {k: v[:, -1] for k, v in out.records.items()}
+    settle = Phase("settle", 1)
+    phases: tuple = (settle,)
     if inputs.targets is None:
-        start_pts = contact_points_world(scene, inputs, rec["xpos"], rec["xquat"])
+        out = yield Schedule(phases), state
+        start_pts = contact_points_world(scene, inputs, out.records["xpos"][:, -1], out.records["xquat"][:, -1])
         targets, outward = project_to_surface(scene.obj, start_pts.reshape(-1, 3), scene.scale)
         targets = targets.reshape(start_pts.shape)
         target_normals = -outward.reshape(start_pts.shape)  # contact normals point into the object
+        state, phases = out.final, ()
     else:
         targets, target_normals = inputs.targets, inputs.target_normals
-    diverged = out.diverged.copy()
-    state = out.final
-    root_pos = inputs.root_pos.astype(float).copy()
-    for _ in range(config.iterations):
-        xfrc = spring_wrenches(scene, inputs, targets, target_normals, rec["xpos"], rec["xquat"], rec["xipos"], config)
-        q_now = rec["qpos"][:, info.qpos_adr]
-        state = _with_ctrl(state, _ctrl_rows(scene, q_now))
-        if config.move_root:
-            new_root = pool.map_rows(_move_roots, scene, (root_pos, inputs.root_quat, q_now, diverged), info, config)
-            moved = new_root - root_pos
-            root_pos = new_root
-            qpos = state.qpos.copy()
-            r = scene.root_qpos_adr
-            qpos[:, r : r + 3] += moved  # the welded root moves with its mocap
-            state = replace(state, mocap_pos=root_pos[:, None, :].copy(), qpos=qpos)
-        out = yield Schedule((Phase("spring", config.substeps, xfrc=xfrc),)), state
-        steps += config.substeps
-        diverged |= out.diverged
-        rec = {k: v[:, -1] for k, v in out.records.items()}
-        state = out.final
-    # Let go of the springs with the targets at the reached pose: the grasp must hold by itself.
-    q_now = rec["qpos"][:, info.qpos_adr]
-    state = _with_ctrl(state, _ctrl_rows(scene, q_now))
-    # Recorded like the spring phases (unused here): on mjx the same compiled function serves both.
-    out = yield Schedule((Phase("release", config.substeps),)), state
-    steps += config.substeps
-    diverged |= out.diverged
+    rule = SpringRule.of(scene, info, config)
+    n = len(inputs)
+    loop_inputs = {"contact_body": inputs.contact_body.astype(np.int32), "contact_local": inputs.contact_local,
+                   "targets": np.asarray(targets, dtype=float), "target_normals": np.asarray(target_normals, dtype=float)}
+    if rule.pushers:
+        pts, nrm = surface_points(scene.obj, scene.scale, config.root_samples)
+        loop_inputs.update(surface_points=np.broadcast_to(pts, (n,) + pts.shape),
+                           surface_normals=np.broadcast_to(nrm, (n,) + nrm.shape),
+                           root_quat=np.asarray(inputs.root_quat, dtype=float))
+    loop = Loop("springs", config.iterations + 1, config.substeps, rule, inputs=loop_inputs,
+                carry={"root_pos": inputs.root_pos.astype(float).copy()} if rule.pushers else {})
+    out = yield Schedule(phases + (loop,)), state
+    steps = 1 + loop.total_steps
+    root_pos = out.carry.get("root_pos", inputs.root_pos).astype(float)
     grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
     inputs = replace(inputs, root_pos=root_pos)
-    result = measure(scene, inputs, grasp_q, diverged, config, info, pool, defer_q1=True)
+    result = measure(scene, inputs, grasp_q, out.diverged, config, info, pool, defer_q1=True)
     result.physics_steps = steps
     return result
-
-
-def _move_roots(scene, root_pos, root_quat, q, diverged, info: _SceneInfo, config) -> np.ndarray:
-    """The hand root's loose weld (Dexonomy frees the root; ours is mocap): back the root out
-    of the object along the object normal where a collider penetrates (the palm fully, a finger
-    at a fraction, as its joints can also yield), at most ``max_root_step`` per update."""
-    data = mujoco.MjData(scene.model)
-    out = root_pos.copy()
-    palm = info.group_names.index("palm") if "palm" in info.group_names else -2
-    weight = np.where((info.collider_group == palm) | ~info.finger_collider, 1.0, config.finger_root_share)
-    # Colliders with no share never move the root: measuring only the others gives the same
-    # push at a fraction of the distance queries (palm only with the default share of 0).
-    pushing = weight > 0
-    if not pushing.any():
-        return out
-    for i in range(len(root_pos)):
-        if diverged[i]:
-            continue
-        place_hand(scene, data, root_pos[i], root_quat[i], q[i])
-        dist, _, obj_pt = _collider_distances(scene, data, info, 0.01, which=pushing)
-        deep = np.flatnonzero(dist < -config.root_slack)
-        if len(deep) == 0:
-            continue
-        normals = object_normals(scene.obj, obj_pt[deep], scene.scale)
-        push = np.max((-(dist[deep]) * weight[deep])[:, None] * normals, axis=0, initial=0.0) + \
-            np.min((-(dist[deep]) * weight[deep])[:, None] * normals, axis=0, initial=0.0)
-        norm = np.linalg.norm(push)
-        if norm > config.max_root_step:
-            push *= config.max_root_step / norm
-        out[i] += push
-    return out
 
 
 def _ctrl_rows(scene, q: np.ndarray) -> np.ndarray:
     ctrl = np.zeros((q.shape[0], scene.model.nu))
     ctrl[:, scene.actuator_ids] = q
     return ctrl
-
-
-def _with_ctrl(state: State, ctrl: np.ndarray) -> State:
-    return replace(state, ctrl=np.asarray(ctrl, dtype=float).copy())
 
 
 def _distance_rows(scene, root_pos, root_quat, grasp_q, diverged, info: _SceneInfo):
