@@ -153,6 +153,30 @@ def test_stored_targets_stay_in_the_range_a_station_commands(pinch, refined):
     assert np.all(out.squeeze_q <= hand.safe_upper + 1e-12)
 
 
+def test_stage_2_is_one_engine_call_with_targets_and_two_without(pinch):
+    """The spring updates run as one Loop inside the engine, not one engine call per update."""
+    from dataclasses import replace
+
+    calls = []
+
+    class Counting:
+        def __init__(self, inner):
+            self.inner = inner
+
+        def run(self, scene, schedule, state, params=None, record=("qpos",)):
+            calls.append([type(p).__name__ for p in schedule.phases])
+            return self.inner.run(scene, schedule, state, params, record)
+
+    inputs = _inputs(pinch, [[0, 0, 0]])
+    refine(pinch["scene"], Counting(make_backend("cpu")), inputs, RefineConfig())
+    assert calls == [["Phase"], ["Loop"]]  # no stage-1 targets: contacts projected after the settle
+    calls.clear()
+    given = replace(inputs, targets=np.zeros((1, 2, 3)), target_normals=np.tile([0.0, 0.0, 1.0], (1, 2, 1)))
+    out = refine(pinch["scene"], Counting(make_backend("cpu")), given, RefineConfig())
+    assert calls == [["Loop"]]  # stage 1's targets: all 21 blocks in one call
+    assert out.physics_steps == 21 * 10
+
+
 def test_host_pool_gives_the_same_refinement(pinch, refined, monkeypatch):
     """Stage 2's geometry over two worker processes: the same verdicts, poses and metrics."""
     from dexfactory.synth import hostpool

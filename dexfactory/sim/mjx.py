@@ -497,7 +497,13 @@ def _loop_fn(impl: str, rule, record: tuple[str, ...], batched_fields: tuple[str
             d = jax.tree.unflatten(d_tree, leaves)
             return jax.tree.leaves(mjx.step(mx.tree_replace(fields) if fields else mx, d))
 
+        def kinematics_flat(mx, fields, leaves):
+            d = jax.tree.unflatten(d_tree, leaves)
+            return jax.tree.leaves(mjx.kinematics(mx.tree_replace(fields) if fields else mx, d))
+
         step_leaves = jax.vmap(step_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
+        # Block 0 reads the starting state's kinematics, as the cpu engine's Batch.forward gives it.
+        d_leaves = jax.vmap(kinematics_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)(mx, fields, d_leaves)
 
         def block(k, c):
             leaves, ctrl, mocap, carry = c

@@ -674,24 +674,24 @@ def _refine_program(scene, inputs: RefineInputs, config, pool=None):
     """Stage 2 of :func:`refine` as a generator: yields ``(schedule, state)`` for the engine,
     is sent each ``Rollout``, returns the :class:`RefineResult` (Q1 deferred).
 
-    One engine call: settle one step, then the spring loop (``config.iterations`` updates and
-    a release of the same length, :class:`SpringRule`). Without stage-1 targets the contacts
-    are projected onto the surface after the settle, which takes a second call.
+    One engine call: the spring loop (``config.iterations`` updates and a release of the same
+    length, :class:`SpringRule`). Without stage-1 targets the contacts are first projected onto
+    the surface from where one settle step leaves them, which takes a call of its own.
     """
     m = scene.model
     info = scene_info(scene)
     qpos0 = scene.initial_qpos(inputs.q)
     state = State.initial(m, qpos0, ctrl=_ctrl_rows(scene, inputs.q),
                           mocap_pos=inputs.root_pos[:, None, :], mocap_quat=inputs.root_quat[:, None, :])
-    settle = Phase("settle", 1)
-    phases: tuple = (settle,)
+    steps = 0
     if inputs.targets is None:
-        out = yield Schedule(phases), state
+        out = yield Schedule((Phase("settle", 1),)), state
+        steps += 1
         start_pts = contact_points_world(scene, inputs, out.records["xpos"][:, -1], out.records["xquat"][:, -1])
         targets, outward = project_to_surface(scene.obj, start_pts.reshape(-1, 3), scene.scale)
         targets = targets.reshape(start_pts.shape)
         target_normals = -outward.reshape(start_pts.shape)  # contact normals point into the object
-        state, phases = out.final, ()
+        state = out.final
     else:
         targets, target_normals = inputs.targets, inputs.target_normals
     rule = SpringRule.of(scene, info, config)
@@ -705,8 +705,8 @@ def _refine_program(scene, inputs: RefineInputs, config, pool=None):
                            root_quat=np.asarray(inputs.root_quat, dtype=float))
     loop = Loop("springs", config.iterations + 1, config.substeps, rule, inputs=loop_inputs,
                 carry={"root_pos": inputs.root_pos.astype(float).copy()} if rule.pushers else {})
-    out = yield Schedule(phases + (loop,)), state
-    steps = 1 + loop.total_steps
+    out = yield Schedule((loop,)), state
+    steps += loop.total_steps
     root_pos = out.carry.get("root_pos", inputs.root_pos).astype(float)
     grasp_q = np.where(np.isfinite(out.final.qpos), out.final.qpos, 0.0)[:, info.qpos_adr]
     inputs = replace(inputs, root_pos=root_pos)
