@@ -513,8 +513,13 @@ _SURFACE_CACHE: dict = {}
 
 
 def surface_points(obj, scale: float, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` outer-surface points of the scaled object and their outward normals (fixed seed,
-    cached per object and scale): what the root's backing-out measures with.
+    """``n`` evenly spread outer-surface points of the scaled object and their outward normals:
+    what the root's backing-out measures with (fixed seed, cached per object and scale).
+
+    The part corners on the outer surface (box corners, mesh vertices) come first, then
+    farthest-point sampling over dense random samples fills the rest. Random samples alone
+    leave holes: the deepest point of a ball pressed into the palm fell in one, 0.4 mm short of
+    the true 0.65 mm penetration, below ``root_slack``.
 
     Args:
       obj: an ``ObjectAsset``.
@@ -524,12 +529,34 @@ def surface_points(obj, scale: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     Returns:
       ``(points (n, 3), normals (n, 3))`` in the object frame.
     """
-    key = (obj.id, len(obj.parts), float(scale), int(n))
+    key = (obj.id, len(obj.parts), int(n))  # at unit scale: a uniform scale only stretches them
     if key not in _SURFACE_CACHE:
         if len(_SURFACE_CACHE) > 256:
             _SURFACE_CACHE.clear()
-        _SURFACE_CACHE[key] = obj.surface_samples(n, np.random.default_rng(0), scale=scale)
-    return _SURFACE_CACHE[key]
+        corners = []
+        for part in obj.parts:
+            local = part.vertices if part.kind == "mesh" else (
+                np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).reshape(3, -1).T * part.size[:3] if part.kind == "box" else None)
+            if local is not None:
+                corners.append(local @ part.rotation.T + part.pos)
+        corners = np.concatenate(corners) if corners else np.zeros((0, 3))
+        corners = corners[obj.signed_distance(corners) > -1e-6] if len(corners) else corners  # not hidden
+        dense, dense_n = obj.surface_samples(4 * n, np.random.default_rng(0))
+        pool = np.concatenate([corners, dense])
+        normals = np.concatenate([object_normals(obj, corners, 1.0), dense_n]) if len(corners) else dense_n
+        # Greedy farthest-point sampling from the corners (or one sample when there are none).
+        seeds = np.arange(len(corners)) if 0 < len(corners) <= n else np.array([len(corners)])
+        dist = np.full(len(pool), np.inf)
+        for i in seeds:
+            dist = np.minimum(dist, np.linalg.norm(pool - pool[i], axis=1))
+        chosen = list(seeds)
+        while len(chosen) < n:
+            nxt = int(np.argmax(dist))
+            chosen.append(nxt)
+            dist = np.minimum(dist, np.linalg.norm(pool - pool[nxt], axis=1))
+        _SURFACE_CACHE[key] = (pool[chosen], normals[chosen])
+    points, normals = _SURFACE_CACHE[key]
+    return points * float(scale), normals
 
 
 def contact_points_world(scene, inputs: RefineInputs, xpos, xquat) -> np.ndarray:
@@ -637,7 +664,8 @@ def _drive(programs, run, members=None):
             start += n
             part = out if len(order) == 1 else Rollout(
                 records={k: v[rows] for k, v in out.records.items()}, record_phase=out.record_phase,
-                final=out.final.take(rows), diverged=out.diverged[rows], steps=out.steps, info=out.info)
+                final=out.final.take(rows), diverged=out.diverged[rows], steps=out.steps, info=out.info,
+                carry={k: v[rows] for k, v in out.carry.items()})
             try:
                 requests[i] = programs[i].send(part)
             except StopIteration as stop:
@@ -699,7 +727,8 @@ def _refine_program(scene, inputs: RefineInputs, config, pool=None):
     loop_inputs = {"contact_body": inputs.contact_body.astype(np.int32), "contact_local": inputs.contact_local,
                    "targets": np.asarray(targets, dtype=float), "target_normals": np.asarray(target_normals, dtype=float)}
     if rule.pushers:
-        pts, nrm = surface_points(scene.obj, scene.scale, config.root_samples)
+        # float32: what the device holds anyway, and half the host copy when chunks are stacked.
+        pts, nrm = (a.astype(np.float32) for a in surface_points(scene.obj, scene.scale, config.root_samples))
         loop_inputs.update(surface_points=np.broadcast_to(pts, (n,) + pts.shape),
                            surface_normals=np.broadcast_to(nrm, (n,) + nrm.shape),
                            root_quat=np.asarray(inputs.root_quat, dtype=float))
