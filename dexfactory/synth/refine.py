@@ -541,19 +541,19 @@ def surface_points(obj, scale: float, n: int) -> tuple[np.ndarray, np.ndarray]:
                 corners.append(local @ part.rotation.T + part.pos)
         corners = np.concatenate(corners) if corners else np.zeros((0, 3))
         corners = corners[obj.signed_distance(corners) > -1e-6] if len(corners) else corners  # not hidden
-        dense, dense_n = obj.surface_samples(4 * n, np.random.default_rng(0))
+        dense, dense_n = obj.surface_samples(3 * n, np.random.default_rng(0))
         pool = np.concatenate([corners, dense])
         normals = np.concatenate([object_normals(obj, corners, 1.0), dense_n]) if len(corners) else dense_n
         # Greedy farthest-point sampling from the corners (or one sample when there are none).
         seeds = np.arange(len(corners)) if 0 < len(corners) <= n else np.array([len(corners)])
+        x, y, z = pool.T.copy()  # squared distances per axis: the loop's cost, not the sqrt
         dist = np.full(len(pool), np.inf)
-        for i in seeds:
-            dist = np.minimum(dist, np.linalg.norm(pool - pool[i], axis=1))
         chosen = list(seeds)
-        while len(chosen) < n:
-            nxt = int(np.argmax(dist))
-            chosen.append(nxt)
-            dist = np.minimum(dist, np.linalg.norm(pool - pool[nxt], axis=1))
+        for i in list(seeds) + [None] * (n - len(seeds)):
+            if i is None:
+                i = int(np.argmax(dist))
+                chosen.append(i)
+            np.minimum(dist, (x - x[i]) ** 2 + (y - y[i]) ** 2 + (z - z[i]) ** 2, out=dist)
         _SURFACE_CACHE[key] = (pool[chosen], normals[chosen])
     points, normals = _SURFACE_CACHE[key]
     return points * float(scale), normals
