@@ -1,14 +1,16 @@
-"""Load YAML files into pydantic models with errors that name the file and the field."""
+"""Load YAML files into pydantic models with errors that name the file and the field; read
+JSON-lines files with errors that name the line."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import TypeVar
 
 import pydantic
 import yaml
 
-from dexfactory.errors import ConfigError
+from dexfactory.errors import ConfigError, DataError
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 
@@ -32,6 +34,30 @@ def read_yaml(path: str | Path) -> dict:
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a YAML mapping at the top level, got {type(data).__name__}")
     return data
+
+
+def read_json_lines(path: str | Path, what: str, fix: str) -> list[dict]:
+    """The JSON objects of a JSON-lines file, one per non-blank line.
+
+    Args:
+      path: the file.
+      what: what a line is, for the error (``"trial row"``).
+      fix: what to do about a bad line, for the error.
+
+    Returns:
+      The parsed lines, in order.
+
+    Raises:
+      DataError: a line is not JSON (``path:line`` named).
+    """
+    rows = []
+    for n, line in enumerate(Path(path).read_text().splitlines(), 1):
+        if line.strip():
+            try:
+                rows.append(json.loads(line))
+            except ValueError as exc:
+                raise DataError(f"{path}:{n}: not a JSON {what} ({exc}); {fix}") from exc
+    return rows
 
 
 def format_validation_error(source: str, exc: pydantic.ValidationError) -> str:

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from dexfactory.errors import ConfigError, DataError, SimulationError
+from dexfactory.yamlconfig import read_json_lines
 
 TRIALS = "trials.jsonl"
 # the gravity-down run (the last protocol direction, -z) is the one recorded as an episode
@@ -442,14 +443,7 @@ def read_trials(path: str | Path) -> list[dict]:
     path = Path(path)
     f = path / TRIALS if path.is_dir() else path
     if f.name == TRIALS and f.exists():
-        rows = []
-        for n, line in enumerate(f.read_text().splitlines(), 1):
-            if line.strip():
-                try:
-                    rows.append(json.loads(line))
-                except ValueError as exc:
-                    raise DataError(f"{f}:{n}: not a JSON trial row ({exc}); re-run `dexfactory transfer`") from exc
-        return rows
+        return read_json_lines(f, "trial row", "re-run `dexfactory transfer`")
     if path.is_dir() and ((path / "qa_report.json").exists() or (path / "session_plan.json").exists()):
         return demo_trials(path)
     raise DataError(f"{path}: neither a transfer directory ({TRIALS}) nor a collection directory "

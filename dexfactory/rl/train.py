@@ -26,6 +26,7 @@ import numpy as np
 
 from dexfactory.errors import ConfigError, DataError
 from dexfactory.rl.config import RLConfig
+from dexfactory.yamlconfig import read_json_lines
 
 RUN_FILE = "run.json"
 METRICS_FILE = "metrics.jsonl"
@@ -289,14 +290,7 @@ def read_metrics(out: str | Path) -> list[dict]:
     path = Path(out) / METRICS_FILE
     if not path.exists():
         return []
-    lines = []
-    for k, ln in enumerate(path.read_text().splitlines(), 1):
-        if ln.strip():
-            try:
-                lines.append(json.loads(ln))
-            except ValueError as exc:
-                raise DataError(f"{path}:{k}: not a JSON metrics line ({exc}); delete the line or the run") from exc
-    return lines
+    return read_json_lines(path, "metrics line", "delete the line or the run")
 
 
 def write_curve(out: str | Path) -> Path | None:

@@ -430,6 +430,23 @@ def _take_phase(phase, rows: np.ndarray):
     return replace(phase, **{k: getattr(phase, k)[rows] for k in per_world if getattr(phase, k) is not None})
 
 
+def _per_world(fn, d):
+    """``fn(model, data)`` (an MJX function) vmapped over the worlds of ``d``'s flat leaves:
+    ``(mx, fields, leaves) -> leaves``, ``fields`` the per-world model fields (axis 0).
+
+    vmap over flat leaf lists, not over the Model/Data pytrees: an in_axes prefix with None
+    leaves does not flatten against MJX-Warp's Data/Model under every jax release.
+    """
+    d_tree = jax.tree.structure(d)
+    d_axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
+
+    def flat(mx, fields, leaves):
+        d = jax.tree.unflatten(d_tree, leaves)
+        return jax.tree.leaves(fn(mx.tree_replace(fields) if fields else mx, d))
+
+    return jax.vmap(flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
+
+
 @functools.lru_cache(maxsize=64)
 def _phase_fn(impl: str, n_records: int, record: tuple[str, ...], batched_fields: tuple[str, ...]):
     """A jitted phase: scan over ``n_records`` records, each a loop over ``chunk`` steps with
@@ -445,17 +462,9 @@ def _phase_fn(impl: str, n_records: int, record: tuple[str, ...], batched_fields
 
     def run(mx, d, start, target, xfrc, steps, chunk):
         (ctrl0, mocap0), (ctrl1, mocap1) = start, target
-        # vmap over flat leaf lists, not over the Model/Data pytrees: an in_axes prefix with
-        # None leaves does not flatten against MJX-Warp's Data/Model under every jax release.
         fields = {k: getattr(mx, k) for k in batched_fields}
         d_leaves, d_tree = jax.tree.flatten(d)
-        d_axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
-
-        def step_flat(mx, fields, leaves):
-            d = jax.tree.unflatten(d_tree, leaves)
-            return jax.tree.leaves(mjx.step(mx.tree_replace(fields) if fields else mx, d))
-
-        step_leaves = jax.vmap(step_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
+        step_leaves = _per_world(mjx.step, d)
 
         def one_step(k, leaves):
             alpha = (k + 1.0) / steps
@@ -491,19 +500,9 @@ def _loop_fn(impl: str, rule, record: tuple[str, ...], batched_fields: tuple[str
     def run(mx, d, ctrl, mocap, inputs, carry, iterations, steps):
         fields = {k: getattr(mx, k) for k in batched_fields}
         d_leaves, d_tree = jax.tree.flatten(d)
-        d_axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
-
-        def step_flat(mx, fields, leaves):
-            d = jax.tree.unflatten(d_tree, leaves)
-            return jax.tree.leaves(mjx.step(mx.tree_replace(fields) if fields else mx, d))
-
-        def kinematics_flat(mx, fields, leaves):
-            d = jax.tree.unflatten(d_tree, leaves)
-            return jax.tree.leaves(mjx.kinematics(mx.tree_replace(fields) if fields else mx, d))
-
-        step_leaves = jax.vmap(step_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)
+        step_leaves = _per_world(mjx.step, d)
         # Block 0 reads the starting state's kinematics, as the cpu engine's Batch.forward gives it.
-        d_leaves = jax.vmap(kinematics_flat, in_axes=(None, 0, d_axes), out_axes=d_axes)(mx, fields, d_leaves)
+        d_leaves = _per_world(mjx.kinematics, d)(mx, fields, d_leaves)
 
         def block(k, c):
             leaves, ctrl, mocap, carry = c

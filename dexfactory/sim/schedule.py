@@ -113,10 +113,6 @@ class Loop:
         if unknown:
             raise ValueError(f"loop {self.name!r}: a rule writes only ctrl, mocap_pos, qpos, xfrc; got {sorted(unknown)}")
 
-    # What a Phase offers the engines, for a Loop.
-    ctrl = mocap_pos = object_force = xfrc = None
-    record_every = 0
-
     @property
     def total_steps(self) -> int:
         return self.iterations * self.steps

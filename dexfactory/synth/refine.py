@@ -483,8 +483,8 @@ class SpringRule:
     def root_push(self, xp, data, inputs, carry):
         """(W, 3) the root's step out of the object this block (see the class doc)."""
         points, normals = inputs["surface_points"], inputs["surface_normals"]  # (W, S, 3), outward
-        # Measured at the commanded root pose (the mocap, where the grasp is stored), not where
-        # contact forces have pushed the weld to: each body's pose relative to the physical root.
+        # At the commanded root pose (the mocap, where the grasp is stored), not where contact
+        # forces have pushed the weld to: each body's pose relative to the physical root.
         root_rot = quat_to_mat(data["xquat"][:, self.root_body], xp)
         mocap_rot = quat_to_mat(inputs["root_quat"], xp)
         pushes = []
