@@ -99,25 +99,59 @@ def test_settled_grasps_stop_early_with_the_full_tests_labels(allegro, tennis_ba
 def test_settle_watch(allegro, tennis_ball, motion, stops):
     from dexfactory.scene.assemble import assemble
     from dexfactory.sim import State
-    from dexfactory.validate.disturbance import _SettleWatch
+    from dexfactory.validate.disturbance import PushChecks
 
     scene = assemble(allegro, tennis_ball)
-    protocol = ValidationProtocol()
+    rule = PushChecks.of(scene, ValidationProtocol())
     a, v = scene.object_qpos_adr, scene.object_dof_adr
     state = State.initial(scene.model, scene.initial_qpos(np.zeros((1, scene.dof))), ctrl=np.zeros((1, scene.dof)))
-    watch = _SettleWatch(scene, state, protocol)
+    carry = rule.start(state)
     speeds = {"rest": [0.0, 0.0, 0.0], "creep_fast": [1e-3] * 3, "speeding_up": [1e-5, 1e-4, 2.5e-4],
               "finger_moving": [0.0, 0.0, 0.0]}[motion]
-    done = False
-    for speed in speeds:
-        qpos, qvel = state.qpos.copy(), state.qvel.copy()
-        qpos[:, a] += speed * watch.interval
+    qpos, qvel = state.qpos.copy(), state.qvel.copy()
+    for check, speed in enumerate(speeds):
+        qpos, qvel = qpos.copy(), qvel.copy()
+        qpos[:, a] += speed * rule.interval
         qvel[:, v] = speed
         if motion == "finger_moving":
             qvel[:, scene.hand_dof_adr[0]] = 0.1
-        state = State(qpos, qvel, state.act, state.ctrl, state.mocap_pos, state.mocap_quat)
-        done = watch.done(np.array([0]), state, np.zeros(1), np.zeros(1), remaining_s=1.0)[0]
-    assert done == stops
+        carry = rule.check(np, check, qpos, qvel, carry)
+    assert (not carry["live"][0]) == stops
+
+
+def test_push_checks_agree_between_numpy_and_jax(allegro, tennis_ball):
+    """The rule the mjx engine traces with jax.numpy computes what the cpu engine's numpy does."""
+    import jax
+    import jax.numpy as jnp
+
+    from dexfactory.scene.assemble import assemble
+    from dexfactory.sim import State
+    from dexfactory.validate.disturbance import PushChecks
+
+    scene = assemble(allegro, tennis_ball)
+    rule = PushChecks.of(scene, ValidationProtocol())
+    a = scene.object_qpos_adr
+    rng = np.random.default_rng(0)
+    w = 64
+    state = State.initial(scene.model, scene.initial_qpos(np.zeros((w, scene.dof))), ctrl=np.zeros((w, scene.dof)))
+    carry = rule.start(state)
+    qpos, qvel = state.qpos.copy(), state.qvel.copy()
+    for check in range(4):
+        # Half the worlds creep (some past the limits), half stay still; one diverges.
+        qpos[:, a : a + 3] += rng.normal(0.0, 0.02, (w, 3)) * (np.arange(w) % 2)[:, None]
+        qpos[:, a + 3 : a + 7] = np.array([1.0, 0.0, 0.0, 0.0]) + rng.normal(0, 0.05, (w, 4)) * (np.arange(w) % 2)[:, None]
+        qvel[:] = rng.normal(0.0, 1e-4, qvel.shape) * (np.arange(w) % 2)[:, None]
+        qpos[3, 0] = np.nan if check == 2 else qpos[3, 0]
+        ref = rule.check(np, check, qpos, qvel, carry)
+        traced = jax.jit(lambda q, v, c, k: rule.check(jnp, k, q, v, c))(qpos, qvel, carry, check)
+        for name in ref:
+            np.testing.assert_allclose(np.asarray(traced[name], dtype=float), np.asarray(ref[name], dtype=float),
+                                       rtol=1e-4, atol=1e-5, err_msg=name)
+        carry = ref
+    assert not carry["live"][3] and np.isinf(carry["max_disp"][3])
+    still = np.arange(w) % 2 == 0
+    assert not carry["live"][still].any() and (carry["max_disp"][still] < 0.05).all()  # settled, passed
+    assert (carry["max_disp"][~still] >= 0.05).any() and (carry["max_disp"][~still] < 0.05).any()
 
 
 def test_hard_variant_is_not_easier(allegro, tennis_ball, example_groups):

@@ -11,6 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 
+def _as(x, xp):
+    return np.asarray(x, dtype=np.float64) if xp is np else xp.asarray(x)
+
+
 def quat_to_mat(quat, xp=np):
     """Rotation matrices (..., 3, 3) of quaternions (..., 4) wxyz (normalised first).
 
@@ -21,7 +25,7 @@ def quat_to_mat(quat, xp=np):
     Returns:
       (..., 3, 3) rotation matrices.
     """
-    q = np.asarray(quat, dtype=np.float64) if xp is np else xp.asarray(quat)
+    q = _as(quat, xp)
     q = q / xp.linalg.norm(q, axis=-1, keepdims=True)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
     return xp.stack(
@@ -34,31 +38,33 @@ def quat_to_mat(quat, xp=np):
     )
 
 
-def quat_conj(quat: np.ndarray) -> np.ndarray:
+def quat_conj(quat: np.ndarray, xp=np) -> np.ndarray:
     """Conjugate (the inverse of a unit quaternion), (..., 4).
 
     Args:
       quat: (..., 4) wxyz quaternions.
+      xp: the array module (``numpy`` or ``jax.numpy``).
 
     Returns:
       (..., 4) conjugates.
     """
-    return np.asarray(quat, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
+    return _as(quat, xp) * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def quat_mul(a: np.ndarray, b: np.ndarray, xp=np) -> np.ndarray:
     """Hamilton product a * b, (..., 4) wxyz.
 
     Args:
       a: (..., 4) wxyz quaternions.
       b: (..., 4) wxyz quaternions.
+      xp: the array module (``numpy`` or ``jax.numpy``).
 
     Returns:
       (..., 4) products.
     """
-    aw, ax, ay, az = np.moveaxis(np.asarray(a, dtype=np.float64), -1, 0)
-    bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
-    return np.stack(
+    aw, ax, ay, az = xp.moveaxis(_as(a, xp), -1, 0)
+    bw, bx, by, bz = xp.moveaxis(_as(b, xp), -1, 0)
+    return xp.stack(
         [
             aw * bw - ax * bx - ay * by - az * bz,
             aw * bx + ax * bw + ay * bz - az * by,
@@ -170,31 +176,33 @@ def invert_pose(pos: np.ndarray, quat: np.ndarray) -> tuple[np.ndarray, np.ndarr
     return -rotate(inv_quat, pos), inv_quat
 
 
-def quat_angle_deg(quat: np.ndarray) -> np.ndarray:
+def quat_angle_deg(quat: np.ndarray, xp=np) -> np.ndarray:
     """Rotation angle (deg) of quaternions (..., 4) from the identity.
 
     Args:
       quat: (..., 4) quaternions (any norm).
+      xp: the array module (``numpy`` or ``jax.numpy``).
 
     Returns:
       (...,) angles in [0, 180] deg.
     """
-    q = np.asarray(quat, dtype=np.float64)
-    w = np.clip(np.abs(q[..., 0]) / np.maximum(np.linalg.norm(q, axis=-1), 1e-12), 0.0, 1.0)
-    return np.degrees(2.0 * np.arccos(w))
+    q = _as(quat, xp)
+    w = xp.clip(xp.abs(q[..., 0]) / xp.maximum(xp.linalg.norm(q, axis=-1), 1e-12), 0.0, 1.0)
+    return xp.degrees(2.0 * xp.arccos(w))
 
 
-def angle_between_deg(quat_a: np.ndarray, quat_b: np.ndarray) -> np.ndarray:
+def angle_between_deg(quat_a: np.ndarray, quat_b: np.ndarray, xp=np) -> np.ndarray:
     """Angle (deg) of the rotation taking orientations ``quat_a`` to ``quat_b`` (..., 4).
 
     Args:
       quat_a: (..., 4) wxyz orientations.
       quat_b: (..., 4) wxyz orientations.
+      xp: the array module (``numpy`` or ``jax.numpy``).
 
     Returns:
       (...,) angles in [0, 180] deg.
     """
-    return quat_angle_deg(quat_mul(quat_conj(quat_a), quat_b))
+    return quat_angle_deg(quat_mul(quat_conj(quat_a, xp), quat_b, xp), xp)
 
 
 def mat_to_quat(R: np.ndarray) -> np.ndarray:

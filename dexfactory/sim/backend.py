@@ -34,6 +34,8 @@ class Backend(Protocol):
         worlds finish (the disturbance test's early stop runs only then).
       compact_below: with early stop, stopped worlds leave the batch once the live ones are
         fewer than this fraction of it (1.0: at once; lower keeps batch sizes, and compiles, few).
+      checks_per_call: with early stop, push checks per engine call between two chances to drop
+        stopped worlds (1: after every check; more: fewer calls, each one device program).
       fixed_model_fields: model fields this engine cannot vary per world, so scene-set members
         that differ in one need models of their own (``dexfactory.scene.layout``).
     """
@@ -42,6 +44,7 @@ class Backend(Protocol):
     impl: str | None
     cheap_resize: bool
     compact_below: float
+    checks_per_call: int
     fixed_model_fields: frozenset
 
     def run(self, scene, schedule: "Schedule", state: "State", params: "WorldParams | None" = None,

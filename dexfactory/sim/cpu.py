@@ -27,6 +27,7 @@ class CpuBackend:
     impl = "mujoco.batch"
     cheap_resize = True  # any batch size runs without compiling
     compact_below = 1.0  # drop stopped worlds at once: every running world costs CPU time
+    checks_per_call = 1  # a call costs nothing here, a world kept past its stop a lot
     fixed_model_fields = frozenset()  # Batch.expand gives any model field one value per world
 
     def __init__(self, nthread: int = 0):

@@ -147,7 +147,7 @@ class MjxBackend:
     fixed_model_fields = frozenset({"geom_dataid"})
 
     def __init__(self, impl: str | None = None, naconmax_per_world: int | None = None, njmax: int | None = None,
-                 min_bucket: int | None = None):
+                 min_bucket: int | None = None, checks_per_call: int | None = None):
         if impl is None:
             impl = "warp" if warp_available() and jax.default_backend() == "gpu" else "jax"
         if impl not in ("jax", "warp"):
@@ -163,6 +163,10 @@ class MjxBackend:
         # at tens of thousands of worlds a GPU's cost grows with the batch. Held grasps settle
         # and stop in the first second of a push, so most push batches shrink once or twice.
         self.compact_below = 0.5
+        # Push checks per call (each call one device program): on a GPU a host round trip and
+        # a batch re-upload per check cost more than keeping stopped worlds a few checks longer.
+        on_gpu = jax.default_backend() == "gpu"
+        self.checks_per_call = checks_per_call if checks_per_call is not None else (5 if on_gpu else 1)
         self.naconmax_per_world = naconmax_per_world
         self.njmax = njmax
         # Smallest padded batch: on a GPU a few dozen worlds cost what one does; on a CPU

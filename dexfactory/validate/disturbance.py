@@ -29,7 +29,7 @@ from dexfactory.protocol import ValidationProtocol
 from dexfactory.scene.assemble import Scene, assemble
 from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
 from dexfactory.scene.layout import find_set
-from dexfactory.sim import Backend, Phase, Schedule, State, make_backend
+from dexfactory.sim import Backend, Loop, Phase, Schedule, State, make_backend
 
 DIRECTIONS = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], dtype=float)
 DIRECTION_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
@@ -49,46 +49,130 @@ class ValidationResult:
     info: dict = field(default_factory=dict)
 
 
-def _object_motion(scene: Scene, qpos: np.ndarray, pos0=np.zeros(3)) -> tuple[np.ndarray, np.ndarray]:
-    """Translation (m) and rotation (deg) of the object from its initial (identity) pose."""
-    a = scene.object_qpos_adr
-    disp = np.linalg.norm(qpos[..., a : a + 3] - pos0, axis=-1)
-    rot = quat_angle_deg(qpos[..., a + 3 : a + 7])
-    return disp, rot
+@dataclass(frozen=True)
+class PushChecks:
+    """The pushes' checks as a :class:`~dexfactory.sim.LoopRule`: one formula (numpy on the cpu
+    engine, JAX inside the mjx engine's compiled loop), so any number of checks runs as one
+    engine call and the push state stays on the device between them.
 
+    Each loop block is one check interval of the push. Before block ``k > 0`` the rule checks
+    the state block ``k - 1`` ended in (check ``first + k - 1`` of the push); the caller checks
+    the loop's final state with :meth:`check` itself. A check updates the world's maxima
+    (translation, rotation from the object's initial pose) while it is live; with early stop
+    it stops a world that failed, and one that has settled for good (``settle_stop``: still for
+    ``settle_checks`` checks in a row, with margin to the limits for the time left). A stopped
+    world's push force is off; its maxima stay where it stopped. Labels are the full test's.
 
-class _SettleWatch:
-    """Per push world: the object's pose and travel at the last check, and how many checks in
-    a row it has been settled (see ``ValidationProtocol.settle_stop``)."""
+    Attributes:
+      qpos_adr, dof_adr: the object's free joint in qpos and qvel; body: its body; nbody: bodies.
+      hand_dof_adr: the hand joints' dof addresses (a moving finger is not settled).
+      n_checks: checks per push; interval: seconds between checks.
+      max_translation, max_rotation_deg: the limits.
+      stop_failed: early stop (a failed world stops); settle: settle stop on as well.
+      settle_speed, settle_spin_deg, settle_joint_speed, settle_checks: ``ValidationProtocol``'s.
+    """
 
-    def __init__(self, scene: Scene, start: State, protocol: ValidationProtocol):
-        self.scene, self.protocol = scene, protocol
-        a = scene.object_qpos_adr
-        self.pose = start.qpos[:, a : a + 7].copy()
-        self.travel = np.full(start.n_worlds, np.inf)
-        self.count = np.zeros(start.n_worlds, dtype=int)
-        self.interval = protocol.check_every * scene.model.opt.timestep
+    qpos_adr: int
+    dof_adr: int
+    body: int
+    nbody: int
+    hand_dof_adr: tuple
+    n_checks: int
+    interval: float
+    max_translation: float
+    max_rotation_deg: float
+    stop_failed: bool
+    settle: bool
+    settle_speed: float
+    settle_spin_deg: float
+    settle_joint_speed: float
+    settle_checks: int
 
-    def done(self, rows: np.ndarray, state: State, max_disp: np.ndarray, max_rot: np.ndarray,
-             remaining_s: float) -> np.ndarray:
-        """Update push worlds ``rows`` (now in ``state``); True where one has settled for good."""
-        p, sc = self.protocol, self.scene
-        a, v = sc.object_qpos_adr, sc.object_dof_adr
-        pose = state.qpos[:, a : a + 7]
-        travel = np.linalg.norm(pose[:, :3] - self.pose[rows, :3], axis=1)
-        turned = angle_between_deg(self.pose[rows, 3:], pose[:, 3:])
-        speed = np.linalg.norm(state.qvel[:, v : v + 3], axis=1)
-        spin = np.degrees(np.linalg.norm(state.qvel[:, v + 3 : v + 6], axis=1))
-        joints = np.abs(state.qvel[:, sc.hand_dof_adr]).max(axis=1)
-        still = ((travel < p.settle_speed * self.interval) & (speed < p.settle_speed)
-                 & (turned < p.settle_spin_deg * self.interval) & (spin < p.settle_spin_deg)
-                 & (joints < p.settle_joint_speed)
-                 & (travel <= self.travel[rows] * (1.0 + 1e-3) + 1e-7)  # creep not speeding up
-                 & (max_disp + remaining_s * p.settle_speed < p.max_translation)
-                 & (max_rot + remaining_s * p.settle_spin_deg < p.max_rotation_deg))
-        self.pose[rows], self.travel[rows] = pose, travel
-        self.count[rows] = np.where(still, self.count[rows] + 1, 0)
-        return self.count[rows] >= p.settle_checks
+    reads = ("qpos", "qvel")
+    writes = ("xfrc",)
+
+    @classmethod
+    def of(cls, scene: Scene, protocol: ValidationProtocol) -> "PushChecks":
+        """The checks of ``protocol`` on ``scene``.
+
+        Args:
+          scene: the validation scene (free object).
+          protocol: the test's numbers.
+
+        Returns:
+          The rule.
+        """
+        p = protocol
+        return cls(qpos_adr=int(scene.object_qpos_adr), dof_adr=int(scene.object_dof_adr), body=int(scene.object_body),
+                   nbody=int(scene.model.nbody), hand_dof_adr=tuple(map(int, scene.hand_dof_adr)),
+                   n_checks=p.push_steps // p.check_every, interval=p.check_every * scene.model.opt.timestep,
+                   max_translation=p.max_translation, max_rotation_deg=p.max_rotation_deg,
+                   stop_failed=p.early_stop, settle=p.early_stop and p.settle_stop, settle_speed=p.settle_speed,
+                   settle_spin_deg=p.settle_spin_deg, settle_joint_speed=p.settle_joint_speed,
+                   settle_checks=p.settle_checks)
+
+    def start(self, state: State) -> dict[str, np.ndarray]:
+        """The carry of push worlds starting from ``state`` (nothing measured yet, all live).
+
+        Args:
+          state: the push worlds' start (the approach's end).
+
+        Returns:
+          Per-world arrays: ``max_disp``, ``max_rot``, ``live``, and the settle watch's
+          ``pose`` / ``travel`` / ``count``.
+        """
+        w, a = state.n_worlds, self.qpos_adr
+        return {"max_disp": np.zeros(w), "max_rot": np.zeros(w), "live": np.ones(w, dtype=bool),
+                "pose": state.qpos[:, a : a + 7].copy(), "travel": np.full(w, np.inf), "count": np.zeros(w, dtype=int)}
+
+    def check(self, xp, c, qpos, qvel, carry: dict) -> dict:
+        """The carry after check ``c`` (0-based; an int or (W,)) of worlds now at ``qpos``/``qvel``.
+
+        Args:
+          xp: ``numpy`` or ``jax.numpy``.
+          c: the check's index in the push.
+          qpos: (W, nq); qvel: (W, nv).
+          carry: as :meth:`start` gives it.
+
+        Returns:
+          The new carry.
+        """
+        a, v = self.qpos_adr, self.dof_adr
+        pose = qpos[:, a : a + 7]
+        finite = xp.isfinite(qpos).all(axis=1) & xp.isfinite(qvel).all(axis=1)
+        disp = xp.where(finite, xp.linalg.norm(pose[:, :3], axis=1), xp.inf)
+        rot = xp.where(finite, quat_angle_deg(pose[:, 3:], xp), xp.inf)
+        live = carry["live"]
+        out = dict(carry)
+        out["max_disp"] = xp.where(live, xp.maximum(carry["max_disp"], disp), carry["max_disp"])
+        out["max_rot"] = xp.where(live, xp.maximum(carry["max_rot"], rot), carry["max_rot"])
+        if self.stop_failed:
+            live = live & (disp < self.max_translation) & (rot < self.max_rotation_deg)
+        if self.settle:
+            remaining_s = (self.n_checks - 1 - c) * self.interval
+            travel = xp.linalg.norm(pose[:, :3] - carry["pose"][:, :3], axis=1)
+            turned = angle_between_deg(carry["pose"][:, 3:], pose[:, 3:], xp)
+            speed = xp.linalg.norm(qvel[:, v : v + 3], axis=1)
+            spin = xp.degrees(xp.linalg.norm(qvel[:, v + 3 : v + 6], axis=1))
+            joints = xp.abs(qvel[:, list(self.hand_dof_adr)]).max(axis=1)
+            still = ((travel < self.settle_speed * self.interval) & (speed < self.settle_speed)
+                     & (turned < self.settle_spin_deg * self.interval) & (spin < self.settle_spin_deg)
+                     & (joints < self.settle_joint_speed)
+                     & (travel <= carry["travel"] * (1.0 + 1e-3) + 1e-7)  # creep not speeding up
+                     & (out["max_disp"] + remaining_s * self.settle_speed < self.max_translation)
+                     & (out["max_rot"] + remaining_s * self.settle_spin_deg < self.max_rotation_deg))
+            out["count"] = xp.where(still, carry["count"] + 1, 0)
+            out["pose"], out["travel"] = pose, travel
+            live = live & (out["count"] < self.settle_checks)
+        out["live"] = live
+        return out
+
+    def __call__(self, xp, k, data, inputs, carry):
+        checked = self.check(xp, inputs["first"] + k - 1, data["qpos"], data["qvel"], carry)
+        carry = {n: xp.where(k > 0, checked[n], carry[n]) for n in carry}  # block 0: nothing to check yet
+        force = inputs["force"] * carry["live"][:, None]
+        on_object = (np.arange(self.nbody) == self.body)[None, :, None]
+        return {"xfrc": xp.concatenate([force, 0.0 * force], axis=-1)[:, None, :] * on_object}, carry
 
 
 def _scene_for(hand, obj, scale: float, protocol: ValidationProtocol, cache: dict) -> Scene:
@@ -158,60 +242,52 @@ def run_disturbance(
     pushed = r.final.repeat(6)
     push_params = params.take(np.repeat(np.arange(w), 6))
     forces = np.tile(DIRECTIONS, (w, 1)) * (protocol.push_accel * push_params.object_mass)[:, None]
-    n_checks = protocol.push_steps // protocol.check_every
-    max_disp = np.zeros(6 * w)
-    max_rot = np.zeros(6 * w)
-    if protocol.early_stop and backend.cheap_resize:
-        # ``running``: the push worlds in the batch; ``live`` marks those that have neither
-        # failed nor settled. A stopped world's maxima stop at the check that stopped it; the
-        # batch drops the stopped worlds once the live ones are under ``compact_below`` of it.
-        running = np.flatnonzero(~np.repeat(bad_approach, 6))
-        max_disp[np.repeat(bad_approach, 6)] = np.inf
-        current = pushed.take(running)
-        live = np.ones(running.size, dtype=bool)
-        stop_with_sibling = np.zeros(w, dtype=bool) if label_only is None else np.asarray(label_only, bool)
-        compact_below = backend.compact_below
-        settle = _SettleWatch(scene, pushed, protocol) if protocol.settle_stop else None
-        for check in range(n_checks):
-            if not live.any():
-                break
-            sched = Schedule((Phase("push", protocol.check_every, object_force=forces[running]),))
-            rr = backend.run(scene, sched, current, push_params.take(running))
-            steps += running.size * protocol.check_every
-            d, rot = _object_motion(scene, rr.final.qpos)
-            d[rr.diverged] = np.inf
-            rows = running[live]
-            max_disp[rows] = np.maximum(max_disp[rows], d[live])
-            max_rot[rows] = np.maximum(max_rot[rows], rot[live])
-            failed = live & ~((d < protocol.max_translation) & (rot < protocol.max_rotation_deg))
-            live &= ~failed
-            if stop_with_sibling.any() and failed.any():
-                world = running // 6
-                decided = np.zeros(w, dtype=bool)
-                decided[world[failed]] = True
-                live &= ~(decided & stop_with_sibling)[world]
-            if settle is not None:
-                remaining_s = (n_checks - 1 - check) * settle.interval
-                live &= ~settle.done(running, rr.final, max_disp[running], max_rot[running], remaining_s)
-            current = rr.final
-            if live.sum() < compact_below * running.size:
-                current = current.take(np.flatnonzero(live))
-                running = running[live]
-                live = live[live]
-            elif live.any() and not live.all():
-                # Stopped worlds stay only to keep the batch size: they take over a live world's
-                # state and push, so a flung or diverged object cannot hold the solver at its
-                # iteration limit for the whole batch. (Only live rows are ever read.)
-                filler = np.where(live, np.arange(running.size), np.flatnonzero(live)[0])
-                current = current.take(filler)
-                running = running[filler]
-    else:
-        sched = Schedule((Phase("push", protocol.push_steps, object_force=forces, record_every=protocol.check_every),))
-        rr = backend.run(scene, sched, pushed, push_params)
-        steps += 6 * w * protocol.push_steps
-        d, a = _object_motion(scene, rr.records["qpos"])
-        max_disp, max_rot = d.max(axis=1), a.max(axis=1)
-        max_disp[rr.diverged | np.repeat(bad_approach, 6)] = np.inf
+    rule = PushChecks.of(scene, protocol)
+    carry = rule.start(pushed)  # every push world's; the batch runs rows ``running`` of it
+    bad = np.repeat(bad_approach, 6)
+    carry["max_disp"][bad], carry["live"][bad] = np.inf, False
+    # Engines that resize cheaply run a few checks a call and drop stopped worlds between calls;
+    # the others run the whole push in one call, stopped worlds idle (their force off).
+    resize = protocol.early_stop and backend.cheap_resize
+    per_call = max(1, int(backend.checks_per_call)) if resize else rule.n_checks
+    stop_with_sibling = np.zeros(w, dtype=bool) if label_only is None else np.asarray(label_only, bool)
+    world = np.arange(6 * w) // 6
+    running = np.flatnonzero(~bad)
+    current = pushed.take(running)
+    c = 0
+    while c < rule.n_checks and carry["live"][running].any():
+        calls = min(per_call, rule.n_checks - c)
+        loop = Loop("push", calls, protocol.check_every, rule,
+                    inputs={"force": forces[running], "first": np.full(running.size, c)},
+                    carry={k: v[running] for k, v in carry.items()})
+        rr = backend.run(scene, Schedule((loop,)), current, push_params.take(running))
+        steps += running.size * calls * protocol.check_every
+        out = rule.check(np, c + calls - 1, rr.final.qpos, rr.final.qvel, rr.carry)
+        lost = rr.diverged & rr.carry["live"]  # physics failed while the world was still measured
+        out["max_disp"][lost], out["live"][lost] = np.inf, False
+        for k, v in out.items():
+            carry[k][running] = v
+        c += calls
+        if stop_with_sibling.any():
+            # A randomised replica is decided by its first failed push: its siblings stop too.
+            failed = ~((carry["max_disp"] < protocol.max_translation) & (carry["max_rot"] < protocol.max_rotation_deg))
+            decided = np.zeros(w, dtype=bool)
+            decided[world[failed]] = True
+            carry["live"] &= ~(decided & stop_with_sibling)[world]
+        live = carry["live"][running]
+        current = rr.final
+        if not resize:
+            continue
+        if live.sum() < backend.compact_below * running.size:
+            keep = np.flatnonzero(live)
+            current, running = current.take(keep), running[keep]
+        elif live.any() and not live.all():
+            # Stopped worlds stay only to keep the batch size: they take over a live world's
+            # state and push, so a flung or diverged object cannot hold the solver at its
+            # iteration limit for the whole batch. (Only live rows are ever read.)
+            filler = np.where(live, np.arange(running.size), np.flatnonzero(live)[0])
+            current, running = current.take(filler), running[filler]
+    max_disp, max_rot = carry["max_disp"], carry["max_rot"]
     return max_disp.reshape(w, 6), max_rot.reshape(w, 6), steps
 
 
