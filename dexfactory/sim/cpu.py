@@ -66,7 +66,7 @@ class CpuBackend:
         needs_kinematics = any(f not in ("qpos", "qvel", "act", "ctrl") for f in set(record) | loop_reads)
         stage = int(mujoco.mjtStage.mjSTAGE_POS) if needs_kinematics else int(mujoco.mjtStage.mjSTAGE_NONE)
         outputs = {f: batch.bind(f) for f in set(record) | loop_reads if f not in bound}
-        if loop_reads:
+        if loop_reads - {"qpos", "qvel", "act", "ctrl"}:
             batch.forward(stage=stage)  # a loop's first block reads the starting state's kinematics
 
         records: dict[str, list[np.ndarray]] = {f: [] for f in record}

@@ -6,9 +6,11 @@ a constant 1 N force pushes the object's centre of mass along +x, -x, +y, -y, +z
 each, checked every 0.2 s. Success: translation < 5 cm and rotation < 15° at every check in all
 six directions. The approach runs once per world and the six pushes fork from its end state,
 which is the same experiment as re-running the approach six times (the approach is
-deterministic) at a quarter of the cost; a push world that has failed stops early (the
-pushes run one check interval at a time over the worlds still passing) on engines where a new
-batch size is cheap: cpu and MJX-Warp, not MJX-JAX, which compiles for minutes per size.
+deterministic) at a quarter of the cost. A push world that has failed, or settled for good,
+stops (:class:`PushChecks`, the checks as a loop rule run inside the engine call): engines
+where a new batch size is cheap (cpu, MJX-Warp) run ``checks_per_call`` checks a call and drop
+stopped worlds between calls; MJX-JAX, which compiles for minutes per size, runs the whole
+push in one call with stopped worlds idle.
 Displacements are measured from the object's initial pose, so a squeeze that shoves the object
 away also fails.
 
