@@ -93,6 +93,21 @@ def test_randomised_worlds_agree(allegro, tennis_ball, two_grasps, mjx_backend):
     assert np.array_equal(cpu.success, mjx.success)
 
 
+def test_several_checks_per_call_give_the_same_labels(allegro, tennis_ball, two_grasps):
+    """The pushes' checks inside one device program (MJX-Warp, 5 a call, stopped worlds idle
+    until the batch compacts) label as the cpu engine's one check a call."""
+    if importlib.util.find_spec("warp") is None:
+        pytest.skip("warp-lang is not installed")
+    kw = dict(replicas=2, randomization="default", seed=3)
+    cpu = disturbance_test(allegro, tennis_ball, two_grasps, engine="cpu", **kw)
+    five = make_backend("mjx", impl="warp", checks_per_call=5)
+    mjx = disturbance_test(allegro, tennis_ball, two_grasps, engine=five, **kw)
+    assert np.array_equal(cpu.replica_success, mjx.replica_success)
+    assert np.array_equal(cpu.success, mjx.success)
+    assert np.abs(cpu.disp[0] - mjx.disp[0]).max() < 0.01
+    assert mjx.steps < 6 * 3 * len(two_grasps) * 500 + 3 * len(two_grasps) * 200  # early stop ran
+
+
 def test_scales_of_a_mesh_object_share_one_compile(allegro):
     """MJX-Warp: a mesh object's scales differ only in arrays passed as leaves, so the second
     scale reuses the first one's compiled phase, and the rollouts are those of MJX's own
