@@ -209,6 +209,9 @@ def main(argv=None) -> int:
     ap.add_argument("--batch-candidates", type=int, default=None,
                     help="SynthConfig.batch_candidates (0 = each chunk alone; mjx default 16384)")
     ap.add_argument("--no-tactile", action="store_true")
+    ap.add_argument("--sizing", choices=("gpu", "cpu"), default=None,
+                    help="MJX batch floor and push checks per call of that device (default: this one's); "
+                         "'gpu' on a CPU counts a GPU run's calls and compiles")
     ap.add_argument("--job-dir", type=Path, default=None, help="where the shards go (default: a temp dir)")
     ap.add_argument("--out", type=Path, default=None, help="result JSON (default benchmarks/results/synth-<device>.json)")
     ap.add_argument("--progress", action="store_true", help="print a line per round and chunk (stdout)")
@@ -236,6 +239,12 @@ def main(argv=None) -> int:
         complete = manifest["complete"]
     else:
         job_dir = args.job_dir or Path(tempfile.mkdtemp(prefix="synth-bench-"))
+        if args.sizing and args.engine == "mjx":
+            import functools
+
+            import dexfactory.synth.context as context
+
+            context.make_backend = functools.partial(context.make_backend, sizing=args.sizing)
         meter = CompileMeter()
         calls = CallMeter()
         t0 = time.perf_counter()

@@ -139,7 +139,8 @@ def data_axes(d):
 
 class MjxBackend:
     """Executes schedules with MJX. ``impl`` None picks warp when warp-lang is installed and a
-    GPU is present, else jax."""
+    GPU is present, else jax. ``sizing`` ("gpu" | "cpu", default the device's) picks the batch
+    floor and checks per call a GPU or a CPU gets, e.g. to count a GPU run's calls on a CPU."""
 
     name = "mjx"
     # Mesh ids are static in MJX's Model, and MJX-Warp's kernels reject them vmapped: each mesh
@@ -147,7 +148,7 @@ class MjxBackend:
     fixed_model_fields = frozenset({"geom_dataid"})
 
     def __init__(self, impl: str | None = None, naconmax_per_world: int | None = None, njmax: int | None = None,
-                 min_bucket: int | None = None, checks_per_call: int | None = None):
+                 min_bucket: int | None = None, checks_per_call: int | None = None, sizing: str | None = None):
         if impl is None:
             impl = "warp" if warp_available() and jax.default_backend() == "gpu" else "jax"
         if impl not in ("jax", "warp"):
@@ -165,13 +166,15 @@ class MjxBackend:
         self.compact_below = 0.5
         # Push checks per call (each call one device program): on a GPU a host round trip and
         # a batch re-upload per check cost more than keeping stopped worlds a few checks longer.
-        on_gpu = jax.default_backend() == "gpu"
+        if sizing not in (None, "gpu", "cpu"):
+            raise DexfactoryError(f"mjx sizing must be 'gpu' or 'cpu' (default: the device's), got {sizing!r}")
+        on_gpu = (sizing or ("gpu" if jax.default_backend() == "gpu" else "cpu")) == "gpu"
         self.checks_per_call = checks_per_call if checks_per_call is not None else (5 if on_gpu else 1)
         self.naconmax_per_world = naconmax_per_world
         self.njmax = njmax
         # Smallest padded batch: on a GPU a few dozen worlds cost what one does; on a CPU
         # padding is paid in full.
-        self.min_bucket = min_bucket if min_bucket is not None else (64 if jax.default_backend() == "gpu" else 1)
+        self.min_bucket = min_bucket if min_bucket is not None else (64 if on_gpu else 1)
         self._models: dict[int, tuple] = {}
         self._blank_data: OrderedDict = OrderedDict()  # (model id, W, roomy) -> batched Data, a few recent
         self._graph_key = None  # the (model id, W, roomy) whose CUDA graphs Warp holds
