@@ -63,11 +63,18 @@ def test_an_mjcf_that_compiles_to_an_empty_model_says_so(tmp_path):
 def test_palm_frame_off_the_palm_and_fingers_the_generator_needs(tmp_path):
     root = copy_hand(tmp_path)
     edit(root / "hand.yaml", "palm_frame: {pos: [0.047, -0.01, 0.011]", "palm_frame: {pos: [0.047, -0.01, 0.04]")
-    edit(root / "hand.yaml", "  ring:\n", "  fourth:\n")
+    edit(root / "hand.yaml", "  ring:\n", "  fourth:\n")   # plays the ring finger's part, by its place in hand.yaml
     edit(root / "hand.yaml", "{finger: ring,", "{finger: fourth,")
+    edit(root / "hand.yaml", "  thumb:\n", "  opposing:\n")
+    edit(root / "hand.yaml", "{finger: thumb,", "{finger: opposing,")
     report = check_hand(root)
     assert "+29.0 mm from the surface of the palm colliders" in _one(report.problems, "palm_frame.pos")
-    assert "missing: ring" in _one(report.problems, "template generator")
+    assert "needs a finger named thumb" in _one(report.problems, "template generator")
+    edit(root / "hand.yaml", "  opposing:\n", "  thumb:\n")
+    edit(root / "hand.yaml", "{finger: opposing,", "{finger: thumb,")
+    report = check_hand(root)
+    assert not [p for p in report.problems if "template generator" in p]
+    assert "fourth as the ring (fingers in hand.yaml order)" in _one(report.notes, "poses fourth")
 
 
 def test_couplings_and_tendons_are_modelled_or_warned_never_dropped(tmp_path):

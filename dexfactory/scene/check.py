@@ -6,7 +6,7 @@ schema, the MJCF compiling to a non-empty model, every body / site / joint name 
 lists the bodies the MJCF has), primitive colliders (sphere / capsule / box) in the collider
 group on every contact body, tip sites on the fingertip pad (on the distal collider's surface,
 off its axis), a palm frame on the palm's surface facing out of it, the fingers the template
-generator needs, one position actuator per joint in joint order, per-joint servo gains that one
+generator needs (a thumb and one other), one position actuator per joint in joint order, per-joint servo gains that one
 ``actuator.kp`` would overwrite, and the MJCF's tendons and equalities (modelled as a declared
 coupling, or warned about: never silently dropped).
 """
@@ -25,9 +25,9 @@ from dexfactory.scene.hands import HAND_YAML, HandConfig, joint_equalities, list
 from dexfactory.scene.hands import LIMIT_TOLERANCE, _hand_joint_ids, _names
 from dexfactory.yamlconfig import load_model
 
-# The fingers the template generator's specs name (dexfactory.synth.make_templates.SPECS);
-# further fingers follow the ring finger there.
-GENERATOR_FINGERS = ("index", "middle", "ring", "thumb")
+# The template generator (dexfactory.synth.make_templates) needs a finger named thumb and at least
+# one other; the others, in hand.yaml order, play its index, middle and ring (finger_roles).
+GENERATOR_ROLES = ("index", "middle", "ring")
 PRIMITIVE_COLLIDERS = {int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere", int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
                        int(mujoco.mjtGeom.mjGEOM_BOX): "box"}
 PAD_TOLERANCE = 1.5e-3     # m: a tip site this close to its distal collider's surface is on the pad
@@ -303,16 +303,24 @@ def _check_palm_frame(config: HandConfig, model, where: str, report: HandCheck) 
 
 
 def _check_generator_fingers(config: HandConfig, where: str, report: HandCheck) -> None:
-    missing = [f for f in GENERATOR_FINGERS if f not in config.fingers]
-    if missing:
+    others = [f for f in config.fingers if f != "thumb"]
+    if "thumb" not in config.fingers or not others:
         report.problems.append(
-            f"{where}: field 'fingers': the template generator (dexfactory templates make) needs fingers named "
-            f"{', '.join(GENERATOR_FINGERS)}; missing: {', '.join(missing)} (it has: {', '.join(config.fingers) or 'none'}). "
-            f"Further fingers (a little finger) follow the ring finger."
+            f"{where}: field 'fingers': the template generator (dexfactory templates make) needs a finger named thumb "
+            f"(the one opposing the others) and at least one other (it has: {', '.join(config.fingers) or 'none'}); "
+            "rename the opposing finger 'thumb'"
         )
-    extra = [f for f in config.fingers if f not in GENERATOR_FINGERS]
-    if extra and not missing:
+        return
+    roles = ", ".join(f"{f} as the {r}" for r, f in zip(GENERATOR_ROLES, others) if f != r)
+    if roles:
+        report.notes.append(f"the template generator poses {roles} (fingers in hand.yaml order)")
+    extra = others[len(GENERATOR_ROLES):]
+    if extra:
         report.notes.append(f"fingers {', '.join(extra)}: the template generator poses them as it poses the ring finger")
+    missing = GENERATOR_ROLES[len(others):]
+    if missing:
+        report.notes.append(f"{len(others)} finger(s) besides the thumb: the template generator builds no pinch that "
+                            f"needs a {' or '.join(missing)} finger, and closes the power grasps without one")
 
 
 def _check_actuators(config: HandConfig, model, where: str, report: HandCheck) -> None:

@@ -1,8 +1,15 @@
-"""Generate the generation-0 grasp templates of scenes/templates/<hand>/ from the hand models.
+"""Generate a hand's generation-0 grasp templates from its model, for any number of fingers.
 
-``dexfactory templates make HAND [--out DIR] [--types IDS]`` (writes the shipped directory
-by default); ``dexfactory templates check HAND`` regenerates into a temporary directory and
-lists what differs from the shipped files (:func:`compare_templates`).
+``dexfactory templates make HAND [--templates DIR] [--types IDS]`` writes them to the hand's
+template directory (:func:`~dexfactory.synth.templates.hand_template_dir`: the shipped
+``scenes/templates/<hand>/`` for a shipped hand, ``templates/`` beside the ``hand.yaml`` of any
+other); ``dexfactory templates check HAND`` regenerates into a temporary directory and lists
+what differs from the files there (:func:`compare_templates`).
+
+Which types and how: the shared :data:`SPECS` (index / middle / ring / thumb, fitted to the
+hand's fingers by :func:`finger_roles`), the shipped hands' :data:`HAND_SPECS`, then the hand's
+own ``template_specs.yaml`` beside its ``hand.yaml`` (:class:`SpecOverrides`). Every template
+passes the quality gate (:func:`~dexfactory.synth.templates.template_gate`) or is not written.
 
 How a template is made (the role of Dexonomy's human annotation, done here from the MJCF):
 
@@ -28,18 +35,21 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Literal
 
 import mujoco
 import numpy as np
+import pydantic
 from scipy.optimize import least_squares
 
 from dexfactory import taxonomy
 from dexfactory.scene.frames import frame_from_axes, unit_orthogonal
 from dexfactory.scene.geometry import local_signed_distance
 from dexfactory.scene.hands import load_hand
-from dexfactory.errors import ConfigError
-from dexfactory.synth.templates import (Contact, HandGeometry, ReferenceObject, Template,
-                                         read_template, save_template, template_dir)
+from dexfactory.errors import ConfigError, UnknownNameError
+from dexfactory.synth.templates import (Contact, HandGeometry, ReferenceObject, Template, check_template, file_name,
+                                         hand_template_dir, read_template, save_template, template_gate)
+from dexfactory.yamlconfig import load_model
 
 GAP = 2e-4            # m: fingers stop this far from the primitive
 TOUCH = 1.5e-3        # m: a body within this distance is a template contact
@@ -191,22 +201,118 @@ HAND_SPECS = {
 }
 
 
-def specs_for(hand_name: str, fingers: Sequence[str] = ()) -> list[Spec]:
-    """SPECS with the hand's HAND_SPECS changes applied.
+ROLES = ("index", "middle", "ring")     # the non-thumb fingers SPECS name, in hand.yaml order
+MODES = ("wrap", "tip", "open", "curl")
+SPEC_OVERRIDES = "template_specs.yaml"  # per-hand changes to the specs, beside a hand's hand.yaml
 
-    A finger the specs do not name (a little finger, a fifth finger) does what the spec's last
-    named non-thumb finger does (SPECS name index, middle and ring: the extra finger follows the
-    ring), unless the hand's changes name it.
+
+def finger_roles(fingers: Sequence[str]) -> dict[str, str]:
+    """Which of a hand's fingers plays each finger SPECS name.
+
+    The thumb is the finger named ``thumb``; the other fingers, in ``hand.yaml`` order, play
+    index, middle and ring (a two-finger gripper's one finger is the index; a fourth finger plays
+    no role and follows the ring: :func:`specs_for`).
+
+    Args:
+      fingers: the hand's fingers (``hand.fingers``).
+
+    Returns:
+      ``{role: finger}`` for the roles the hand fills, ``thumb`` included when it has one.
+    """
+    others = [f for f in fingers if f != "thumb"]
+    roles = dict(zip(ROLES, others))
+    if "thumb" in fingers:
+        roles["thumb"] = "thumb"
+    return roles
+
+
+class SpecChange(pydantic.BaseModel):
+    """One entry of ``template_specs.yaml``: the :class:`Spec` fields to change (a field given
+    replaces the spec's value). A Feix id without a spec needs ``kind``, ``size`` and ``fingers``."""
+
+    model_config = pydantic.ConfigDict(extra="forbid")
+    kind: Literal["sphere", "capsule", "box"] | None = None
+    size: list[pydantic.PositiveFloat] | None = pydantic.Field(None, min_length=1, max_length=3)
+    fingers: dict[str, Literal["wrap", "tip", "open", "curl"]] | None = None
+    place: str | None = None
+    pos: tuple[float, float, float] | None = None
+    axis: tuple[float, float, float] | None = None
+    preset: dict[str, float] | None = None
+    abduction: dict[str, float] | None = None
+    thumb: str | None = None
+    thumb_y: float | None = None
+    side_pad: bool | None = None
+    thumb_touch: bool | None = None
+    pad_axis: tuple[float, float, float] | None = None
+    pad_slide: float | None = None
+
+
+class SpecOverrides(pydantic.BaseModel):
+    """Schema of ``template_specs.yaml``::
+
+        specs:              # Feix id -> Spec fields to change (the hand's own finger names)
+          11: {pos: [0.03, 0.0, 0.036]}
+          13: {preset: {middle: 0.3}}
+        skip: [16]          # Feix ids not to generate
+    """
+
+    model_config = pydantic.ConfigDict(extra="forbid")
+    specs: dict[int, SpecChange] = pydantic.Field(default_factory=dict)
+    skip: list[int] = pydantic.Field(default_factory=list)
+
+
+def specs_for(hand_name: str, fingers: Sequence[str] = (), overrides: str | Path | None = None) -> list[Spec]:
+    """SPECS with the hand's HAND_SPECS changes applied, fitted to its fingers, then the changes of
+    its ``template_specs.yaml``.
+
+    Fitting (:func:`finger_roles`): the specs' index / middle / ring become the hand's fingers
+    that play them. A pad-anchored (precision / intermediate) spec whose anchor or fingertip
+    fingers the hand lacks is not built (a tripod without a middle finger is a pinch, another
+    type); a power spec drops the fingers the hand lacks and is not built when no finger is left
+    to close. A finger the specs do not name (a little finger, a fifth finger) does what the
+    spec's last named non-thumb finger does.
 
     Args:
       hand_name: the hand's name.
-      fingers: the hand's fingers (``hand.fingers``); empty: only the fingers the specs name.
+      fingers: the hand's fingers (``hand.fingers``); empty: the specs as written.
+      overrides: the hand's ``template_specs.yaml`` (:class:`SpecOverrides`), or None.
 
     Returns:
-      One :class:`Spec` per grasp type the hand gets.
+      One :class:`Spec` per grasp type the hand gets, in SPECS order (new types last).
+
+    Raises:
+      ConfigError: the overrides file is invalid (file and field named) or the hand has no thumb.
     """
     changes = HAND_SPECS.get(hand_name, {})
-    return [_extend_to(replace(s, **changes.get(s.feix_id, {})), fingers) for s in SPECS]
+    specs = [replace(s, **changes.get(s.feix_id, {})) for s in SPECS]
+    if fingers:
+        if "thumb" not in fingers or len(fingers) < 2:
+            raise ConfigError(f"hand {hand_name!r}: the template generator needs a finger named 'thumb' and at least "
+                              f"one other (fingers: {', '.join(fingers) or 'none'}); rename the opposing finger "
+                              "'thumb' in hand.yaml")
+        specs = [fitted for s in specs if (fitted := _fit(s, fingers)) is not None]
+    if overrides is not None:
+        specs = _apply_overrides(specs, Path(overrides), fingers)
+    return specs
+
+
+def _fit(spec: Spec, fingers: Sequence[str]) -> Spec | None:
+    """``spec`` in the hand's finger names (:func:`finger_roles`), the extra fingers following the
+    last named one; None if it has no anchor or closing finger left on this hand."""
+    roles = finger_roles(fingers)
+    rename = lambda d: {roles[k]: v for k, v in d.items() if k in roles}  # noqa: E731
+    place = spec.place
+    if place != "palm":
+        mode, names = place.split(":")
+        pinching = set(names.split(",")) | {f for f, m in spec.fingers.items() if m == "tip"}
+        if pinching - set(roles):  # a tripod without a middle finger is a pinch, another type
+            return None
+        place = f"{mode}:{','.join(roles[a] for a in names.split(','))}"
+    spec = replace(spec, fingers=rename(spec.fingers), preset=rename(spec.preset), abduction=rename(spec.abduction),
+                   place=place)
+    if place == "palm" and not any(m in ("wrap", "tip") for f, m in spec.fingers.items() if f != "thumb"):
+        return None
+    return _extend_to(spec, fingers)
 
 
 def _extend_to(spec: Spec, fingers: Sequence[str]) -> Spec:
@@ -224,6 +330,52 @@ def _extend_to(spec: Spec, fingers: Sequence[str]) -> Spec:
         if last in spec.abduction:
             abduction.setdefault(f, spec.abduction[last])
     return replace(spec, fingers=modes, preset=preset, abduction=abduction)
+
+
+def _apply_overrides(specs: list[Spec], path: Path, fingers: Sequence[str]) -> list[Spec]:
+    """``specs`` with the changes of a ``template_specs.yaml`` (:class:`SpecOverrides`)."""
+    over = load_model(path, SpecOverrides)
+    known = set(fingers)
+    by_id = {s.feix_id: s for s in specs}
+    for feix_id, change in over.specs.items():
+        where = lambda name="": f"{path}: field 'specs.{feix_id}{'.' + name if name else ''}'"  # noqa: E731
+        try:
+            taxonomy.grasp_type(feix_id)
+        except UnknownNameError as exc:
+            raise ConfigError(f"{where()}: {exc}") from None
+        fields = change.model_dump(exclude_unset=True)
+        for name in ("fingers", "preset", "abduction"):
+            unknown = sorted(set(fields.get(name) or {}) - known) if known else []
+            if unknown:
+                raise ConfigError(f"{where(name)}: {unknown} are not fingers of the hand ({', '.join(fingers)}); "
+                                  "name the hand's own fingers")
+        place = fields.get("place")
+        if place is not None:
+            mode, _, names = place.partition(":")
+            bad = [a for a in names.split(",") if a not in known] if known else []
+            if place != "palm" and (mode not in ("pad", "side") or not names or bad):
+                raise ConfigError(f"{where('place')}: {place!r}: use 'palm', 'pad:<finger>[,<finger>...]' or "
+                                  f"'side:<finger>' with the hand's fingers ({', '.join(fingers)})")
+        for name in ("size", "pos", "axis", "pad_axis"):
+            if fields.get(name) is not None:
+                fields[name] = tuple(fields[name])
+        if feix_id in by_id:
+            spec = replace(by_id[feix_id], **fields)
+        else:
+            missing = [f for f in ("kind", "size", "fingers") if f not in fields]
+            if missing:
+                raise ConfigError(f"{where()}: Feix id {feix_id} has no spec to change; a new one needs "
+                                  f"{', '.join(missing)} (see dexfactory/synth/make_templates.py Spec)")
+            spec = Spec(feix_id=feix_id, **fields)
+        want = {"sphere": 1, "capsule": 2, "box": 3}[spec.kind]
+        if len(spec.size) != want:
+            raise ConfigError(f"{where('size')}: a {spec.kind} takes {want} sizes (MuJoCo's convention), got {list(spec.size)}")
+        by_id[feix_id] = _extend_to(spec, fingers) if fingers else spec
+    unknown_skip = sorted(set(over.skip) - set(by_id))
+    if unknown_skip:
+        raise ConfigError(f"{path}: field 'skip': no spec for Feix ids {unknown_skip}; specs exist for {sorted(by_id)}")
+    return [s for i, s in by_id.items() if i not in set(over.skip)]
+
 
 def _mat(quat):
     m = np.zeros(9)
@@ -766,34 +918,65 @@ def _contacts(hand, b, q, with_normals=False):
     return out
 
 
-def make_templates(hand_name: str, out: str | Path | None = None, types: Sequence[int] | None = None,
-                   on_template: Callable[[Template, Path, float | None], None] = lambda t, p, e: None) -> list[Path]:
-    """Build and write the generation-0 templates of a hand.
+def hand_specs(hand) -> list[Spec]:
+    """The specs of a loaded hand: :func:`specs_for` with its fingers and, when there is one, the
+    ``template_specs.yaml`` beside its ``hand.yaml``.
 
     Args:
-      hand_name: a hand with a spec here (``allegro``, ``leap``) or a hand directory of one.
-      out: directory to write to (default: the shipped ``scenes/templates/<hand>/``).
+      hand: the hand (``scene.load_hand``).
+
+    Returns:
+      One :class:`Spec` per grasp type the hand gets.
+    """
+    overrides = Path(hand.root) / SPEC_OVERRIDES
+    return specs_for(hand.name, hand.fingers, overrides if overrides.is_file() else None)
+
+
+def make_templates(hand_name: str, out: str | Path | None = None, types: Sequence[int] | None = None,
+                   on_template: Callable[[Template, Path, float | None], None] = lambda t, p, e: None,
+                   on_reject: Callable[[Template, list[str]], None] = lambda t, problems: None) -> list[Path]:
+    """Build and write the generation-0 templates of a hand; the quality gate
+    (:func:`~dexfactory.synth.templates.template_gate`) rejects a template before it is written.
+
+    Args:
+      hand_name: a shipped hand's name, a hand directory or its ``hand.yaml``.
+      out: directory to write to (default: :func:`~dexfactory.synth.templates.hand_template_dir`,
+        the shipped ``scenes/templates/<hand>/`` or ``templates/`` beside the hand's ``hand.yaml``).
       types: Feix ids to build (default: every spec).
       on_template: called with (template, path, thumb target miss in m or None) after each write.
+      on_reject: called with (template, what is wrong) for each template not written: the loader's
+        checks (:func:`~dexfactory.synth.templates.check_template`) or the quality gate failed.
 
     Returns:
       The written paths, in spec order.
 
     Raises:
-      ConfigError: ``types`` names a type without a spec.
+      ConfigError: ``types`` names a type without a spec; the hand's ``template_specs.yaml`` is invalid.
     """
     hand = load_hand(hand_name)
-    specs = specs_for(hand.name, hand.fingers)
+    specs = hand_specs(hand)
     if types is not None:
         unknown = sorted(set(types) - {s.feix_id for s in specs})
         if unknown:
-            raise ConfigError(f"--types: no template spec for Feix ids {unknown}; specs exist for "
-                              f"{sorted(s.feix_id for s in specs)} (dexfactory/synth/make_templates.py SPECS)")
+            raise ConfigError(f"--types: no template spec for Feix ids {unknown} on hand {hand.name!r}; specs exist "
+                              f"for {sorted(s.feix_id for s in specs)} (dexfactory/synth/make_templates.py SPECS, "
+                              f"and {SPEC_OVERRIDES} beside the hand.yaml)")
         specs = [s for s in specs if s.feix_id in set(types)]
+    out = hand_template_dir(hand, out)
+    geo = HandGeometry(hand)
     paths = []
     for spec in specs:
         tpl, thumb_err = build(hand, spec)
-        path = save_template(tpl, hand, directory=out)
+        try:  # the loader's checks (contacts on the colliders, limits, the reference object) ...
+            check_template(tpl, hand, str(out / file_name(tpl)), geo, gate="off")
+        except ConfigError as exc:
+            on_reject(tpl, [str(exc)])
+            continue
+        problems = template_gate(tpl, hand, geo)  # ... then the quality gate
+        if problems:
+            on_reject(tpl, problems)
+            continue
+        path = save_template(tpl, directory=out)
         on_template(tpl, path, thumb_err)
         paths.append(path)
     return paths
@@ -854,12 +1037,16 @@ def check_templates(hand_name: str, out: str | Path, types: Sequence[int] | None
 
     Returns:
       ``{file name: differences}`` for every regenerated template (an empty list = reproduced;
-      a shipped file that is missing shows as one difference).
+      a shipped file that is missing, or a template the quality gate rejects, shows as a difference).
     """
     hand = load_hand(hand_name)
-    shipped_dir = template_dir(hand.name)
+    shipped_dir = hand_template_dir(hand)
     report = {}
-    for path in make_templates(hand_name, out, types):
+
+    def rejected(tpl, problems):
+        report[f"{tpl.slug}.yaml"] = [f"rejected by the quality gate: {p}" for p in problems]
+
+    for path in make_templates(hand_name, out, types, on_reject=rejected):
         shipped = shipped_dir / path.name
         report[path.name] = (compare_templates(read_template(path), read_template(shipped), tol) if shipped.exists()
                              else [f"no shipped {shipped}"])

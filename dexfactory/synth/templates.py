@@ -33,6 +33,7 @@ import hashlib
 import json
 import os
 import tempfile
+import warnings
 from pathlib import Path
 from typing import Sequence
 
@@ -48,8 +49,17 @@ from dexfactory.scene.geometry import local_signed_distance
 from dexfactory.yamlconfig import format_validation_error, read_yaml
 
 CONTACT_TOLERANCE = 3e-3   # m: a contact point must lie this close to its body's collider surface
+TEMPLATE_SUBDIR = "templates"  # a hand's own templates: this directory beside its hand.yaml
 LIMIT_TOLERANCE = 1e-6     # rad: joint values this far outside a limit still count as inside
 COLLIDER_GROUP = 3
+
+
+GATE_FIX = ("put the contacts on the distal pads (a hand-written template), or change the type's spec "
+            "(template_specs.yaml beside the hand.yaml) and regenerate (dexfactory templates make)")
+
+
+class GateWarning(UserWarning):
+    """A shipped template the quality gate (:func:`template_gate`) would reject."""
 
 
 _PRIMITIVE_NAMES = {int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere", int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
@@ -160,6 +170,28 @@ def template_dir(hand_name: str) -> Path:
     return resources.tree("scenes") / "templates" / hand_name
 
 
+def is_shipped_hand(hand) -> bool:
+    """Whether ``hand`` is one of the hands in the package's ``scenes/hands/`` (not a copy elsewhere)."""
+    shipped = resources.tree("scenes") / "hands" / hand.name
+    return Path(hand.root).resolve() == shipped.resolve()
+
+
+def hand_template_dir(hand, directory: str | Path | None = None) -> Path:
+    """Where a hand's templates are: ``directory`` if given, else ``scenes/templates/<hand>/`` for a
+    shipped hand and ``templates/`` beside the ``hand.yaml`` of any other hand.
+
+    Args:
+      hand: the hand (``scene.load_hand``).
+      directory: an explicit template directory (``--templates DIR``), or None.
+
+    Returns:
+      The directory (it may not exist yet: ``dexfactory templates make`` writes it).
+    """
+    if directory is not None:
+        return Path(directory).expanduser().resolve()
+    return (template_dir(hand.name) if is_shipped_hand(hand) else Path(hand.root) / TEMPLATE_SUBDIR).resolve()
+
+
 def file_name(template: Template) -> str:
     """``<feix_id>_<name>.yaml`` for generation 0, ``..._g<gen>_<hash8>.yaml`` for grown ones."""
     if template.generation == 0:
@@ -242,7 +274,100 @@ class HandGeometry:
 # ------------------------------------------------------------------------------------------
 
 
-def check_template(template: Template, hand, source: str, geometry: HandGeometry | None = None) -> None:
+def pad_normal(geometry: HandGeometry, finger: str) -> np.ndarray:
+    """Outward normal of a finger's fingertip pad at the geometry's current q (root frame): from
+    the distal collider's axis (a capsule) or centre to the finger's tip site, as the template
+    generator reads it (the tip site sits on the pad, off the axis: ``dexfactory hands check``).
+
+    Args:
+      geometry: the hand's :class:`HandGeometry`, posed with ``set_q``.
+      finger: a finger of the hand.
+
+    Returns:
+      (3,) unit vector.
+    """
+    m, d = geometry.model, geometry.data
+    cfg = geometry.hand.config.fingers[finger]
+    site = d.site_xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, cfg.tip_site)]
+    geoms = geometry.body_geoms(cfg.contact_bodies[-1])
+    caps = [g for g in geoms if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CAPSULE]
+    g = (caps or geoms)[0]
+    c = d.geom_xpos[g]
+    if caps:
+        axis = d.geom_xmat[g].reshape(3, 3)[:, 2]
+        c = c + axis * np.dot(site - c, axis)
+    n = site - c
+    return n / max(float(np.linalg.norm(n)), 1e-12)
+
+
+def template_gate(template: Template, hand, geometry: HandGeometry | None = None) -> list[str]:
+    """What makes a template unfit for its grasp type: the quality gate of ``dexfactory templates
+    make`` and of every template a job loads.
+
+    - Every group in ``required_groups`` must be touched by a contact (a power template whose
+      named fingers do not touch the object is not that grasp).
+    - A precision template must hold the object between fingertip pads: the thumb (when the hand
+      has one) and at least one other finger each touch with a contact on their distal body's pad
+      side (the contact normal, hand into object, within 90 degrees of the pad normal). Other
+      fingers may touch elsewhere in support.
+
+    Args:
+      template: the template (checked against the hand by :func:`check_template` first).
+      hand: the hand.
+      geometry: the hand's :class:`HandGeometry`, reused across calls (None: built here).
+
+    Returns:
+      One line per problem, naming the type and the finger (empty: the template passes).
+    """
+    gt = taxonomy.grasp_type(template.feix_id)
+    label = f"type {gt.id} {gt.name}"
+    groups = hand.contact_groups()
+    group_of = {b: g for g, bodies in groups.items() for b in bodies}
+    touching: dict[str, list] = {}
+    for c in template.contacts:
+        touching.setdefault(group_of.get(c.body, ""), []).append(c)
+    problems = []
+    untouched = [g for g in template.required_groups if g not in touching]
+    if untouched:
+        problems.append(f"{label}: required_groups names {', '.join(untouched)}, but no contact lies on "
+                        f"{'that group' if len(untouched) == 1 else 'those groups'}' bodies; a grasp of this type "
+                        "needs them touching: add their contacts or drop them from required_groups")
+    if gt.category != "precision":
+        return problems
+    geo = geometry or HandGeometry(hand)
+    geo.set_q(np.asarray(template.q, dtype=np.float64))
+    off_pad = {}
+    pads = []
+    for finger, cfg in hand.config.fingers.items():
+        contacts = touching.get(finger, [])
+        if not contacts:
+            continue
+        normal = pad_normal(geo, finger)
+        distal = cfg.contact_bodies[-1]
+        on_pad = [c for c in contacts if c.body == distal and float(np.dot(c.normal, normal)) > 0.0]
+        if on_pad:
+            pads.append(finger)
+        else:
+            where = sorted({c.body for c in contacts})
+            back = distal in where
+            off_pad[finger] = (f"{finger} touches the back of {distal}, not its pad" if back and len(where) == 1 else
+                               f"{finger} touches with {', '.join(where)}, not its fingertip pad ({distal})")
+    thumb = "thumb" in hand.config.fingers
+    others = [f for f in pads if f != "thumb"]
+    if thumb and "thumb" not in pads:
+        problems.append(f"{label}: a precision template holds the object between fingertip pads, but "
+                        + (off_pad.get("thumb") or "the thumb does not touch")
+                        + f"; {GATE_FIX}")
+    if len(others) < (1 if thumb else 2):
+        finger_lines = [line for f, line in off_pad.items() if f != "thumb"] or ["no finger but the thumb touches"]
+        problems.append(f"{label}: a precision template holds the object between fingertip pads, but no finger "
+                        f"{'besides the thumb ' if thumb else ''}touches with one: " + "; ".join(finger_lines)
+                        + f"; {GATE_FIX}")
+    return problems
+
+
+def check_template(template: Template, hand, source: str, geometry: HandGeometry | None = None,
+                   gate: str = "error") -> None:
     """Raise :class:`ConfigError` (naming ``source`` and the field) if ``template`` is unusable.
 
     Args:
@@ -250,11 +375,13 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
       hand: the hand it is for.
       source: what to name in the error (its file).
       geometry: the hand's :class:`HandGeometry`, reused across calls (None: built here).
+      gate: what :func:`template_gate`'s problems do: ``"error"`` raise, ``"warn"`` warn
+        (``GateWarning``), ``"off"`` nothing.
 
     Raises:
       ConfigError: wrong hand, Feix id or name, q of the wrong length or outside the limits, an
         unknown contact group or body, a contact off the collider surface, a reference object
-        the hand reaches into.
+        the hand reaches into, a template the quality gate rejects.
     """
     if template.hand != hand.name:
         raise ConfigError(f"{source}: field 'hand' is {template.hand!r} but the template is loaded for "
@@ -305,7 +432,14 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
             raise ConfigError(f"{source}: field 'reference_object': body {body!r} reaches "
                               f"{depth[worst] * 1e3:.1f} mm inside the reference {template.reference_object.kind} "
                               f"at q (tolerance {CONTACT_TOLERANCE * 1e3:.0f} mm); move the primitive or the "
-                              "hand in dexfactory/synth/make_templates.py and regenerate (dexfactory templates make)")
+                              "hand in the type's spec (template_specs.yaml beside the hand.yaml, or "
+                              "dexfactory/synth/make_templates.py) and regenerate (dexfactory templates make)")
+    if gate != "off":
+        problems = template_gate(template, hand, geo)
+        if problems and gate == "error":
+            raise ConfigError(f"{source}: " + f"\n{source}: ".join(problems))
+        for line in problems:
+            warnings.warn(f"{source}: {line}", GateWarning, stacklevel=2)
 
 
 def read_template(path: str | Path) -> Template:
@@ -328,11 +462,17 @@ def read_template(path: str | Path) -> Template:
 
 
 def template_paths(hand_name: str, directory: str | Path | None = None) -> list[Path]:
-    """Returns: the template YAML files of a hand (``directory``, default the shipped one), sorted."""
+    """Returns: the template YAML files of a hand (``directory``, default the shipped one), sorted.
+
+    Raises:
+      UnknownNameError: the directory does not exist (the message says how to make it).
+    """
     base = Path(directory) if directory is not None else template_dir(hand_name)
     if not base.is_dir():
-        raise UnknownNameError(f"no template directory {base}; hands with templates: "
-                               f"{', '.join(sorted(p.name for p in (resources.tree('scenes') / 'templates').iterdir() if p.is_dir()))}")
+        raise UnknownNameError(f"no template directory {base} for hand {hand_name!r}: make its templates with "
+                               f"`dexfactory templates make HAND` (HAND its directory or hand.yaml; it writes "
+                               f"{TEMPLATE_SUBDIR}/ beside the hand.yaml) or pass --templates DIR; shipped hands "
+                               f"with templates: {', '.join(sorted(p.name for p in (resources.tree('scenes') / 'templates').iterdir() if p.is_dir()))}")
     return sorted(base.glob("*.yaml"))
 
 
@@ -340,10 +480,14 @@ def load_templates(hand, types: str | Sequence[int | str] = "all", *, directory:
                    generations: int | None = None) -> list[Template]:
     """Load and check the templates of ``hand`` (a ``Hand``), filtered by grasp ``types``.
 
+    Every file is checked against the hand and the quality gate (:func:`template_gate`): a
+    template of the hand's own directory that fails it is an error; one shipped with the package
+    is warned about (``GateWarning``), since tests/test_templates.py tracks those.
+
     Args:
       hand: the hand.
       types: ``"all"``, a category (``"power"``...), or ids/names (see ``taxonomy.parse_types``).
-      directory: where the YAML files are (default: ``scenes/templates/<hand>/``).
+      directory: where the YAML files are (default: :func:`hand_template_dir`).
       generations: keep templates with ``generation <= generations`` (None = all).
 
     Returns:
@@ -353,11 +497,13 @@ def load_templates(hand, types: str | Sequence[int | str] = "all", *, directory:
       ConfigError: naming the file and field of the first bad template.
     """
     wanted = {t.id for t in taxonomy.parse_types(types)}
+    base = hand_template_dir(hand, directory)
+    gate = "warn" if is_shipped_hand(hand) and base == template_dir(hand.name).resolve() else "error"
     geo = HandGeometry(hand)
     out = []
-    for path in template_paths(hand.name, directory):
+    for path in template_paths(hand.name, base):
         tpl = read_template(path)
-        check_template(tpl, hand, str(path), geo)
+        check_template(tpl, hand, str(path), geo, gate=gate)
         if tpl.feix_id in wanted and (generations is None or tpl.generation <= generations):
             out.append(tpl)
     return out

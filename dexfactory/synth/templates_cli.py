@@ -25,35 +25,48 @@ def _types(spec: Optional[str]) -> list[int] | None:
 
 @app.command()
 def make(
-    hand: str = typer.Argument(..., help="hand name (allegro | leap | shadow) or a hand directory"),
-    out: Optional[Path] = typer.Option(None, "--out", help="directory to write [the shipped scenes/templates/<hand>/]"),
+    hand: str = typer.Argument(..., help="hand name (allegro | leap | shadow), a hand directory or its hand.yaml"),
+    out: Optional[Path] = typer.Option(None, "--templates", "--out",
+                                       help="directory to write [the hand's: templates/ beside its hand.yaml; "
+                                            "scenes/templates/<hand>/ for a shipped hand]"),
     types: Optional[str] = typer.Option(None, "--types", help="Feix ids, comma-separated [every spec]"),
 ) -> None:
-    """Build the hand's generation-0 templates (reference primitive, fingers closed onto it) and write them."""
+    """Build the hand's generation-0 templates (reference primitive, fingers closed onto it) and write
+    those the quality gate passes; exit 2 naming each rejected type and finger."""
     from rich.console import Console
 
     from dexfactory.synth.make_templates import make_templates
 
-    console = Console(stderr=True, soft_wrap=True)
+    console = Console(stderr=True, soft_wrap=True, highlight=False)
+    rejected = []
 
     def show(tpl, path, thumb_err):
         err = "" if thumb_err is None else f", thumb target miss {thumb_err * 1e3:.1f} mm"
         console.print(f"{hand} {tpl.slug}: {len(tpl.contacts)} contacts, groups {tpl.required_groups}{err} -> {path}")
 
+    def reject(tpl, problems):
+        rejected.append(tpl.slug)
+        for line in problems:
+            console.print(f"[bold red]rejected:[/] {hand} {tpl.slug}: {line}")
+
     try:
-        make_templates(hand, out, _types(types), on_template=show)
+        written = make_templates(hand, out, _types(types), on_template=show, on_reject=reject)
     except DexfactoryError as exc:
         print_user_error(exc)
         raise typer.Exit(2) from None
+    console.print(f"{len(written)} template(s) written" + (f", {len(rejected)} rejected ({', '.join(rejected)})"
+                                                           if rejected else ""))
+    if rejected:
+        raise typer.Exit(2)
 
 
 @app.command()
 def check(
-    hand: str = typer.Argument(..., help="hand name (allegro | leap | shadow) or a hand directory"),
+    hand: str = typer.Argument(..., help="hand name (allegro | leap | shadow), a hand directory or its hand.yaml"),
     types: Optional[str] = typer.Option(None, "--types", help="Feix ids, comma-separated [every spec]"),
     tol: float = typer.Option(1e-5, help="absolute tolerance on q, contact points and normals"),
 ) -> None:
-    """Rebuild the hand's templates in a scratch directory and list what differs from the shipped files (exit 1 if any)."""
+    """Rebuild the hand's templates in a scratch directory and list what differs from its template files (exit 1 if any)."""
     from rich.console import Console
 
     from dexfactory.synth.make_templates import check_templates
