@@ -12,6 +12,7 @@ Menagerie model through the ``mujoco-menagerie`` package, but only from assets a
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -359,6 +360,52 @@ class Hand:
         return a
 
 
+def hand_identity(hand: Hand) -> dict:
+    """What names a hand wherever a job's files are read: its name, the absolute path of its
+    ``hand.yaml`` (or, for a Menagerie model, its MJCF) and a sha256 over that file and the MJCF.
+
+    Args:
+      hand: the hand.
+
+    Returns:
+      ``{"name", "path", "sha256"}`` (JSON-able; a job's manifest keeps it under ``state.hand``).
+    """
+    yaml_path = Path(hand.root) / HAND_YAML
+    files = [yaml_path] if yaml_path.is_file() and hand.apply_actuator_gains else []
+    files.append(Path(hand.mjcf_path))
+    digest = hashlib.sha256()
+    for f in files:
+        digest.update(f.read_bytes())
+    return {"name": hand.name, "path": str(files[0].resolve()), "sha256": digest.hexdigest()}
+
+
+def load_job_hand(identity: dict, where: str) -> Hand:
+    """The hand a job recorded with :func:`hand_identity`, from its recorded path (not the working
+    directory), checked against the recorded hash.
+
+    Args:
+      identity: ``{"name", "path", "sha256"}``.
+      where: the manifest it comes from, for the message.
+
+    Returns:
+      The hand.
+
+    Raises:
+      DataError: the recorded file is gone or its content changed since the job ran.
+    """
+    path = Path(identity["path"])
+    if not path.is_file():
+        raise DataError(f"{where}: the job's hand {identity['name']!r} was {path}, which no longer exists; "
+                        "put the hand back there (or re-run the job with the hand where it is now)")
+    hand = load_hand(path) if path.name == HAND_YAML else load_hand(identity["name"])
+    now = hand_identity(hand)
+    if now["sha256"] != identity["sha256"]:
+        raise DataError(f"{where}: the job's hand {identity['name']!r} ({path}) changed since the job ran "
+                        f"(sha256 {identity['sha256'][:12]}... then, {now['sha256'][:12]}... now: its hand.yaml or "
+                        "MJCF was edited); restore it, or re-run the job with the hand as it is now")
+    return hand
+
+
 def list_hands() -> list[str]:
     """Names of the hands shipped in ``scenes/hands/`` (directories holding a ``hand.yaml``).
 
@@ -643,6 +690,8 @@ __all__ = [
     "HeldJoint",
     "ServoGains",
     "joint_equalities",
+    "hand_identity",
+    "load_job_hand",
     "FingerConfig",
     "Hand",
     "HandConfig",

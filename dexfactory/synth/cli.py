@@ -17,7 +17,9 @@ from dexfactory.errors import DexfactoryError, print_user_error
 
 def synth(
     out: Path = typer.Option(..., "--out", help="output directory (shards, manifest.json, report.md)"),
-    hand: Optional[str] = typer.Option(None, help="hand name or path [allegro]"),
+    hand: Optional[str] = typer.Option(None, help="hand name, directory or hand.yaml path [allegro]"),
+    templates: Optional[str] = typer.Option(None, "--templates", help="the hand's template directory [its own: "
+                                            "templates/ beside its hand.yaml; scenes/templates/<hand>/ if shipped]"),
     objects: Optional[str] = typer.Option(None, help="object set name or path [household]"),
     types: Optional[str] = typer.Option(None, help="'all', power|intermediate|precision, or Feix ids/names, comma-separated [all]"),
     n: Optional[int] = typer.Option(None, "--n", help="stop after this many validated grasps [1000]"),
@@ -41,7 +43,7 @@ def synth(
 
     console = Console(stderr=True, soft_wrap=True)  # paths in messages stay whole off a TTY
     try:
-        _run(out, config, quiet, console, log_json, ray, ray_gpus, hand=hand, objects=objects, types=types, n=n, engine=engine, impl=impl,
+        _run(out, config, quiet, console, log_json, ray, ray_gpus, hand=hand, templates=templates, objects=objects, types=types, n=n, engine=engine, impl=impl,
              randomization=randomization, replicas=replicas, seed=seed, max_rounds=max_rounds,
              candidates_per_round=candidates_per_round, tactile=tactile)
     except DexfactoryError as exc:
@@ -81,6 +83,9 @@ def _run(out, config_path, quiet, console, log_json=False, ray_address=None, ray
                 bar.update(min(info["total_success"], cfg.n), status=f"round {info['round']} chunk {info['chunk'] + 1}/"
                            f"{info['chunks']}: {info['success']}/{info['candidates']} passed",
                            round=info["round"], chunk=info["chunk"] + 1, chunks=info["chunks"], rows=info["rows"])
+            elif event == "round_skipped":
+                bar.event(f"round {info['round']}: its plan repeats round {info['repeats']}'s; no further rounds",
+                          round=info["round"])
             elif event == "interrupt":
                 bar.event("stopping after this chunk (Ctrl-C again to stop now)")
             elif event == "done":

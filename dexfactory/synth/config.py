@@ -117,6 +117,9 @@ class SynthConfig(_Strict):
     """The whole job: what to synthesise, on which engine, and how much."""
 
     hand: str = "allegro"
+    templates: str | None = pydantic.Field(
+        None, description="the hand's template directory; None = its own (templates/ beside its hand.yaml, "
+        "scenes/templates/<hand>/ for a shipped hand)")
     objects: str = "household"
     types: str = "all"
     n: int = pydantic.Field(1000, ge=1, description="stop once this many grasps passed validation")
@@ -183,13 +186,15 @@ class SynthConfig(_Strict):
 
     def hashed(self) -> dict:
         """The fields that define the job's output: all but ``host_workers`` (how many processes
-        measure stage 2 changes no result) and a zero ``batch_candidates``, and not the output dir.
+        measure stage 2 changes no result), a zero ``batch_candidates`` and an unset ``templates``,
+        and not the output dir.
 
         Returns:
           The JSON-able config whose hash (``data.shards.config_hash``) names the job.
         """
-        # batch_candidates 0 is how every job ran before the field existed: their hashes stay.
-        exclude = {"host_workers"} | ({"batch_candidates"} if self.batch_candidates == 0 else set())
+        # batch_candidates 0 and templates None are how every job ran before the fields existed: their hashes stay.
+        exclude = {"host_workers"} | ({"batch_candidates"} if self.batch_candidates == 0 else set()) \
+            | ({"templates"} if self.templates is None else set())
         return self.model_dump(mode="json", exclude=exclude)
 
 

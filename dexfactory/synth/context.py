@@ -2,16 +2,18 @@
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 from dexfactory.errors import ConfigError
 from dexfactory.randomize import RandomizationPreset, load_preset
-from dexfactory.scene.hands import Hand, load_hand
+from dexfactory.resources import resolve
+from dexfactory.scene.hands import Hand, hand_identity, load_hand
 from dexfactory.scene.objects import ObjectAsset, load_object_set
 from dexfactory.sim import make_backend
 from dexfactory.synth.config import SynthConfig
 from dexfactory.synth.hostpool import HostPool, default_workers
-from dexfactory.synth.templates import Template, load_templates
+from dexfactory.synth.templates import Template, hand_template_dir, load_templates, template_paths
 from dexfactory.tactile.config import TactileConfig
 from dexfactory.taxonomy import GraspType, parse_types
 
@@ -36,6 +38,7 @@ class JobContext:
         scale), ``"free"`` (validation) and ``"fixed"`` (stage 2), built at first use.
       contact_cache: template contacts in body frames, per (template, scene) (``refine.candidate_inputs``).
       tactile_counts: part counts every tactile render pads to (None until the first render).
+      inputs: where the hand, templates and object set are (:func:`job_inputs`).
     """
 
     config: SynthConfig
@@ -52,6 +55,27 @@ class JobContext:
     scene_sets: dict = field(default_factory=dict)
     contact_cache: dict = field(default_factory=dict)
     tactile_counts: dict | None = None
+    inputs: dict = field(default_factory=dict)
+
+
+def job_inputs(config: SynthConfig, hand: Hand) -> dict:
+    """Where a job's hand, templates and object set are, by absolute path and content hash, so
+    its files can be read (``dexfactory validate JOB``) from any working directory.
+
+    Args:
+      config: the job config.
+      hand: its loaded hand.
+
+    Returns:
+      ``{"hand": hand_identity, "templates": {"dir", "sha256"}, "objects": absolute path}``
+      (kept in the manifest's ``state``).
+    """
+    tdir = hand_template_dir(hand, config.templates)
+    digest = hashlib.sha256()
+    for path in template_paths(hand.name, tdir):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return {"hand": hand_identity(hand), "templates": {"dir": str(tdir), "sha256": digest.hexdigest()},
+            "objects": str(resolve("scenes", config.objects, subdir="objects").resolve())}
 
 
 def load_context(config: SynthConfig) -> JobContext:
@@ -69,16 +93,18 @@ def load_context(config: SynthConfig) -> JobContext:
     hand = load_hand(config.hand)
     objects = load_object_set(config.objects)
     types = parse_types(config.types)
-    templates = load_templates(hand, config.types, generations=0)
+    templates = load_templates(hand, config.types, directory=config.templates, generations=0)
     if not templates:
-        raise ConfigError(f"--types {config.types!r}: hand {hand.name!r} has no templates of these types; "
-                          f"see scenes/templates/{hand.name}/")
+        raise ConfigError(f"--types {config.types!r}: hand {hand.name!r} has no templates of these types in "
+                          f"{hand_template_dir(hand, config.templates)}; make them (dexfactory templates make) or "
+                          "choose other types")
     config = _with_hand_squeeze(config, hand)
     backend = make_backend(config.engine, impl=config.impl) if config.engine == "mjx" else make_backend("cpu")
     workers = config.host_workers if config.host_workers is not None else default_workers(config.engine)
     return JobContext(config=config, hand=hand, objects=objects, types=types, base_templates=templates,
                       backend=backend, preset=load_preset(config.randomization),
-                      tactile_config=TactileConfig() if config.tactile else None, host_pool=HostPool(workers))
+                      tactile_config=TactileConfig() if config.tactile else None, host_pool=HostPool(workers),
+                      inputs=job_inputs(config, hand))
 
 
 def _with_hand_squeeze(config: SynthConfig, hand: Hand) -> SynthConfig:

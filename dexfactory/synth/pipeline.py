@@ -35,12 +35,14 @@ import numpy as np
 from dexfactory.compile_cache import enable_compile_cache
 from dexfactory.data.record import Grasps
 from dexfactory.data.shards import ShardStore, read_shard
+from dexfactory.errors import DataError
 from dexfactory.scene.assemble import assemble
 from dexfactory.synth.config import SynthConfig
 from dexfactory.synth.context import JobContext, load_context
 from dexfactory.synth.growth import grow
 from dexfactory.scene.layout import PER_WORLD_FIELDS, assemble_sets, find_set
-from dexfactory.synth.plan import Plan, chunk_object, chunk_order, dead_types, plan_or_resume, scale_grid, stage_seed
+from dexfactory.synth.plan import (Plan, chunk_object, chunk_order, dead_types, plan_or_resume, repeats, scale_grid,
+                                   stage_seed)
 from dexfactory.synth.refine import REJECT_REASONS, candidate_inputs, refine, refine_many
 from dexfactory.synth.report import write_report
 from dexfactory.synth.rows import CODE_VERSION, grasp_rows
@@ -427,7 +429,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
       A :class:`JobSummary`.
 
     Raises:
-      DataError: ``out`` holds a job with another config.
+      DataError: ``out`` holds a job with another config, or one that ran with another hand.
       ConfigError: the hand has no templates of the requested types.
     """
     t_start = time.perf_counter()
@@ -440,8 +442,14 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
     except BaseException:
         ctx.host_pool.close()
         raise
+    recorded = store.manifest["state"].get("inputs", {}).get("hand")
+    if recorded and recorded.get("sha256") != ctx.inputs["hand"]["sha256"]:
+        ctx.host_pool.close()
+        raise DataError(f"{out / 'manifest.json'}: this job ran with hand {recorded['name']!r} from {recorded['path']} "
+                        f"(sha256 {recorded['sha256'][:12]}...), and the hand given now ({ctx.inputs['hand']['path']}) "
+                        "differs; resume with that hand, or pass a new --out directory")
     # What the coverage report's grid spans (report.coverage): the types with templates, the set's categories.
-    store.update_state(objects={o.id: o.category for o in ctx.objects},
+    store.update_state(inputs=ctx.inputs, objects={o.id: o.category for o in ctx.objects},
                        types=sorted({t.feix_id for t in ctx.base_templates}),
                        squeeze_normal_force=ctx.config.refine.squeeze_normal_force)  # the hand's, where the job sets none
     notify = progress or (lambda event, **info: None)
@@ -452,6 +460,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
             new_chunks = 0
             rounds_run = 0
             stopped = False
+            exhausted = False  # a round's plan repeated the previous one: later rounds add nothing
+            previous = None
             run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
             prior_wall = float(store.manifest["state"].get("wall_seconds", 0.0))  # earlier (killed) runs
             for r in range(config.max_rounds):
@@ -462,6 +472,16 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                 notify("round_start", round=r, templates=len(templates))
                 plan = plan_or_resume(ctx, store, r, templates)
                 rounds_run = r + 1
+                if repeats(plan, previous):
+                    # Its candidates (or none, again) all ran last round; the next rounds would plan
+                    # from the same templates and stored grasps.
+                    store.manifest["state"].setdefault("rounds", {})[str(r)] = {
+                        "templates": len(templates), "candidates": int(len(plan.object_index)),
+                        "align_seconds": plan.align_seconds, "skipped": f"its plan repeats round {r - 1}'s"}
+                    notify("round_skipped", round=r, repeats=r - 1)
+                    exhausted = True
+                    break
+                previous = plan
                 notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
                        align_seconds=plan.align_seconds)
                 round_state = store.manifest["state"].setdefault("rounds", {})
@@ -506,7 +526,7 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                     break
         finally:
             ctx.host_pool.close()
-    complete = store.manifest["total_success"] >= config.n or (not stopped and rounds_run == config.max_rounds)
+    complete = store.manifest["total_success"] >= config.n or (not stopped and (exhausted or rounds_run == config.max_rounds))
     store.update_state(complete=complete, wall_seconds=prior_wall + time.perf_counter() - t_start)
     write_report(out)
     notify("done", total_success=store.manifest["total_success"], total_rows=store.manifest["total_rows"])

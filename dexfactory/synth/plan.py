@@ -25,6 +25,7 @@ from dexfactory.data.shards import ShardStore
 from dexfactory.scene.frames import quat_to_mat
 from dexfactory.synth.align import align
 from dexfactory.synth.context import JobContext
+from dexfactory.synth.templates import template_id
 
 
 def stage_seed(*parts) -> int:
@@ -119,6 +120,25 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
     plan.chunks = interleave_types(make_chunks(plan.object_index, plan.scale, cfg.max_chunk,
                                                types if cfg.chunk_by_type else None), types)
     return plan
+
+
+def repeats(plan: Plan, previous: Plan | None) -> bool:
+    """Whether ``plan`` holds exactly the candidates of ``previous`` (the round before): the same
+    templates (by :func:`~dexfactory.synth.templates.template_id`), objects, scales and hand poses in
+    the same order. Two empty plans repeat each other. Such a round would only re-run what ran.
+
+    Args:
+      plan: a round's plan.
+      previous: the previous round's plan, or None (round 0).
+
+    Returns:
+      True if the round adds nothing.
+    """
+    if previous is None or len(plan.object_index) != len(previous.object_index):
+        return False
+    ids = lambda p: [template_id(p.templates[t]) for t in p.template_index]  # noqa: E731
+    return ids(plan) == ids(previous) and all(np.array_equal(getattr(plan, k), getattr(previous, k))
+                                              for k in ("object_index", "scale", "root_pos", "root_quat"))
 
 
 _PLAN_ARRAYS = ("object_index", "template_index", "scale", "root_pos", "root_quat", "targets", "target_normals")

@@ -20,6 +20,7 @@ import pydantic
 from dexfactory.data import load_manifest, open_grasps
 from dexfactory.errors import ConfigError, DataError
 from dexfactory.resources import tree
+from dexfactory.scene.hands import load_job_hand
 from dexfactory.taxonomy import grasp_type as feix
 from dexfactory.data.record import Grasps
 from dexfactory.yamlconfig import format_validation_error, read_yaml
@@ -120,10 +121,19 @@ def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int
     path = Path(path)
     job_dir = path if path.is_dir() else path.parent
     try:
-        objects = load_manifest(job_dir)["config"]["objects"]
+        manifest = load_manifest(job_dir)
+        objects = manifest["config"]["objects"]
     except (DataError, KeyError) as exc:
         raise ConfigError(f"{path}: re-validating stored grasps needs the job's manifest.json (it names the object set) "
                           f"in {job_dir}; pass the job directory or a shard inside it ({exc})") from exc
+    # Jobs record where their hand and object set are (synth.context.job_inputs): read them from
+    # there, not by name from the working directory; older manifests name them only.
+    inputs = (manifest.get("state") or {}).get("inputs") or {}
+    hand_ref = None
+    if inputs.get("hand"):
+        load_job_hand(inputs["hand"], str(job_dir / "manifest.json"))
+        hand_ref = inputs["hand"]["path"]
+    objects = inputs.get("objects", objects)
     table = open_grasps(path, grasp_type=grasp_type)
     if len(table) == 0:
         raise ConfigError(f"{path}: no stored grasps" + (f" of type {grasp_type}" if grasp_type is not None else ""))
@@ -134,7 +144,7 @@ def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int
     for hand, obj in dict.fromkeys(keys):  # first-seen order, as the rows come
         rows = np.flatnonzero([k == (hand, obj) for k in keys])
         types = table["grasp_type"][rows].astype(int).tolist()
-        groups.append(GraspGroup(str(hand), str(objects), str(obj), grasps.take(rows),
+        groups.append(GraspGroup(hand_ref or str(hand), str(objects), str(obj), grasps.take(rows),
                                  expected_success=table["success"][rows].astype(bool).tolist(), grasp_type=types,
                                  note=[feix(t).name for t in types]))
     return groups
