@@ -59,7 +59,7 @@ def scenes_list() -> None:
 
 @scenes_app.command("show")
 def scenes_show(
-    name: str = typer.Argument(..., help="a hand (allegro, leap, a hand directory, menagerie:<name>), an object id, or a mesh file (OBJ/STL/GLB)"),
+    name: str = typer.Argument(..., help="a hand (allegro, leap, a hand directory or its hand.yaml, menagerie:<name>), an object id, or a mesh file (OBJ/STL/GLB)"),
     out: Path = typer.Option(None, help="PNG to write (default: <name>.png)"),
     object_set: str = typer.Option("household", help="object set to look the object up in"),
 ) -> None:
@@ -68,10 +68,11 @@ def scenes_show(
 
     from dexfactory.scene.hands import list_hands, load_hand
     from dexfactory.scene.objects import get_object
-    from dexfactory.viz.render import render_views, save_png
+    from dexfactory.scene.hands import HAND_YAML
+    from dexfactory.viz.render import model_framing, render_views, save_png
 
     out = out or Path(f"{name.replace(':', '_').replace('/', '_')}.png")
-    if name in list_hands() or name.startswith("menagerie:") or Path(name).is_dir():
+    if name in list_hands() or name.startswith("menagerie:") or Path(name).is_dir() or Path(name).name == HAND_YAML:
         hand = load_hand(name)
         model = hand.model()
         data = mujoco.MjData(model)
@@ -86,7 +87,8 @@ def scenes_show(
         for i, j in enumerate(hand.joint_names):
             table.add_row(j, *(f"{v[i]:+.3f}" for v in (hand.lower, hand.upper, hand.safe_lower, hand.safe_upper)))
         console.print(table)
-        image = render_views(model, data, lookat=(0.02, 0.0, 0.0), distance=0.45)
+        lookat, distance = model_framing(model, data)
+        image = render_views(model, data, lookat=lookat, distance=distance)
     else:
         if Path(name).suffix.lower() in (".obj", ".stl", ".glb", ".gltf", ".ply", ".off"):
             from dexfactory.scene.meshes import import_mesh
@@ -107,7 +109,8 @@ def scenes_show(
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
         console.print(f"object [bold]{obj.id}[/] ({obj.category}): size {obj.nominal_size:.3f} m, mass {obj.mass:.3f} kg, parts: " + ", ".join(p.kind for p in obj.parts))
-        image = render_views(model, data, distance=max(3.0 * obj.nominal_size, 0.08))
+        lookat, distance = model_framing(model, data)
+        image = render_views(model, data, lookat=lookat, distance=distance)
     console.print(f"wrote {save_png(image, out)}")
 
 
@@ -150,7 +153,7 @@ def validate_cmd(
         raise ConfigError(f"{path}: --sample and --type select stored grasps of a synthesis job; a YAML grasp list is run whole")
     groups = load_stored_grasps(path, sample=sample, seed=seed, grasp_type=grasp_type) if stored else load_grasp_file(path)
     for g in groups:  # every group's dof checked before any physics runs
-        load_hand(g.hand).check_joint_vectors(f"{path} (hand {g.hand}, object {g.object})", pregrasp_q=g.grasps.pregrasp_q,
+        load_hand(g.hand).check_joint_vectors(f"{path} (hand {load_hand(g.hand).name}, object {g.object})", pregrasp_q=g.grasps.pregrasp_q,
                                               grasp_q=g.grasps.grasp_q, squeeze_q=g.grasps.squeeze_q)
     backend = make_backend(engine, impl=impl)
     protocol = ValidationProtocol(hard=hard, early_stop=not full_protocol, settle_stop=not full_protocol)
@@ -180,7 +183,7 @@ def validate_cmd(
                         c = per_type.setdefault(gtype, [0, 0, 0, 0])
                         c[:] = [c[0] + 1, c[1] + expected, c[2] + ok, c[3] + (ok == expected)]
                 table.add_row(
-                    str(i), g.hand, g.object,
+                    str(i), hand.name, g.object,
                     "[green]pass[/]" if ok else "[red]fail[/]",
                     f"{res.soft_success[k]:.2f}",
                     f"{1000 * res.disp[k].max():.1f}", f"{res.rot_deg[k].max():.1f}",
@@ -188,7 +191,7 @@ def validate_cmd(
                     "" if expected is None else ("pass" if expected else "fail"),
                 )
                 rows.append({
-                    "hand": g.hand, "object": g.object, "success": ok, "soft_success": float(res.soft_success[k]),
+                    "hand": hand.name, "object": g.object, "success": ok, "soft_success": float(res.soft_success[k]),
                     "disp_m": res.disp[k].tolist(), "rot_deg": res.rot_deg[k].tolist(), "expected_success": expected,
                     "grasp_type": gtype, "note": note,
                 })

@@ -20,6 +20,32 @@ def _ensure_gl() -> None:
         os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 
+def model_framing(model, data, groups=(0, 1, 2), margin: float = 1.0) -> tuple[np.ndarray, float]:
+    """A camera target and distance that fit the model's extent in view from any orbit angle.
+
+    The extent is the bounding box of every geom's bounding sphere (``geom_rbound``) in
+    ``groups`` at the posed ``data``; the distance puts that box's bounding sphere inside the
+    vertical field of view (``model.vis.global_.fovy``).
+
+    Args:
+      model: the compiled model.
+      data: its data, after ``mj_forward`` / ``mj_kinematics``.
+      groups: the geom groups drawn.
+      margin: distance factor beyond a tight fit.
+
+    Returns:
+      ``(lookat (3,), distance in m)``.
+    """
+    keep = [g for g in range(model.ngeom) if model.geom_group[g] in groups and model.geom_rbound[g] > 0]
+    if not keep:
+        return np.zeros(3), 0.4
+    centre, r = data.geom_xpos[keep], model.geom_rbound[keep][:, None]
+    lo, hi = (centre - r).min(axis=0), (centre + r).max(axis=0)
+    radius = 0.5 * float(np.linalg.norm(hi - lo))
+    half_fov = np.radians(float(model.vis.global_.fovy)) / 2
+    return 0.5 * (lo + hi), margin * radius / np.sin(half_fov)
+
+
 def render_views(model, data, *, lookat=(0.0, 0.0, 0.0), distance=0.4, views=DEFAULT_VIEWS, size=(480, 480)) -> np.ndarray:
     """Render ``data`` from several orbit views and return them side by side, (H, W*k, 3) uint8."""
     _ensure_gl()
