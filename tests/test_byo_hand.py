@@ -206,6 +206,7 @@ def test_template_specs_yaml_changes_adds_and_skips_types(tmp_path):
     for bad, needle in (({"specs": {1: {"sizes": [0.03]}}}, "specs.1.sizes"),
                         ({"specs": {11: {"fingers": {"index": "wrap"}}}}, "specs.11.fingers': ['index']"),
                         ({"specs": {11: {"place": "pad:f9"}}}, "specs.11.place"),
+                        ({"specs": {11: {"thumb": "dir:1,0"}}}, "specs.11.thumb"),
                         ({"specs": {10: {"size": [0.03]}}}, "a new one needs kind, fingers"),
                         ({"specs": {2: {"size": [0.03]}}}, "specs.2.size': a capsule takes 2 sizes"),
                         ({"skip": [7]}, "field 'skip': no spec for Feix ids [7]")):
@@ -260,6 +261,27 @@ def test_a_jobs_manifest_names_its_hand_so_validate_works_from_anywhere(tmp_path
     shutil.rmtree(root)
     r = CliRunner().invoke(app, ["validate", str(job), "--sample", "1", "--replicas", "0"])
     assert isinstance(r.exception, DataError) and "no longer exists" in str(r.exception)
+
+
+def test_a_grasp_files_relative_hand_path_is_read_from_the_files_directory(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    from dexfactory.cli import app
+    from dexfactory.validate.grasp_files import load_grasp_file
+
+    copy_hand(tmp_path, "allegro")
+    examples = yaml.safe_load((tree("scenes") / "grasps" / "examples.yaml").read_text())
+    entry = next(dict(e, hand="../allegro/hand.yaml") for e in examples["grasps"] if e["hand"] == "allegro")
+    (tmp_path / "grasps").mkdir()
+    path = tmp_path / "grasps" / "mine.yaml"
+    path.write_text(yaml.safe_dump({"grasps": [entry]}))
+    elsewhere = tmp_path / "cwd"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    assert load_grasp_file(path)[0].hand == str((tmp_path / "allegro" / "hand.yaml").resolve())
+    r = CliRunner().invoke(app, ["validate", str(path), "--replicas", "0"])
+    assert r.exit_code == 0, r.output
+    assert "/1 grasps pass" in r.output
 
 
 def test_a_round_whose_plan_repeats_the_last_one_is_skipped(tmp_path, monkeypatch):

@@ -92,6 +92,13 @@ def test_tiny_job_writes_shards_manifest_and_report(job):
     assert set(rounds) == {"0", "1"}
     if any(s["success"] for s in manifest["shards"] if s["round"] == 0):
         assert rounds["1"]["grown_templates"] > 0
+    # The job names its inputs by path and content (validate JOB reads them from there).
+    from dexfactory.scene.hands import hand_identity, load_hand
+
+    inputs = manifest["state"]["inputs"]
+    assert inputs["hand"] == hand_identity(load_hand("allegro"))
+    assert inputs["objects"] == str((job["tmp"] / "tiny_objects.yaml").resolve())
+    assert inputs["templates"]["dir"] == str((tree("scenes") / "templates" / "allegro").resolve())
 
 
 def test_job_passes_its_integrity_check_with_no_duplicate_rows(job):

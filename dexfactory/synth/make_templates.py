@@ -202,7 +202,6 @@ HAND_SPECS = {
 
 
 ROLES = ("index", "middle", "ring")     # the non-thumb fingers SPECS name, in hand.yaml order
-MODES = ("wrap", "tip", "open", "curl")
 SPEC_OVERRIDES = "template_specs.yaml"  # per-hand changes to the specs, beside a hand's hand.yaml
 
 
@@ -332,6 +331,17 @@ def _extend_to(spec: Spec, fingers: Sequence[str]) -> Spec:
     return replace(spec, fingers=modes, preset=preset, abduction=abduction)
 
 
+def _is_direction(text: str) -> bool:
+    """Whether ``text`` is ``dir:x,y,z`` with three numbers, not all zero."""
+    if not text.startswith("dir:"):
+        return False
+    try:
+        v = [float(x) for x in text[4:].split(",")]
+    except ValueError:
+        return False
+    return len(v) == 3 and any(v)
+
+
 def _apply_overrides(specs: list[Spec], path: Path, fingers: Sequence[str]) -> list[Spec]:
     """``specs`` with the changes of a ``template_specs.yaml`` (:class:`SpecOverrides`)."""
     over = load_model(path, SpecOverrides)
@@ -356,6 +366,9 @@ def _apply_overrides(specs: list[Spec], path: Path, fingers: Sequence[str]) -> l
             if place != "palm" and (mode not in ("pad", "side") or not names or bad):
                 raise ConfigError(f"{where('place')}: {place!r}: use 'palm', 'pad:<finger>[,<finger>...]' or "
                                   f"'side:<finger>' with the hand's fingers ({', '.join(fingers)})")
+        thumb = fields.get("thumb")
+        if thumb is not None and thumb not in ("opposite", "open") and not _is_direction(thumb):
+            raise ConfigError(f"{where('thumb')}: {thumb!r}: use 'opposite', 'open' or 'dir:x,y,z' (palm frame)")
         for name in ("size", "pos", "axis", "pad_axis"):
             if fields.get(name) is not None:
                 fields[name] = tuple(fields[name])

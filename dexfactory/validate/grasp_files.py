@@ -20,7 +20,7 @@ import pydantic
 from dexfactory.data import load_manifest, open_grasps
 from dexfactory.errors import ConfigError, DataError
 from dexfactory.resources import tree
-from dexfactory.scene.hands import load_job_hand
+from dexfactory.scene.hands import MENAGERIE_PREFIX, load_job_hand
 from dexfactory.taxonomy import grasp_type as feix
 from dexfactory.data.record import Grasps
 from dexfactory.yamlconfig import format_validation_error, read_yaml
@@ -202,4 +202,16 @@ def load_grasp_file(path: str | Path) -> list[GraspGroup]:
             raise ConfigError(f"{path}: grasps[{i}]: pregrasp_q, grasp_q and squeeze_q must have the same length (the hand's dof)")
         if abs(np.linalg.norm(e.root_quat) - 1.0) > 1e-3:
             raise ConfigError(f"{path}: grasps[{i}].root_quat is not a unit quaternion (wxyz); normalise it")
-    return _grouped(list(parsed.grasps))
+    # a relative hand or object-set path is the file's neighbour, not the working directory's
+    entries = [e.model_copy(update={"hand": _beside(path, e.hand), "object_set": _beside(path, e.object_set)})
+               for e in parsed.grasps]
+    return _grouped(entries)
+
+
+def _beside(path: Path, ref: str) -> str:
+    """``ref`` (a name or a path in the grasp file ``path``) with a relative path taken from the file's directory."""
+    as_path = Path(ref).expanduser()
+    bare = as_path.name == ref and not as_path.suffix   # a shipped name ("allegro", "household")
+    if bare or ref.startswith(MENAGERIE_PREFIX):
+        return ref
+    return str(as_path if as_path.is_absolute() else (path.parent / as_path).resolve())
