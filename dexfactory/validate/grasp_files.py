@@ -20,6 +20,7 @@ import pydantic
 from dexfactory.data import load_manifest, open_grasps
 from dexfactory.errors import ConfigError, DataError
 from dexfactory.resources import tree
+from dexfactory.scene.hands import MENAGERIE_PREFIX, load_job_hand
 from dexfactory.taxonomy import grasp_type as feix
 from dexfactory.data.record import Grasps
 from dexfactory.yamlconfig import format_validation_error, read_yaml
@@ -120,10 +121,19 @@ def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int
     path = Path(path)
     job_dir = path if path.is_dir() else path.parent
     try:
-        objects = load_manifest(job_dir)["config"]["objects"]
+        manifest = load_manifest(job_dir)
+        objects = manifest["config"]["objects"]
     except (DataError, KeyError) as exc:
         raise ConfigError(f"{path}: re-validating stored grasps needs the job's manifest.json (it names the object set) "
                           f"in {job_dir}; pass the job directory or a shard inside it ({exc})") from exc
+    # Jobs record where their hand and object set are (synth.context.job_inputs): read them from
+    # there, not by name from the working directory; older manifests name them only.
+    inputs = (manifest.get("state") or {}).get("inputs") or {}
+    hand_ref = None
+    if inputs.get("hand"):
+        load_job_hand(inputs["hand"], str(job_dir / "manifest.json"))
+        hand_ref = inputs["hand"]["path"]
+    objects = inputs.get("objects", objects)
     table = open_grasps(path, grasp_type=grasp_type)
     if len(table) == 0:
         raise ConfigError(f"{path}: no stored grasps" + (f" of type {grasp_type}" if grasp_type is not None else ""))
@@ -134,7 +144,7 @@ def load_stored_grasps(path: str | Path, *, sample: int | None = None, seed: int
     for hand, obj in dict.fromkeys(keys):  # first-seen order, as the rows come
         rows = np.flatnonzero([k == (hand, obj) for k in keys])
         types = table["grasp_type"][rows].astype(int).tolist()
-        groups.append(GraspGroup(str(hand), str(objects), str(obj), grasps.take(rows),
+        groups.append(GraspGroup(hand_ref or str(hand), str(objects), str(obj), grasps.take(rows),
                                  expected_success=table["success"][rows].astype(bool).tolist(), grasp_type=types,
                                  note=[feix(t).name for t in types]))
     return groups
@@ -192,4 +202,16 @@ def load_grasp_file(path: str | Path) -> list[GraspGroup]:
             raise ConfigError(f"{path}: grasps[{i}]: pregrasp_q, grasp_q and squeeze_q must have the same length (the hand's dof)")
         if abs(np.linalg.norm(e.root_quat) - 1.0) > 1e-3:
             raise ConfigError(f"{path}: grasps[{i}].root_quat is not a unit quaternion (wxyz); normalise it")
-    return _grouped(list(parsed.grasps))
+    # a relative hand or object-set path is the file's neighbour, not the working directory's
+    entries = [e.model_copy(update={"hand": _beside(path, e.hand), "object_set": _beside(path, e.object_set)})
+               for e in parsed.grasps]
+    return _grouped(entries)
+
+
+def _beside(path: Path, ref: str) -> str:
+    """``ref`` (a name or a path in the grasp file ``path``) with a relative path taken from the file's directory."""
+    as_path = Path(ref).expanduser()
+    bare = as_path.name == ref and not as_path.suffix   # a shipped name ("allegro", "household")
+    if bare or ref.startswith(MENAGERIE_PREFIX):
+        return ref
+    return str(as_path if as_path.is_absolute() else (path.parent / as_path).resolve())
