@@ -4,6 +4,7 @@ same rows as the single-process job, a unit that keeps failing reported with its
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import os
@@ -45,9 +46,22 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
+def _die_with_this_process() -> None:
+    """(In a child, before exec) SIGTERM it when this process dies, however it dies (Linux)."""
+    import ctypes
+
+    ctypes.CDLL(None).prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG
+
+
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
-    """A Ray head on 127.0.0.1 with 2 CPUs (two worker processes), stopped at the end.
+    """A Ray cluster of this module's own on 127.0.0.1: a head with 2 CPUs (two worker processes), its
+    own port and temp dir, stopped at the end without touching any other Ray cluster on the machine.
+
+    ``ray start --head --block`` stays in the foreground, the parent of every process of the cluster
+    (GCS, raylet, agents, workers); at the end it gets SIGTERM and stops them, and any of its process
+    tree still alive after that is killed by pid. (``ray stop`` stops every Ray cluster of every user
+    it may signal: Ray 2.61's has no address to scope it to one.) ``processes()`` lists the tree.
 
     Ray 2.61 starts clusters with token authentication on: the cluster gets a token of its own
     (``RAY_AUTH_TOKEN``), given to the job's processes and to this one, not written to ~/.ray."""
@@ -57,14 +71,41 @@ def cluster(tmp_path_factory):
     saved = {k: os.environ.get(k) for k in auth}
     os.environ.update(auth)  # this process connects too (ray.init in the failing-unit test)
     env = dict(os.environ, RAY_USAGE_STATS_ENABLED="0")
+    log = tmp / "head.log"
+    head = None
+    seen: dict[int, psutil.Process] = {}  # every process of the tree ever listed (one orphaned is still ours)
+
+    def processes() -> list:
+        tree = psutil.Process(head.pid).children(recursive=True) if head.poll() is None else []
+        seen.update((p.pid, p) for p in tree)
+        return tree
+
     try:
-        start = subprocess.run([RAY, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}", "--num-cpus=2",
-                                "--include-dashboard=false", "--disable-usage-stats", f"--temp-dir={tmp / 'r'}"],
-                               env=env, capture_output=True, text=True, timeout=180)
-        assert start.returncode == 0, start.stdout[-2000:] + start.stderr[-2000:]
-        yield dict(address=f"127.0.0.1:{port}", env=env, tmp=tmp)
+        with log.open("wb") as sink:
+            head = subprocess.Popen([RAY, "start", "--head", "--block", "--node-ip-address=127.0.0.1", f"--port={port}",
+                                     "--num-cpus=2", "--include-dashboard=false", "--disable-usage-stats",
+                                     f"--temp-dir={tmp / 'r'}"], env=env, stdout=sink, stderr=subprocess.STDOUT,
+                                    preexec_fn=_die_with_this_process if sys.platform.startswith("linux") else None)
+        deadline = time.time() + 180
+        while "Ray runtime started" not in log.read_text(errors="replace"):
+            assert head.poll() is None and time.time() < deadline, log.read_text(errors="replace")[-3000:]
+            time.sleep(0.2)
+        processes()
+        yield dict(address=f"127.0.0.1:{port}", env=env, tmp=tmp, processes=processes)
     finally:
-        subprocess.run([RAY, "stop", "--force"], env=env, capture_output=True, timeout=120)
+        if head is not None:
+            processes()
+            head.terminate()
+            try:
+                head.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                head.kill()
+                head.wait(timeout=10)
+            _, alive = psutil.wait_procs(list(seen.values()), timeout=30)
+            for p in alive:
+                with contextlib.suppress(psutil.NoSuchProcess):
+                    p.kill()  # psutil checks it is still the process listed (pid and start time)
+            psutil.wait_procs(alive, timeout=10)
         for k, v in saved.items():
             if v is None:
                 os.environ.pop(k, None)
@@ -90,25 +131,41 @@ def _rows(out: Path):
                                                  "squeeze_q", "pregrasp_q", "success")}
 
 
+def _run_killing_a_worker(cluster, command: list[str], actor: str) -> str:
+    """Run ``dexfactory COMMAND --quiet --ray <the cluster>`` and SIGKILL one of the cluster's worker
+    processes as soon as one is seen running a work unit; the command must still succeed.
+
+    Args:
+      cluster: the ``cluster`` fixture.
+      command: the subcommand and its options.
+      actor: the job's worker class: a worker in a unit has the process title ``ray::<actor>.run``.
+
+    Returns:
+      The command's output.
+    """
+    proc = subprocess.Popen([sys.executable, "-m", "dexfactory.cli", *command, "--quiet", "--ray", cluster["address"]],
+                            env=cluster["env"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    killed = None
+    deadline = time.time() + 400
+    while killed is None and proc.poll() is None and time.time() < deadline:
+        for p in cluster["processes"]():
+            with contextlib.suppress(psutil.Error):
+                if any(f"ray::{actor}.run" in part for part in p.cmdline()):
+                    p.send_signal(signal.SIGKILL)  # mid-unit: its title says it is running one
+                    killed = p.pid
+                    break
+        time.sleep(0.02)
+    log = proc.communicate(timeout=600)[0].decode()
+    assert killed is not None, f"no {actor} was seen running a unit: " + log[-2000:]
+    assert proc.returncode == 0, log[-3000:]
+    return log
+
+
 def test_a_worker_killed_mid_unit_loses_and_duplicates_nothing(cluster, reference):
     cfg_path, single = reference
     out = cluster["tmp"] / "distributed"
     shutil.copytree(single / "plans", out / "plans")  # stage 1's plan resumes: the test is about stage 2 on
-    proc = subprocess.Popen([sys.executable, "-m", "dexfactory.cli", "synth", "--config", str(cfg_path), "--out",
-                             str(out), "--quiet", "--ray", cluster["address"]], env=cluster["env"],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    killed = None
-    deadline = time.time() + 400
-    while killed is None and proc.poll() is None and time.time() < deadline:
-        for p in psutil.process_iter(["cmdline"]):
-            if any("ray::UnitWorker.run" in part for part in (p.info["cmdline"] or [])):
-                p.send_signal(signal.SIGKILL)  # mid-unit: its title says it is running one
-                killed = p.pid
-                break
-        time.sleep(0.02)
-    log = proc.communicate(timeout=600)[0].decode()
-    assert killed is not None, "no worker was seen running a unit: " + log[-2000:]
-    assert proc.returncode == 0, log[-3000:]
+    _run_killing_a_worker(cluster, ["synth", "--config", str(cfg_path), "--out", str(out)], "UnitWorker")
     got, ref = load_manifest(out), load_manifest(single)
     assert got["config_hash"] == ref["config_hash"] and got["complete"]
     assert [(s["round"], s["chunk"], s["rows"], s["success"]) for s in got["shards"]] == \
@@ -195,31 +252,47 @@ def _episode(path: Path) -> dict:
             **{f"image/{k}": v for k, v in e.images.items()}, **{f"tactile/{k}": v for k, v in e.tactile.items()}}
 
 
-def test_distributed_episodes_are_the_single_process_episodes(connected, tmp_path):
-    job = write_example_job(tmp_path / "job", hand="leap")
-    cfg = EpisodeConfig(**FAST)
-    n = 3
-    single = run_episodes(job, tmp_path / "single", n, cfg, workers=1)
-    seen = []
-    dist = run_episodes(job, tmp_path / "dist", n, cfg, ray=connected["address"],
-                        progress=lambda event, info: seen.append((event, info)))
-    assert dist.written == single.written == n and not dist.failed and dist.successes == single.successes
-    assert seen[0][0] == "cluster" and seen[0][1]["workers"] == 2
-    assert sum(event == "episode" for event, _ in seen) == n
-    names = [p.name for p in list_episodes(tmp_path / "single")]
-    assert [p.name for p in list_episodes(tmp_path / "dist")] == names and len(names) == n
+@pytest.fixture(scope="module")
+def episodes_reference(tmp_path_factory):
+    """A LEAP example job and its 3 episodes rolled out in this process (the run ``--ray`` must equal)."""
+    tmp = tmp_path_factory.mktemp("episodes")
+    job = write_example_job(tmp / "job", hand="leap")
+    summary = run_episodes(job, tmp / "single", 3, EpisodeConfig(**FAST), workers=1)
+    assert summary.written == 3 and not summary.failed
+    return job, tmp / "single"
+
+
+def _assert_same_episodes(single: Path, dist: Path) -> None:
+    """``dist`` holds the episodes of ``single``: the same files (names, arrays) and ``episodes.json`` entries."""
+    names = [p.name for p in list_episodes(single)]
+    assert [p.name for p in list_episodes(dist)] == names and names
     for name in names:
-        a, b = _episode(tmp_path / "single" / name), _episode(tmp_path / "dist" / name)
+        a, b = _episode(single / name), _episode(dist / name)
         assert a.keys() == b.keys()
         for k in a:
             np.testing.assert_array_equal(a[k], b[k], err_msg=f"{name} {k}")
-    jobs = [json.loads((tmp_path / d / "episodes.json").read_text()) for d in ("single", "dist")]
+    jobs = [json.loads((d / "episodes.json").read_text()) for d in (single, dist)]
 
     def entries(doc):
         return {k: {f: v for f, v in e.items() if f != "seconds"} for k, e in doc["episodes"].items()}
 
     assert entries(jobs[0]) == entries(jobs[1])
-    assert jobs[1]["runs"][-1]["ray"] == connected["address"] and jobs[1]["runs"][-1]["workers"] == 2
+
+
+def test_distributed_episodes_are_the_single_process_episodes(connected, episodes_reference, tmp_path):
+    job, single = episodes_reference
+    n = 3
+    seen = []
+    dist = run_episodes(job, tmp_path / "dist", n, EpisodeConfig(**FAST), ray=connected["address"],
+                        progress=lambda event, info: seen.append((event, info)))
+    assert dist.written == n and not dist.failed
+    assert dist.successes == sum(e["success"] for e in json.loads((single / "episodes.json").read_text())["episodes"]
+                                 .values())
+    assert seen[0][0] == "cluster" and seen[0][1]["workers"] == 2
+    assert sum(event == "episode" for event, _ in seen) == n
+    _assert_same_episodes(single, tmp_path / "dist")
+    runs = json.loads((tmp_path / "dist" / "episodes.json").read_text())["runs"]
+    assert runs[-1]["ray"] == connected["address"] and runs[-1]["workers"] == 2
 
 
 def _trial_rows(directory: Path) -> dict:
@@ -227,26 +300,59 @@ def _trial_rows(directory: Path) -> dict:
     for r in read_trials(directory):
         r = dict(r)
         r["episode"] = Path(r["episode"]).name if r["episode"] else None  # the directory differs
+        assert r["trial_id"] not in rows, f"trial {r['trial_id']} is in {directory} twice"
         rows[r["trial_id"]] = r
     return rows
 
 
-def test_distributed_transfer_writes_the_single_process_rows(connected, tmp_path):
-    job = write_example_job(tmp_path / "job", hand="allegro")
-    single, dist = tmp_path / "single", tmp_path / "dist"
-    run_transfer(job, single, per_type=1, hardware="sim_allegro", reality="default")
+@pytest.fixture(scope="module")
+def transfer_reference(tmp_path_factory):
+    """An Allegro example job and its 3 station trials (one per type) run in this process."""
+    tmp = tmp_path_factory.mktemp("transfer")
+    job = write_example_job(tmp / "job", hand="allegro")
+    run_transfer(job, tmp / "single", per_type=1, hardware="sim_allegro", reality="default")
+    return job, tmp / "single"
+
+
+def _assert_same_trials(single: Path, dist: Path) -> None:
+    """``dist`` holds the trial rows of ``single`` (any order, each once) and the same trial episodes."""
+    a, b = _trial_rows(single), _trial_rows(dist)
+    assert len(a) == 3 and a == b
+    for tid, row in a.items():  # and the same episodes: each trial's sensor noise is its own
+        x, y = _episode(single / "episodes" / row["episode"]), _episode(dist / "episodes" / row["episode"])
+        for k in x:
+            np.testing.assert_array_equal(x[k], y[k], err_msg=f"{tid} {k}")
+
+
+def test_distributed_transfer_writes_the_single_process_rows(connected, transfer_reference, tmp_path):
+    job, single = transfer_reference
+    dist = tmp_path / "dist"
     seen, done = [], []
     run_transfer(job, dist, per_type=1, hardware="sim_allegro", reality="default", ray=connected["address"],
                  notify=lambda event, **info: seen.append((event, info)),
                  progress=lambda n, total, row: done.append((n, total)))
     assert seen == [("cluster", dict(workers=2, nodes=1, cpus=2.0, gpus=0.0))]
     assert done == [(1, 3), (2, 3), (3, 3)]
-    a, b = _trial_rows(single), _trial_rows(dist)
-    assert len(a) == 3 and a == b  # the same rows (any order)
-    for tid, row in a.items():  # and the same episodes: each trial's sensor noise is its own
-        x, y = _episode(single / "episodes" / row["episode"]), _episode(dist / "episodes" / row["episode"])
-        for k in x:
-            np.testing.assert_array_equal(x[k], y[k], err_msg=f"{tid} {k}")
+    _assert_same_trials(single, dist)
+
+
+def test_episodes_with_a_worker_killed_mid_unit_are_the_single_process_episodes(cluster, episodes_reference,
+                                                                               tmp_path):
+    job, single = episodes_reference
+    config = tmp_path / "episodes.yaml"
+    config.write_text(yaml.safe_dump(FAST))
+    log = _run_killing_a_worker(cluster, ["episodes", "--from", str(job), "--n", "3", "--out", str(tmp_path / "dist"),
+                                          "--config", str(config)], "EpisodeWorker")
+    assert "3 episodes written, 0 already there, 0 failed" in log, log[-2000:]  # the re-run unit stored once
+    _assert_same_episodes(single, tmp_path / "dist")
+
+
+def test_transfer_with_a_worker_killed_mid_unit_writes_the_single_process_rows(cluster, transfer_reference,
+                                                                              tmp_path):
+    job, single = transfer_reference
+    _run_killing_a_worker(cluster, ["transfer", "--grasps", str(job), "--out", str(tmp_path / "dist"), "--per-type",
+                                    "1", "--hardware", "sim_allegro"], "TrialWorker")
+    _assert_same_trials(single, tmp_path / "dist")
 
 
 def test_a_unit_that_keeps_failing_names_its_unit_and_error(connected):
