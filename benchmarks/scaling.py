@@ -1,7 +1,7 @@
 """Validated grasps/s of the Ray-distributed synthesis job against the number of workers.
 
     python benchmarks/scaling.py --workers 1,2 [--n 200] [--engine cpu|mjx] [--address auto]
-        [--config JOB.yaml] [--out benchmarks/results/scaling-<device>.json]
+        [--config JOB.yaml] [--work-dir DIR [--reuse-reference]] [--out benchmarks/results/scaling-<device>.json]
 
 One job config (the quick start's, cut to ``--n`` and one round unless ``--config`` says
 otherwise) runs first in one process (the reference), then once per worker count over Ray:
@@ -10,12 +10,16 @@ the running cluster, whose workers are limited to the count (one per GPU for mjx
 reuses the reference's stage-1 plan (the driver's serial part, timed once and reported
 apart), so the figures are of what Ray spreads: stage 2, validation and tactile. Each run is
 checked against the reference with ``compare_jobs.compare`` (every shard dataset equal).
-Efficiency of n workers = rate(n) / (n x rate(1)).
+Efficiency of n workers = rate(n) / (n x rate(1)). ``--reuse-reference`` keeps a finished
+reference in ``--work-dir`` (a job of this config, else the job refuses it) and takes its times
+from its manifest, so on a slow shared machine the reference and the Ray runs can be two
+invocations, each shorter.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import sys
 import tempfile
@@ -35,6 +39,8 @@ def main(argv=None) -> int:
     ap.add_argument("--config", type=Path, default=None)
     ap.add_argument("--address", default="local", help="local (a cluster of N CPUs per run) or a cluster address")
     ap.add_argument("--work-dir", type=Path, default=None)
+    ap.add_argument("--reuse-reference", action="store_true",
+                    help="keep WORK_DIR/single if it is a finished job (its times from its manifest)")
     ap.add_argument("--out", type=Path, default=None)
     args = ap.parse_args(argv)
 
@@ -47,16 +53,23 @@ def main(argv=None) -> int:
     overrides = {} if args.config else {"max_rounds": 1, "candidates_per_round": 3 * args.n}
     cfg = ray_config(load_config(args.config, n=args.n, engine=args.engine, **overrides))
     work = args.work_dir or Path(tempfile.mkdtemp(prefix="scaling-"))
-    ref = work / "single"
-    shutil.rmtree(ref, ignore_errors=True)
-    t = time.perf_counter()
-    summary = run_job(cfg, ref)
-    ref_wall = time.perf_counter() - t
     from dexfactory.data import load_manifest
 
+    ref = work / "single"
+    reused = args.reuse_reference and (ref / "manifest.json").exists() and load_manifest(ref).get("complete", False)
+    if not reused:
+        shutil.rmtree(ref, ignore_errors=True)
+    load_start = os.getloadavg()  # the machine may be shared: its load beside every figure
+    t, cpu = time.perf_counter(), time.process_time()
+    ref_wall = load_manifest(ref)["state"]["wall_seconds"] if reused else None
+    summary = run_job(cfg, ref)  # a finished job of this config: only read back
+    ref_wall = ref_wall if reused else time.perf_counter() - t
+    ref_cpu = None if reused else time.process_time() - cpu  # stage 1 included
     align_s = sum(r.get("align_seconds", 0.0) for r in load_manifest(ref)["state"].get("rounds", {}).values())
     runs = [{"workers": 0, "mode": "one process", "wall_s": ref_wall - align_s, "wall_with_align_s": ref_wall, "align_s": align_s,
-             "validated": summary.total_success, "rows": summary.total_rows}]
+             "validated": summary.total_success, "rows": summary.total_rows,
+             "cpu_with_align_s": ref_cpu, "load_average_after": None if reused else os.getloadavg(),
+             "reused": reused}]
     for w in [int(x) for x in args.workers.split(",")]:
         out = work / f"ray-{w}"
         shutil.rmtree(out, ignore_errors=True)
@@ -72,18 +85,25 @@ def main(argv=None) -> int:
             t = time.perf_counter()
             s = run_job(cfg, out, executor=ex)
             wall = time.perf_counter() - t
+            # CPU seconds of the workers' processes (context load included, as in wall_s): a worker
+            # that got less than a core of a shared machine shows as cpu_per_worker_s < wall_s.
+            cpu = ray.get([a.__ray_call__.remote(lambda self: time.process_time()) for a in ex.workers])
             ex.close()
         finally:
             ray.shutdown()
         runs.append({"workers": w, "mode": "ray", "wall_s": wall, "validated": s.total_success, "rows": s.total_rows,
-                     "same_rows_as_one_process": not compare(ref, out, ignore_plan=set())})
+                     "workers_cpu_s": sum(cpu), "cpu_per_worker_s": sum(cpu) / len(cpu),
+                     "same_rows_as_one_process": not compare(ref, out, ignore_plan=set()),
+                     "load_average_after": os.getloadavg()})
         print(runs[-1], flush=True)
     base = next((r for r in runs if r["workers"] == 1), None)
     for r in runs:
         r["validated_per_s"] = r["validated"] / r["wall_s"]
+    for r in runs:  # after every rate: --workers in any order
         if r["mode"] == "ray" and base:
             r["efficiency"] = r["validated_per_s"] / (r["workers"] * base["validated_per_s"])
-    result = {"benchmark": "scaling", "device": {"cpu": cpu_model(), "cores": cpu_cores()}, "engine": args.engine,
+    result = {"benchmark": "scaling", "device": {"cpu": cpu_model(), "cores": cpu_cores(),
+                                                    "load_average_start": load_start}, "engine": args.engine,
               "config": {"n": cfg.n, "batch_candidates": cfg.batch_candidates, "max_rounds": cfg.max_rounds,
                          "candidates_per_round": cfg.candidates_per_round, "types": cfg.types},
               "note": "ray runs reuse the one-process run's stage-1 plan (align_s, serial, on the driver; the one-process "
