@@ -104,7 +104,7 @@ def test_templates_load_with_coupled_q_and_the_little_finger_wrapping(shadow):
     from dexfactory.synth.templates import load_templates
 
     templates = load_templates(shadow)
-    assert len(templates) == 18
+    assert len(templates) == 21   # the 18 shared types and the Shadow's 7, 26, 28
     for t in templates:
         q = np.asarray(t.q)
         np.testing.assert_allclose(q, shadow.constrain(q), atol=1e-6, err_msg=t.slug)
@@ -112,6 +112,21 @@ def test_templates_load_with_coupled_q_and_the_little_finger_wrapping(shadow):
     for fid in (1, 3, 11):
         assert {"index", "middle", "ring", "little", "thumb", "palm"} <= set(power[fid].required_groups)
     assert power[24].required_groups == ["index", "thumb"]
+
+
+def test_five_finger_types_touch_with_the_fingers_feix_names(shadow):
+    """Types 7, 26 and 28 (Feix VF2 2-4, 2-4, 2-3) exist on the Shadow only because its little
+    finger makes them differ from the 2-5 types: the fingers outside VF2 must stay off the object,
+    and the pad-opposition spheres (26, 28) off the palm; type 13 is on all five distal pads."""
+    from dexfactory.synth.templates import load_templates
+
+    by_id = {t.feix_id: t for t in load_templates(shadow, "7,8,13,26,28")}
+    assert by_id[7].required_groups == ["index", "middle", "ring", "thumb"]
+    assert by_id[8].required_groups == ["index", "middle", "thumb"]
+    assert by_id[26].required_groups == ["index", "middle", "ring", "thumb"]
+    assert by_id[28].required_groups == ["index", "middle", "thumb"]
+    distal = {c.body for c in by_id[13].contacts if c.body.endswith("distal")}
+    assert distal == {"ffdistal", "mfdistal", "rfdistal", "lfdistal", "thdistal"}
 
 
 def test_tactile_pads_on_all_five_fingertips_face_out_of_the_pad(shadow):

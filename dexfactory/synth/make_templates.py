@@ -166,6 +166,19 @@ SPECS = [
 # distal links barely curled (0.2-0.6 rad), and with no joint left to squeeze, pushes toward the
 # wrist and out of the palm took the ball out of every refined grasp. 3 cm further toward the
 # fingers, the proximal links touch its side and the distal links curl over it.
+# Shadow small diameter, adducted thumb: sized as the Allegro's to household objects within the
+# 0.8-1.2 scale range (the r 16 / 24 mm shared sizes matched no object: stage 1's best contact
+# error was 2.8 / 1.9 mm): a marker (r 9.5 mm), a can or water bottle at 0.8 (r 27 mm). The
+# adducted thumb, aimed above the cylinder, touched with its middle link only (27 mm from its
+# target at r 27 mm); posed to touch, it lies along the can with its hub, middle and distal links.
+# Shadow precision sphere: anchored on the index, middle and ring pads, the pinch solve left the
+# middle finger straight (0.09 rad) and the ball sank 2 mm into its proximal link, a contact set no
+# sphere matches within 1 mm (stage 1's best on the balls: 2.1 mm). Anchored on the middle pad,
+# the fingers flexed 0.4 and spread 0.25 rad, the ball (r 29 mm, shrunk to 27.7 where the thumb
+# touches) rests on all five distal pads, which is Feix's VF2 2-5.
+# Shadow prismatic 2 finger: curled at 0.55 of their range (the shared preset) the longer ring and
+# little fingers reach the box; at 0.8, with the box no wider than index and middle (4 cm), they
+# stay off it (Feix VF2 2-3).
 HAND_SPECS = {
     "allegro": {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
@@ -180,8 +193,13 @@ HAND_SPECS = {
     },
     "shadow": {
         1: {"size": (0.039, 0.09), "pos": (0.02, 0.0, 0.039), "thumb_touch": True},
+        2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.0095)},
         3: {"thumb_touch": True},
+        4: {"size": (0.027, 0.09), "pos": (0.0, 0.0, 0.027), "thumb_touch": True},
+        8: {"size": (0.012, 0.02, 0.01), "preset": {"index": 0.25, "ring": 0.8, "little": 0.8}},
         11: {"pos": (0.03, 0.0, 0.036)},
+        13: {"size": (0.029,), "place": "pad:middle", "preset": {"index": 0.4, "middle": 0.4, "ring": 0.4, "little": 0.4},
+             "abduction": {"index": -0.25, "ring": 0.25, "little": 0.25}},
     },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
@@ -191,8 +209,30 @@ HAND_SPECS = {
 }
 
 
+# Grasp types only some hands get a template of (specs_for appends them to SPECS). Shadow: a
+# fifth finger makes Feix's 2-4 and 2-3 finger sets distinct from its 2-5 (on a three-finger hand
+# 2-4 is every finger, the hand shape of type 6). Prismatic 3 finger: type 6's pinch on the index,
+# middle and ring pads, the little finger curled away (its pad would touch a box spanning four
+# fingers, so the box spans the three: 6 cm across, 6 cm less than type 6's). Sphere 4 finger and
+# sphere 3 finger (pad opposition, no palm): the power-sphere ball lifted 1 cm off the palm, held
+# by the thumb and the index-ring (26) or index-middle (28) proximal and middle links; the fingers
+# outside VF2 stay straight and spread 0.3 rad away (curled, they reach under the lifted ball and
+# touch it). The 3-finger ball is 6 mm smaller and 2 cm off the fingers' mid line toward the index,
+# so index and middle wrap it.
+HAND_EXTRA_SPECS = {
+    "shadow": [
+        Spec(7, "box", (0.012, 0.03, 0.01), {"index": "tip", "middle": "tip", "ring": "tip", "little": "curl"},
+             place="pad:index,middle,ring", preset={"middle": 0.25, "little": 0.8}),
+        Spec(26, "sphere", (0.036,), {"index": "wrap", "middle": "wrap", "ring": "wrap", "little": "open"},
+             pos=(0.03, -0.008, 0.046), abduction={"little": 0.3}, thumb="dir:-0.35,-0.75,0.55"),
+        Spec(28, "sphere", (0.03,), {"index": "wrap", "middle": "wrap", "ring": "open", "little": "open"},
+             pos=(0.03, -0.02, 0.04), abduction={"ring": 0.3, "little": 0.3}, thumb="dir:-0.35,-0.75,0.55"),
+    ],
+}
+
+
 def specs_for(hand_name: str, fingers: Sequence[str] = ()) -> list[Spec]:
-    """SPECS with the hand's HAND_SPECS changes applied.
+    """SPECS with the hand's HAND_SPECS changes applied, plus its HAND_EXTRA_SPECS.
 
     A finger the specs do not name (a little finger, a fifth finger) does what the spec's last
     named non-thumb finger does (SPECS name index, middle and ring: the extra finger follows the
@@ -206,7 +246,8 @@ def specs_for(hand_name: str, fingers: Sequence[str] = ()) -> list[Spec]:
       One :class:`Spec` per grasp type the hand gets.
     """
     changes = HAND_SPECS.get(hand_name, {})
-    return [_extend_to(replace(s, **changes.get(s.feix_id, {})), fingers) for s in SPECS]
+    specs = [replace(s, **changes.get(s.feix_id, {})) for s in SPECS] + HAND_EXTRA_SPECS.get(hand_name, [])
+    return [_extend_to(s, fingers) for s in specs]
 
 
 def _extend_to(spec: Spec, fingers: Sequence[str]) -> Spec:
