@@ -171,6 +171,15 @@ SPECS = [
 # error was 2.8 / 1.9 mm): a marker (r 9.5 mm), a can or water bottle at 0.8 (r 27 mm). The
 # adducted thumb, aimed above the cylinder, touched with its middle link only (27 mm from its
 # target at r 27 mm); posed to touch, it lies along the can with its hub, middle and distal links.
+# Shadow light tool (a tool handle, r 10.5 mm): stage 1 came no closer than 1.6 mm on any object
+# (the marker, at r 12 and at r 10.5 mm). The Shadow's little knuckle sits behind the palm's front
+# edge, so the handle resting on the palm lay on its straight proximal link, 1.7 mm inside it, and
+# the wrap could not close it; started 0.1 of its range hyperextended, the little finger closes
+# onto the handle with its proximal and distal links. The thumb, aimed above the handle 24 mm out
+# of its reach, touched with its middle link 1.6 mm off the surface; posed to touch, it presses
+# with its proximal and distal links.
+# Shadow palmar pinch: sized as the Allegro's to the 2 cm cube; the shared slab (9.6 mm thick
+# once shrunk to where the thumb touches) matches no household object within the scale range.
 # Shadow precision sphere: anchored on the index, middle and ring pads, the pinch solve left the
 # middle finger straight (0.09 rad) and the ball sank 2 mm into its proximal link, a contact set no
 # sphere matches within 1 mm (stage 1's best on the balls: 2.1 mm). Anchored on the middle pad,
@@ -196,7 +205,9 @@ HAND_SPECS = {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.0095)},
         3: {"thumb_touch": True},
         4: {"size": (0.027, 0.09), "pos": (0.0, 0.0, 0.027), "thumb_touch": True},
+        5: {"size": (0.0105, 0.09), "pos": (0.0, 0.0, 0.0105), "thumb_touch": True, "preset": {"little": -0.1}},
         8: {"size": (0.012, 0.02, 0.01), "preset": {"index": 0.25, "ring": 0.8, "little": 0.8}},
+        9: {"size": (0.01, 0.01, 0.012)},
         11: {"pos": (0.03, 0.0, 0.036)},
         13: {"size": (0.029,), "place": "pad:middle", "preset": {"index": 0.4, "middle": 0.4, "ring": 0.4, "little": 0.4},
              "abduction": {"index": -0.25, "ring": 0.25, "little": 0.25}},
