@@ -111,7 +111,7 @@ def test_template_arrays_pad_contacts(hand):
 
 # Types whose shipped templates the generator reproduces on every machine tried; several others
 # drift by a few mm in one contact (the patch-centre choice is sensitive), see docs/architecture.md.
-REPRODUCED = {"allegro": [11, 24], "leap": [14], "shadow": [3, 24]}  # shadow: all 18 on the machine that made them
+REPRODUCED = {"allegro": [11, 24], "leap": [14], "shadow": [3, 24]}  # shadow: all 21 on the machine that made them
 
 
 @pytest.mark.parametrize("hand_name", sorted(REPRODUCED))
