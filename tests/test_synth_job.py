@@ -92,6 +92,10 @@ def test_tiny_job_writes_shards_manifest_and_report(job):
     assert set(rounds) == {"0", "1"}
     if any(s["success"] for s in manifest["shards"] if s["round"] == 0):
         assert rounds["1"]["grown_templates"] > 0
+        # Type quota (every type under its share of n = 1,000,000): round 1 aligns only the
+        # templates grown from round 0 (at most quota_growth_templates), not the base ones again.
+        cfg = load_config(job["cfg_path"])
+        assert rounds["1"]["aligned_templates"] == min(rounds["1"]["grown_templates"], cfg.quota_growth_templates)
 
 
 def test_job_passes_its_integrity_check_with_no_duplicate_rows(job):
@@ -314,6 +318,59 @@ def test_chunk_order_probes_every_type_then_follows_success_rates():
     assert list(chunk_order(plan, store, 0, probe_per_type=2)) == order
 
 
+def _fake_plan(types: tuple, chunk_types: list, round_index: int = 0):
+    """A plan of 2-candidate chunks on object 0, chunk k of grasp type ``chunk_types[k]``."""
+    from types import SimpleNamespace
+
+    from dexfactory.synth.plan import Plan
+
+    templates = [SimpleNamespace(feix_id=t) for t in types]
+    tidx = np.repeat([types.index(t) for t in chunk_types], 2)
+    z = np.zeros(len(tidx))
+    return Plan(round=round_index, templates=templates, object_index=np.zeros(len(tidx), int), template_index=tidx,
+                scale=z, root_pos=z, root_quat=z, targets=z, target_normals=z,
+                chunks=[np.arange(i, i + 2) for i in range(0, len(tidx), 2)])
+
+
+def _store_chunk(store, round_index: int, chunk: int, t: int, n: int, ok: int) -> None:
+    store.manifest["shards"].append({"round": round_index, "chunk": chunk, "stats": {
+        "object_id": "mug", "per_type": {str(t): {"candidates": n, "success": ok}}}})
+
+
+def test_type_quota_holds_a_type_at_its_share_then_growth_and_the_fill_take_over():
+    from types import SimpleNamespace
+
+    from dexfactory.synth.plan import fill_order, growth_round_templates, quota_order, type_share
+
+    assert type_share(1000, [1, 11, 11, 24]) == 334 and type_share(5, [3]) == 5
+    # Type 11 validates every candidate, type 24 one of its first two and then none.
+    plan = _fake_plan((11, 24), [11, 11, 11, 11, 24, 24, 24, 24])
+    results = {0: (11, 2, 2), 1: (11, 2, 2), 2: (11, 2, 2), 3: (11, 2, 2),
+               4: (24, 2, 1), 5: (24, 2, 0), 6: (24, 2, 0), 7: (24, 2, 1)}
+    store = SimpleNamespace(manifest={"shards": []})
+    order = []
+    for c in quota_order(plan, store, 0, probe_per_type=2, share=3, max_candidates=6):
+        order.append(c)
+        _store_chunk(store, 0, c, *results[c])
+    # 11 stops once it holds its share (4 >= 3 after two chunks), 24 once it ran 6 candidates.
+    assert order == [0, 4, 1, 5, 6]
+    # The growth round: the templates grown for 24 (under its share) and for 13 (no grasp yet,
+    # so first), none for 11 (over it); at most the budget.
+    grown = [SimpleNamespace(feix_id=t) for t in (11, 24, 11, 24, 13)]
+    assert growth_round_templates(grown, 2, store, share=3, budget=8) == [4, 3]
+    assert growth_round_templates(grown, 0, store, share=3, budget=2) == [4, 1]
+    assert growth_round_templates(grown, 5, store, share=3, budget=8) == []  # nothing grown: no round
+    assert growth_round_templates(grown, 2, store, share=3, budget=0) == []  # the job's budget spent
+    # The fill (no growth round left): what is left of n goes where it is cheapest, 11's chunks
+    # (every candidate validated) before 24's last one.
+    fill = []
+    for k in fill_order([plan], store, ["mug"]):
+        fill.append(k)
+        _store_chunk(store, *k, *results[k[1]])
+    assert fill == [(0, 2), (0, 3), (0, 7)]
+    assert list(fill_order([plan], store, ["mug"])) == []  # nothing left
+
+
 def test_mjx_engine_gets_gpu_sizing_unless_set():
     from dexfactory.synth.config import load_config
 
@@ -352,6 +409,10 @@ def test_stored_plan_round_trips_and_belongs_to_its_job(tmp_path):
         np.testing.assert_array_equal(getattr(back, k), getattr(plan, k))
     assert [c.tolist() for c in back.chunks] == [[0, 3], [1, 2, 4, 5, 6]]
     assert (back.aligned, back.align_accepted, back.align_seconds) == (40, 9, 2.5)
+    assert back.align_templates is None  # every template aligned
+    plan.align_templates = 1  # a growth round's: what the job's budget of grown templates counts
+    save_plan(plan, path, "hash-a")
+    assert load_plan(path, 1, ["a", "b"], "hash-a").align_templates == 1
     assert load_plan(path, 1, ["a", "b"], "hash-b") is None  # another job's plan
     assert load_plan(path, 1, ["a", "b", "c"], "hash-a") is None  # other templates (growth differs)
     path.write_bytes(b"not a plan")

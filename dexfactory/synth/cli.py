@@ -81,6 +81,9 @@ def _run(out, config_path, quiet, console, log_json=False, ray_address=None, ray
                 bar.update(min(info["total_success"], cfg.n), status=f"round {info['round']} chunk {info['chunk'] + 1}/"
                            f"{info['chunks']}: {info['success']}/{info['candidates']} passed",
                            round=info["round"], chunk=info["chunk"] + 1, chunks=info["chunks"], rows=info["rows"])
+            elif event == "fill":
+                bar.event(f"no growth round left: filling n from the rounds' unrun candidates (a type's share: "
+                          f"{info['share']} grasps)")
             elif event == "interrupt":
                 bar.event("stopping after this chunk (Ctrl-C again to stop now)")
             elif event == "done":

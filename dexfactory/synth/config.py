@@ -90,7 +90,10 @@ QUICKSTART_ALIGN = dict(loss_collider_points=16, steps=30, retry_seeds=24, near_
 # a host round trip, so a chunk is a whole (object, scale) group of mixed types, and stage 1
 # resamples every pair that aligned and keeps far more poses per pair. Applied to the fields a
 # config or flag does not set.
-MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024, prune_after=512, batch_candidates=16384)
+# Its chunks mix types, so a type quota could not hold a type back without its chunk's others:
+# an mjx job runs without one (every round aligns every template, as before quotas).
+MJX_SIZING = dict(max_chunk=4096, chunk_by_type=False, probe_per_type=1024, prune_after=512, batch_candidates=16384,
+                  type_quota=False)
 MJX_ALIGN_SIZING = dict(resample_seeds=2048, resample_pairs=0, keep_per_pair=1024, batch_size=16384,
                         pad_batches=True)
 
@@ -140,6 +143,18 @@ class SynthConfig(_Strict):
                              "its own (the cpu default; mjx default 16384)")
     host_workers: int | None = pydantic.Field(
         None, ge=0, description="processes for stage 2's per-candidate geometry; None = every core on mjx, 0 on cpu")
+    type_quota: bool = pydantic.Field(
+        True, description="give each grasp type an even share of n (n / the types round 0 aligns): a round runs a type's "
+        "chunks only while it is under its share, the next round aligns only the templates grown for the types still "
+        "under theirs (a growth round), and once no growth round is left the rounds' unrun candidates fill n, the "
+        "best estimated success rate first. False: every round aligns every template and runs until n (the mjx default)")
+    quota_candidates: float = pydantic.Field(
+        2.0, gt=0, description="with type_quota, a type under its share runs at most this many times its share in "
+        "candidates a round (one that validates fewer than 1 in this many waits for its grown templates)")
+    quota_growth_templates: int = pydantic.Field(
+        8, ge=0, description="with type_quota, the job's growth rounds align at most this many grown templates in all: "
+        "every one of the type with the fewest grasps first, then the next (stage 1 costs about as much per template as "
+        "in round 0, so this bounds what growth adds to the job)")
     tactile: bool = True
     align: AlignConfig = AlignConfig(**QUICKSTART_ALIGN)
     refine: RefineConfig = RefineConfig()
@@ -188,8 +203,10 @@ class SynthConfig(_Strict):
         Returns:
           The JSON-able config whose hash (``data.shards.config_hash``) names the job.
         """
-        # batch_candidates 0 is how every job ran before the field existed: their hashes stay.
-        exclude = {"host_workers"} | ({"batch_candidates"} if self.batch_candidates == 0 else set())
+        # batch_candidates 0 and type_quota off are how every job ran before those fields
+        # existed: their hashes stay.
+        exclude = ({"host_workers"} | ({"batch_candidates"} if self.batch_candidates == 0 else set())
+                   | ({"type_quota", "quota_candidates", "quota_growth_templates"} if not self.type_quota else set()))
         return self.model_dump(mode="json", exclude=exclude)
 
 

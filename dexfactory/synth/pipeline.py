@@ -13,7 +13,12 @@ Orchestration only; each stage's work lives in its own module:
 - :mod:`dexfactory.synth.growth` grows the next round's templates from the stored rows.
 
 Round r uses the base templates plus the templates grown from the validated grasps of rounds
-< r. Every chunk of a round's plan becomes one shard.
+< r. Every chunk of a round's plan becomes one shard. With ``type_quota`` (the cpu default)
+each grasp type gets an even share of n: a round runs a type's chunks while it is under its
+share (:func:`~dexfactory.synth.plan.quota_order`), round r > 0 aligns only templates grown for
+the types still under theirs (a growth round), and once none is left the rounds' unrun chunks
+fill n (:func:`~dexfactory.synth.plan.fill_order`; their shards carry ``stats.fill``, which
+growth does not read).
 
 Resumability: everything a round does is a deterministic function of the config, the round
 index and the shards already stored (templates grown from stored grasps are rebuilt from the
@@ -40,7 +45,9 @@ from dexfactory.synth.config import SynthConfig
 from dexfactory.synth.context import JobContext, load_context
 from dexfactory.synth.growth import grow
 from dexfactory.scene.layout import PER_WORLD_FIELDS, assemble_sets, find_set
-from dexfactory.synth.plan import Plan, chunk_object, chunk_order, dead_types, plan_or_resume, scale_grid, stage_seed
+from dexfactory.synth.plan import (Plan, chunk_object, chunk_order, dead_types, fill_order, plan_or_resume, plan_path,
+                                   growth_round_templates, plan_types, quota_order, scale_grid, stage_seed,
+                                   type_share)
 from dexfactory.synth.refine import REJECT_REASONS, candidate_inputs, refine, refine_many
 from dexfactory.synth.report import write_report
 from dexfactory.synth.rows import CODE_VERSION, grasp_rows
@@ -335,18 +342,36 @@ def templates_for_round(ctx: JobContext, store: ShardStore, round_index: int) ->
     Returns:
       The templates of that round, base ones first.
     """
+    return round_templates(ctx, store, round_index)[0]
+
+
+def round_templates(ctx: JobContext, store: ShardStore, round_index: int) -> tuple[list, int]:
+    """:func:`templates_for_round`, and where in it the templates grown from round
+    ``round_index - 1`` begin (the length of the list when none were).
+
+    Args:
+      ctx: the job context.
+      store: the job's shards.
+      round_index: the round about to run.
+
+    Returns:
+      ``(templates, index of the first one grown from the previous round)``.
+    """
     templates = list(ctx.base_templates)
+    first_new = 0
     if not ctx.config.growth.enabled:
-        return templates
+        return templates, len(templates) if round_index else 0
     for r in range(round_index):
         rows = _round_rows(store, r)
+        first_new = len(templates)
         templates = templates + grow(ctx.hand, templates, rows, round_index=r, config=ctx.config.growth)
-    return templates
+    return templates, first_new
 
 
 def _round_rows(store: ShardStore, round_index: int) -> dict[str, np.ndarray]:
+    # A round's own chunks: not those the type-quota fill ran from its plan after later rounds.
     parts = [read_shard(store.out_dir / s["file"])[0] for s in store.manifest["shards"]
-             if s["round"] == round_index and s["file"]]
+             if s["round"] == round_index and s["file"] and not s["stats"].get("fill")]
     if not parts:
         return {}
     keys = set(parts[0]).intersection(*parts[1:]) if len(parts) > 1 else set(parts[0])
@@ -454,14 +479,74 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
             stopped = False
             run_seconds = float(store.manifest["state"].get("run_seconds", 0.0))
             prior_wall = float(store.manifest["state"].get("wall_seconds", 0.0))  # earlier (killed) runs
+            plans: list[Plan] = []  # by round
+            requests: list[tuple[int, set]] = []  # chunks of one round gathering for one engine batch
+            quota = config.type_quota
+            share = cap = None  # a type's share of n and its candidates a round (type_quota), from round 0's plan
+
+            def flush(r: int, fill: bool) -> None:
+                # Compute the gathered chunks (one wave), then store each in order.
+                nonlocal run_seconds, new_chunks
+                plan = plans[r]
+                for chunk, cols, params, stats in compute(ctx, plan, list(requests)):
+                    run_seconds += stats["seconds"]
+                    wall = prior_wall + time.perf_counter() - t_start
+                    if fill:  # not a round's own result: growth reads none (_round_rows)
+                        stats = {**stats, "fill": True}
+                    store.append(cols, params, round=r, chunk=chunk, stats=stats,
+                                 state={"run_seconds": run_seconds, "wall_seconds": wall})
+                    new_chunks += 1
+                    notify("chunk", round=r, chunk=chunk, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
+                           success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
+                           target=config.n, candidates=len(plan.chunks[chunk]), seconds=round(stats["seconds"], 2),
+                           **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
+                requests.clear()
+
+            def run_chunks(order, fill: bool = False) -> bool:
+                # Run the (round, chunk)s of ``order`` not stored yet until n; True = stopped early.
+                current = None
+                for r, c in order:
+                    if (r, c) in done:
+                        continue
+                    if store.manifest["total_success"] >= config.n:
+                        break
+                    if requests and r != current:  # a wave holds one round's chunks
+                        flush(current, fill)
+                    current = r
+                    plan = plans[r]
+                    requests.append((c, dead_types(store, r, chunk_object(ctx, plan, c).id, config.prune_after)))
+                    waiting = sum(len(plan.chunks[c]) for c, _ in requests)
+                    enough = config.batch_candidates == 0 or waiting >= config.batch_candidates
+                    limit = stop_after_chunks is not None and new_chunks + len(requests) >= stop_after_chunks
+                    if enough or limit or interrupt.requested:
+                        flush(r, fill)
+                    if interrupt.requested or limit:
+                        return True
+                if requests:  # the last chunks, or the target reached with a batch gathering
+                    flush(current, fill)
+                return False
+
             for r in range(config.max_rounds):
                 if store.manifest["total_success"] >= config.n or interrupt.requested:
                     stopped = stopped or interrupt.requested
                     break
-                templates = templates_for_round(ctx, store, r)
-                notify("round_start", round=r, templates=len(templates))
-                plan = plan_or_resume(ctx, store, r, templates)
+                templates, first_new = round_templates(ctx, store, r)
+                align_only = None
+                if quota and r > 0:
+                    # A growth round: the templates grown last round for the types still under their share,
+                    # within what is left of the job's budget of grown templates to align.
+                    left = config.quota_growth_templates - sum(p.align_templates or 0 for p in plans[1:])
+                    align_only = growth_round_templates(templates, first_new, store, share, left) if share else []
+                    # A round planned before (a resumed job, its fill since then) runs again as it did.
+                    if not align_only and not plan_path(store.out_dir, r).exists():
+                        break
+                notify("round_start", round=r, templates=len(templates) if align_only is None else len(align_only))
+                plan = plan_or_resume(ctx, store, r, templates, align_only)
+                plans.append(plan)
                 rounds_run = r + 1
+                if quota and r == 0 and len(plan.object_index):
+                    share = type_share(config.n, plan_types(plan))
+                    cap = int(np.ceil(config.quota_candidates * share))
                 notify("planned", round=r, candidates=len(plan.object_index), chunks=len(plan.chunks),
                        align_seconds=plan.align_seconds)
                 round_state = store.manifest["state"].setdefault("rounds", {})
@@ -469,44 +554,23 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                                        "align_accepted": plan.align_accepted, "candidates": int(len(plan.object_index)),
                                        "align_seconds": plan.align_seconds,
                                        "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
-                requests: list[tuple[int, set]] = []  # chunks gathering for one engine batch
-
-                def flush() -> None:
-                    # Compute the gathered chunks (one wave), then store each in order.
-                    nonlocal run_seconds, new_chunks
-                    for chunk, cols, params, stats in compute(ctx, plan, list(requests)):
-                        run_seconds += stats["seconds"]
-                        wall = prior_wall + time.perf_counter() - t_start
-                        store.append(cols, params, round=r, chunk=chunk, stats=stats,
-                                     state={"run_seconds": run_seconds, "wall_seconds": wall})
-                        new_chunks += 1
-                        notify("chunk", round=r, chunk=chunk, chunks=len(plan.chunks), rows=len(cols["grasp_type"]),
-                               success=int(np.sum(cols["success"])), total_success=store.manifest["total_success"],
-                               target=config.n, candidates=len(plan.chunks[chunk]), seconds=round(stats["seconds"], 2),
-                               **{k: round(stats[k], 2) for k in ("refine_s", "validate_s", "tactile_s")})
-                    requests.clear()
-
-                for c in chunk_order(plan, store, r, config.probe_per_type):
-                    if (r, c) in done:
-                        continue
-                    if store.manifest["total_success"] >= config.n:
-                        break
-                    requests.append((c, dead_types(store, r, chunk_object(ctx, plan, c).id, config.prune_after)))
-                    waiting = sum(len(plan.chunks[c]) for c, _ in requests)
-                    enough = config.batch_candidates == 0 or waiting >= config.batch_candidates
-                    limit = stop_after_chunks is not None and new_chunks + len(requests) >= stop_after_chunks
-                    if enough or limit or interrupt.requested:
-                        flush()
-                    if interrupt.requested or limit:
-                        stopped = True
-                        break
-                if requests:  # the round's last chunks, or the target reached with a batch gathering
-                    flush()
+                if plan.align_templates is not None:
+                    round_state[str(r)]["aligned_templates"] = plan.align_templates
+                order = (quota_order(plan, store, r, config.probe_per_type, share, cap) if share
+                         else chunk_order(plan, store, r, config.probe_per_type))
+                stopped = run_chunks((r, c) for c in order)
                 if stopped:
                     break
+            if share and not stopped and store.manifest["total_success"] < config.n and not interrupt.requested:
+                # No growth round left: the rounds' unrun candidates fill n.
+                store.manifest["state"]["fill"] = {"share": share, "max_candidates": cap}
+                notify("fill", share=share, total_success=store.manifest["total_success"])
+                stopped = run_chunks(fill_order(plans, store, [o.id for o in ctx.objects]), fill=True)
         finally:
             ctx.host_pool.close()
-    complete = store.manifest["total_success"] >= config.n or (not stopped and rounds_run == config.max_rounds)
+    # Complete: n reached, or nothing left to run (every round run; with type_quota, the fill done).
+    complete = store.manifest["total_success"] >= config.n or (
+        not stopped and (share is not None or rounds_run == config.max_rounds))
     store.update_state(complete=complete, wall_seconds=prior_wall + time.perf_counter() - t_start)
     write_report(out)
     notify("done", total_success=store.manifest["total_success"], total_rows=store.manifest["total_rows"])

@@ -57,33 +57,38 @@ class Plan:
     align_seconds: float = 0.0
     aligned: int = 0  # stage-1 candidates optimised
     align_accepted: int = 0
+    align_templates: int | None = None  # templates stage 1 aligned (a growth round's); None = all of ``templates``
 
 
 # ----------------------------------------------------------------------------------------------
 # stage 1 + the round plan
 
 
-def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
+def plan_round(ctx: JobContext, round_index: int, templates: list, align_only: list[int] | None = None) -> Plan:
     """Align every (template, object) over the scale range; keep a type-balanced candidate set.
 
     Args:
       ctx: the job context.
       round_index: the round.
       templates: the round's templates (base and grown).
+      align_only: indices of ``templates`` stage 1 aligns (a growth round of a type-quota job:
+        the templates grown for the types under their share); None = all.
 
     Returns:
-      The round's :class:`Plan` (candidates, chunks in interleaved order, stage-1 counts).
+      The round's :class:`Plan` (candidates, chunks in interleaved order, stage-1 counts);
+      its ``template_index`` indexes ``templates``.
     """
     cfg = ctx.config
     t0 = time.perf_counter()
     parts = []
     lo, hi = scale_range(ctx)
-    res = align(ctx.hand, templates, ctx.objects, n_seeds=cfg.align_seeds,
+    chosen = np.arange(len(templates)) if align_only is None else np.asarray(align_only, dtype=int)
+    res = align(ctx.hand, [templates[i] for i in chosen], ctx.objects, n_seeds=cfg.align_seeds,
                 seed=stage_seed(cfg.seed, round_index, "align") % (2**31), scale_range=(lo, hi), config=cfg.align,
-                protocol=cfg.protocol)
-    aligned = len(res)
-    accepted = int(res.accepted.sum())
-    kept = res.subset(res.selected)
+                protocol=cfg.protocol) if len(chosen) else None
+    aligned = len(res) if res is not None else 0
+    accepted = int(res.accepted.sum()) if res is not None else 0
+    kept = res.subset(res.selected) if res is not None else []
     if len(kept):
         root_pos, root_quat = kept.root_pose_in_object()
         R = quat_to_mat(kept.object_quat)  # object -> hand
@@ -95,7 +100,7 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
         ratio = snapped / kept.object_scale
         targets = kept.contact_points_object() * ratio[:, None, None]
         normals = np.einsum("nji,nkj->nki", R, kept.surface_normals)  # hand frame -> object frame
-        parts.append(dict(object_index=kept.object_index, template_index=kept.template_index,
+        parts.append(dict(object_index=kept.object_index, template_index=chosen[kept.template_index],
                           scale=np.round(snapped, 6), root_pos=root_pos, root_quat=root_quat,
                           targets=targets, target_normals=normals))
     if parts:
@@ -114,7 +119,7 @@ def plan_round(ctx: JobContext, round_index: int, templates: list) -> Plan:
                            cfg.candidates_per_round, np.random.default_rng(stage_seed(cfg.seed, round_index, "pick")))
     cat = {key: v[pick] for key, v in cat.items()}
     plan = Plan(round=round_index, templates=templates, **cat, align_seconds=time.perf_counter() - t0,
-                aligned=aligned, align_accepted=accepted)
+                aligned=aligned, align_accepted=accepted, align_templates=None if align_only is None else len(chosen))
     types = np.array([templates[t].feix_id for t in plan.template_index], dtype=int)
     plan.chunks = interleave_types(make_chunks(plan.object_index, plan.scale, cfg.max_chunk,
                                                types if cfg.chunk_by_type else None), types)
@@ -143,6 +148,7 @@ def save_plan(plan: Plan, path: Path, config_hash: str) -> None:
     tmp = path.with_name(path.name + ".tmp.npz")
     np.savez(tmp, **{k: getattr(plan, k) for k in _PLAN_ARRAYS}, chunk_sizes=sizes, chunk_rows=flat,
              config_hash=np.array(config_hash), n_templates=np.array(len(plan.templates)),
+             align_templates=np.array(-1 if plan.align_templates is None else plan.align_templates),
              align=np.array([plan.align_seconds, plan.aligned, plan.align_accepted], dtype=float))
     os.replace(tmp, path)
 
@@ -168,13 +174,16 @@ def load_plan(path: Path, round_index: int, templates: list, config_hash: str) -
             arrays = {k: z[k] for k in _PLAN_ARRAYS}
             chunks = np.split(z["chunk_rows"], np.cumsum(z["chunk_sizes"])[:-1]) if len(z["chunk_sizes"]) else []
             align_seconds, aligned, accepted = z["align"]
+            only = int(z["align_templates"]) if "align_templates" in z else -1  # older plans: every template
     except (OSError, KeyError, ValueError):  # unreadable (a disk error, an older layout): plan again
         return None
     return Plan(round=round_index, templates=templates, **arrays, chunks=[c.astype(int) for c in chunks],
-                align_seconds=float(align_seconds), aligned=int(aligned), align_accepted=int(accepted))
+                align_seconds=float(align_seconds), aligned=int(aligned), align_accepted=int(accepted),
+                align_templates=None if only < 0 else only)
 
 
-def plan_or_resume(ctx: JobContext, store: ShardStore, round_index: int, templates: list) -> Plan:
+def plan_or_resume(ctx: JobContext, store: ShardStore, round_index: int, templates: list,
+                   align_only: list[int] | None = None) -> Plan:
     """Round ``round_index``'s plan: the one stored in the job directory, else stage 1 (stored).
 
     Stage 1 is deterministic, so this changes no result; it saves a resumed job the alignment
@@ -186,6 +195,7 @@ def plan_or_resume(ctx: JobContext, store: ShardStore, round_index: int, templat
       store: the job's store (its directory holds ``plans/``).
       round_index: the round.
       templates: the round's templates.
+      align_only: indices of ``templates`` stage 1 aligns (:func:`plan_round`); None = all.
 
     Returns:
       The round's :class:`Plan`.
@@ -193,7 +203,7 @@ def plan_or_resume(ctx: JobContext, store: ShardStore, round_index: int, templat
     path = plan_path(store.out_dir, round_index)
     plan = load_plan(path, round_index, templates, store.config_hash)
     if plan is None:
-        plan = plan_round(ctx, round_index, templates)
+        plan = plan_round(ctx, round_index, templates, align_only)
         save_plan(plan, path, store.config_hash)
     return plan
 
@@ -420,3 +430,134 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
         chosen.append(c)
         yield c
 
+
+
+# ----------------------------------------------------------------------------------------------
+# type quotas: each grasp type's share of n, growth rounds for the types under it, the fill
+
+
+def type_share(n: int, types) -> int:
+    """Each grasp type's share of a job of ``n`` grasps: ``ceil(n / number of types)``.
+
+    Args:
+      n: the job's target.
+      types: the grasp types that have candidates (round 0's plan).
+
+    Returns:
+      The share (at least 1).
+    """
+    k = len(set(int(t) for t in types))
+    return max(1, -(-int(n) // max(k, 1)))
+
+
+def plan_types(plan: Plan) -> set[int]:
+    """Returns: the Feix ids that have candidates in ``plan``."""
+    return {int(plan.templates[t].feix_id) for t in np.unique(plan.template_index)}
+
+
+def type_counts(store: ShardStore, round_index: int | None = None) -> dict:
+    """[candidates, successes] per Feix id over the stored shards (of one round, or all).
+
+    Args:
+      store: the job's store.
+      round_index: only this round's shards; None = every round's.
+
+    Returns:
+      ``{feix id: [candidates, successes]}`` (a defaultdict).
+    """
+    shards = [s for s in store.manifest["shards"] if round_index is None or s["round"] == round_index]
+    return tally(shards, lambda s, t: t)
+
+
+def quota_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type: int, share: int,
+                max_candidates: int):
+    """:func:`chunk_order`'s chunks less those no type under its quota needs: a chunk is skipped
+    once its type has ``share`` validated grasps in the job, or ``max_candidates`` candidates
+    in this round (a type that validates too few of its candidates to reach its share in the
+    round waits for the templates growth makes from its successes). Each choice uses the shards
+    stored before it; counts only grow, so a resumed job skips what the first run skipped.
+
+    Args:
+      plan: the round's plan.
+      store: the job's store.
+      round_index: the round.
+      probe_per_type: as :func:`chunk_order`.
+      share: validated grasps per type (:func:`type_share`).
+      max_candidates: candidates per type in this round at most.
+
+    Returns:
+      A generator of chunk indices.
+    """
+    for c in chunk_order(plan, store, round_index, probe_per_type):
+        job, this_round = type_counts(store), type_counts(store, round_index)
+        types = {int(plan.templates[plan.template_index[i]].feix_id) for i in plan.chunks[c]}
+        if any(job[t][1] < share and this_round[t][0] < max_candidates for t in types):
+            yield c
+
+
+def growth_round_templates(templates: list, first_new: int, store: ShardStore, share: int, budget: int) -> list[int]:
+    """Which templates a growth round aligns: those grown from the previous round
+    (``templates[first_new:]``) for the types under their share, all of the type with the fewest
+    validated grasps first (ties: the lower Feix id), at most ``budget``.
+
+    Args:
+      templates: the round's templates (:func:`~dexfactory.synth.pipeline.round_templates`).
+      first_new: where the previous round's grown templates begin.
+      store: the job's store.
+      share: validated grasps per type (:func:`type_share`).
+      budget: the most templates aligned.
+
+    Returns:
+      Indices into ``templates``, in that order (empty: no growth round).
+    """
+    job = type_counts(store)
+    new = range(first_new, len(templates))
+    types = sorted({int(templates[i].feix_id) for i in new if job[int(templates[i].feix_id)][1] < share},
+                   key=lambda t: (job[t][1], t))
+    chosen = [i for t in types for i in new if int(templates[i].feix_id) == t]
+    return chosen[:max(budget, 0)]
+
+
+def fill_order(plans: list[Plan], store: ShardStore, object_ids: list[str], prior: float = 16.0):
+    """The chunks that fill ``n`` once no growth round is left: every round's chunks not yet
+    stored, each choice the best estimated success rate (as :func:`chunk_order` step 3, over the
+    whole job), ties to the type with the fewest grasps. The quota phase has already given every
+    type its share where its candidates allowed; what is left of n goes where it is cheapest.
+
+    Every choice is a function of the stored shards alone (with the chunks already handed out
+    and not yet stored), so a resumed job makes the same ones.
+
+    Args:
+      plans: the job's round plans, by round.
+      store: the job's store (read as chunks are stored).
+      object_ids: the job's object ids (``Plan.object_index`` indexes them).
+      prior: the shrinkage weight (in candidates) of the estimate.
+
+    Returns:
+      A generator of ``(round, chunk index)``.
+    """
+    chunk_types = {(p.round, c): {int(p.templates[p.template_index[i]].feix_id) for i in chunk}
+                   for p in plans for c, chunk in enumerate(p.chunks)}
+    chunk_object = {(p.round, c): object_ids[int(p.object_index[chunk[0]])]
+                    for p in plans for c, chunk in enumerate(p.chunks)}
+    pending: set = set()
+    while True:
+        stored = {(s["round"], s["chunk"]) for s in store.manifest["shards"]}
+        rest = [k for k in chunk_types if k not in stored and k not in pending]
+        if not rest:
+            return
+        shards = store.manifest["shards"]
+        job = tally(shards, lambda s, t: t)
+        by_pair = tally(shards, lambda s, t: (t, s["stats"].get("object_id")))
+
+        def score(k):
+            best, fewest = 0.0, min(job[t][1] for t in chunk_types[k])
+            for t in chunk_types[k]:
+                n_t, ok_t = job[t]
+                n, ok = by_pair[(t, chunk_object[k])]
+                best = max(best, (ok + prior * ok_t / max(n_t, 1)) / (n + prior))
+            return (-best, fewest, k)
+
+        k = min(rest, key=score)
+        pending.add(k)
+        yield k

@@ -288,6 +288,16 @@ def write_report(job_dir: str | Path) -> Path:
             e = rs[r]
             lines.append(f"| {r} | {e.get('templates')} | {e.get('grown_templates')} | {e.get('aligned')} | "
                          f"{e.get('align_accepted')} | {e.get('candidates')} |")
+        if any("aligned_templates" in e for e in rs.values()):
+            lines += ["", "Growth rounds (type quota) aligned only the templates grown for the types under their "
+                      "share: " + ", ".join(f"round {r}: {rs[r]['aligned_templates']}" for r in sorted(rs, key=int)
+                                            if "aligned_templates" in rs[r]) + "."]
+        fill = state.get("fill")
+        if fill:
+            filled = [s for s in manifest["shards"] if s.get("stats", {}).get("fill")]
+            lines += ["", f"Type quota: {fill['share']} grasps a type; once no growth round was left, "
+                      f"{len(filled)} unrun chunks of the rounds' plans filled n "
+                      f"({sum(s['success'] for s in filled)} grasps, the best estimated success rate first)."]
     if summary["reasons"]:
         lines += ["", "## Stage-2 verdicts", "", "| verdict | candidates |", "|---|---:|"]
         for k, v in sorted(summary["reasons"].items(), key=lambda kv: -kv[1]):
