@@ -153,6 +153,12 @@ SPECS = [
 # and middle start equally flexed and turned 0.1 rad towards each other: the ball sits on both
 # distal pads, their normals 61 deg apart and 149 deg from the thumb's (Allegro: 61, 148 / 143);
 # the type-only job validates 248 of 259 refined.
+# LEAP adducted thumb: the wrap sized as the Allegro's (r 26.5 mm); at the shared r 24 mm no
+# object of the 0.8-1.2 scale range matched its contacts (stage 1 aligned no pose).
+# LEAP lateral: its medial link is two boxes (the link and a side plate 3 mm proud of it) whose z
+# axes lie across the finger, so the side anchor takes the outermost face on the thumb side and
+# the finger direction from the bone (pad_frame); with the first box's face and z axis the slab
+# was turned edge-on into the link and the thumb met it 74 deg off the index contact's normal.
 # Shadow: the little finger follows the ring finger in every spec (specs_for). Its thumb hub
 # stands 38 mm out from the thumb base on the palm's radial edge, so a large cylinder resting on
 # the palm's front edge swallows the hub (8 mm deep at r 45 mm, whatever the thumb's pose); the
@@ -185,6 +191,7 @@ HAND_SPECS = {
     },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
+        4: {"size": (0.0265, 0.09), "pos": (0.0, 0.0, 0.0265)},
         11: {"abduction": {"ring": -0.5}},
         14: {"preset": {"index": 0.35, "middle": 0.35, "ring": 0.55}, "abduction": {"index": 0.1, "middle": -0.1}},
     },
@@ -527,14 +534,24 @@ def pad_frame(hand, b, q, finger, side=False):
     if side:
         body = hand.config.fingers[finger].contact_bodies[-2]
         geoms = [g for g in b.colliders if b.body_of[g] == body]
-        g = geoms[0]
-        R = d.geom_xmat[g].reshape(3, 3)
-        size = m.geom_size[g]
-        # the box face whose normal points most to -y (the thumb side)
-        k = int(np.argmax(np.abs(R[1, :])))
-        s = -np.sign(R[1, k])
-        n = R[:, k] * s
-        return d.geom_xpos[g] + n * size[k], n, R[:, 2]
+        boxes = [g for g in geoms if m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX] or geoms[:1]
+        # Along the finger: of the face's two box axes, the one nearer the bone from this link's
+        # joint to the distal link's (Allegro's z; LEAP's link boxes have z across the finger,
+        # along that very face normal).
+        distal = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, hand.config.fingers[finger].contact_bodies[-1])
+        bone = d.xpos[distal] - d.xpos[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body)]
+        faces = []
+        for g in boxes:
+            R = d.geom_xmat[g].reshape(3, 3)
+            size = m.geom_size[g]
+            # the box face whose normal points most to -y (the thumb side)
+            k = int(np.argmax(np.abs(R[1, :])))
+            n = R[:, k] * -np.sign(R[1, k])
+            j = max((i for i in range(3) if i != k), key=lambda i: abs(float(R[:, i] @ bone)))
+            faces.append((d.geom_xpos[g] + n * size[k], n, R[:, j]))
+        # A link of several boxes (LEAP's medial link: its body and a side plate) meets a flat
+        # object with the face that stands out furthest to the thumb side.
+        return min(faces, key=lambda f: float(f[0][1]))
     site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, hand.config.fingers[finger].tip_site)
     p = d.site_xpos[site].copy()
     distal = hand.config.fingers[finger].contact_bodies[-1]
