@@ -86,6 +86,9 @@ def _run(out, config_path, quiet, console, log_json=False, ray_address=None, ray
             elif event == "round_skipped":
                 bar.event(f"round {info['round']}: its plan repeats round {info['repeats']}'s; no further rounds",
                           round=info["round"])
+            elif event == "fill":
+                bar.event(f"no growth round left: filling n from the rounds' unrun candidates (a type's share: "
+                          f"{info['share']} grasps)")
             elif event == "interrupt":
                 bar.event("stopping after this chunk (Ctrl-C again to stop now)")
             elif event == "done":
