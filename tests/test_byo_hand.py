@@ -303,8 +303,10 @@ def test_a_round_whose_plan_repeats_the_last_one_is_skipped(tmp_path, monkeypatc
     planned = []
     poses = {0: 0.0, 1: 0.5, 2: 0.5, 3: 0.7}   # round 2 repeats round 1
     monkeypatch.setattr(pipeline, "plan_or_resume",
-                        lambda ctx, store, r, templates: planned.append(r) or plan(r, poses.get(r, 0.9)))
-    config = load_config(types="24", n=10, max_rounds=5, tactile=False)
+                        lambda ctx, store, r, templates, align_only=None: planned.append(r) or plan(r, poses.get(r, 0.9)))
+    # Without the type quota every round plans from all templates (with it, rounds > 0 align
+    # only grown ones, and this job grows none).
+    config = load_config(types="24", n=10, max_rounds=5, tactile=False, type_quota=False)
     summary = pipeline.run_job(config, tmp_path / "job", executor=lambda ctx, plan, requests: iter(()))
     assert planned == [0, 1, 2] and summary.complete
     rounds = load_manifest(tmp_path / "job")["state"]["rounds"]
