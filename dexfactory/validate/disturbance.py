@@ -265,7 +265,7 @@ def run_disturbance(
         rr = backend.run(scene, Schedule((loop,)), current, push_params.take(running))
         steps += running.size * calls * protocol.check_every
         out = rule.check(np, c + calls - 1, rr.final.qpos, rr.final.qvel, rr.carry)
-        lost = rr.diverged & rr.carry["live"]  # physics failed while the world was still measured
+        lost = rr.diverged & rr.carry["live"]  # diverged while live: a fail; a world stopped before keeps its label
         out["max_disp"][lost], out["live"][lost] = np.inf, False
         for k, v in out.items():
             carry[k][running] = v
