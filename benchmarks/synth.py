@@ -57,12 +57,16 @@ class CompileMeter:
 
         self.total = self._lap_start = 0.0
         self.compiles = 0
+        self.by_function: dict[str, dict] = {}  # XLA builds and seconds per traced function's name
         jax.monitoring.register_event_duration_secs_listener(self._record)
 
-    def _record(self, event, duration, **_):
+    def _record(self, event, duration, fun_name=None, **_):
         if event in self.EVENTS:
             self.total += duration
             self.compiles += event == self.EVENTS[-1]
+            entry = self.by_function.setdefault(str(fun_name), {"compiles": 0, "seconds": 0.0})
+            entry["compiles"] += event == self.EVENTS[-1]
+            entry["seconds"] += duration
 
     def lap(self) -> float:
         seconds, self._lap_start = self.total - self._lap_start, self.total
@@ -277,6 +281,8 @@ def main(argv=None) -> int:
         "physics_steps_per_s": s["steps"] / max(s["seconds"], 1e-9),
         "compile_seconds": None if args.from_job else meter.total,
         "compiles": None if args.from_job else meter.compiles,
+        "compiles_by_function": None if args.from_job else dict(
+            sorted(meter.by_function.items(), key=lambda kv: -kv[1]["compiles"])),
         "calls": None if args.from_job else calls.summary(meter.compiles, s["success"]),
         "types_with_success": len(s["types_with_success"]),
         "acceptance_per_type": per_type,

@@ -3,7 +3,8 @@
 Every distinct input shape of a jitted function costs a compile (seconds on a GPU, tens of
 seconds on a 2-core CPU), while the row counts that reach it vary chunk to chunk. These helpers
 choose padded sizes so a call site sees a handful of shapes; padding repeats the last real row
-(valid input, results dropped). They sit at the package's lowest layer (numpy only) because the
+(valid input, results dropped). :func:`to_device` copies host arrays to the device without a
+compile. They sit at the package's lowest layer (numpy; JAX imported lazily) because the
 engines (``sim``), stage 1 and 2 (``synth``) and tactile all use them.
 """
 
@@ -64,3 +65,25 @@ def fixed_batches(n: int, size: int) -> Iterator[tuple[np.ndarray, int]]:
     for start in range(0, n, size):
         idx = np.arange(start, min(start + size, n))
         yield np.concatenate([idx, np.full(size - len(idx), idx[-1])]), len(idx)
+
+
+def to_device(x, dtype=None):
+    """``x`` (array-like) as a JAX array on the default device, converted to ``dtype`` on the host.
+
+    ``jax.device_put`` rather than ``jnp.asarray``: outside a trace ``jnp.asarray(ndarray)``
+    runs a one-op program (``stage`` or ``convert_element_type``) that XLA compiles once per
+    shape and dtype, which on a GPU job was most of its compiles.
+
+    Args:
+      x: a numpy array, scalar or nested list (a JAX array passes through unchanged).
+      dtype: the dtype to convert to first (default: ``x``'s; float64 becomes float32 unless
+        JAX runs with x64, as ``jnp.asarray`` would make it).
+
+    Returns:
+      The device array.
+    """
+    import jax  # lazy: this module is numpy-only for its other users
+
+    if isinstance(x, jax.Array) and (dtype is None or x.dtype == np.dtype(dtype)):
+        return x
+    return jax.device_put(np.asarray(x, dtype=dtype))

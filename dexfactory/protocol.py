@@ -57,6 +57,20 @@ class PhysicsOptions(pydantic.BaseModel):
         return float(self.friction[0]), float(self.friction[1])
 
 
+def within_limits(translation, rotation_deg, max_translation: float, max_rotation_deg: float):
+    """``translation < max_translation`` and ``rotation_deg < max_rotation_deg``, elementwise:
+    :meth:`ValidationProtocol.holds` with the limits given (for rules that carry them as fields).
+
+    Args:
+      translation, rotation_deg: arrays of one shape (numpy or ``jax.numpy``).
+      max_translation: m; max_rotation_deg: degrees.
+
+    Returns:
+      Booleans of that shape.
+    """
+    return (translation < max_translation) & (rotation_deg < max_rotation_deg)
+
+
 class ValidationProtocol(pydantic.BaseModel):
     """Numbers of the disturbance test (defaults: DESIGN.md, after DexGraspBench)."""
 
@@ -88,6 +102,21 @@ class ValidationProtocol(pydantic.BaseModel):
     settle_spin_deg: float = 0.3  # deg/s
     settle_joint_speed: float = 0.01  # rad/s, every hand joint (a closing finger changes the grip)
     settle_checks: int = 2  # consecutive settled checks before a world stops
+
+    def holds(self, translation, rotation_deg):
+        """The test's pass rule for one push (or a lift): the object moved less than both limits.
+
+        The one home of the rule: the push loop (:class:`~dexfactory.validate.disturbance.PushChecks`,
+        traced under JAX too), the labels and the lift test all call it.
+
+        Args:
+          translation: the largest object translation, m (any shape; numpy or ``jax.numpy``).
+          rotation_deg: the largest object rotation, degrees (same shape).
+
+        Returns:
+          Booleans of that shape: True where the push held.
+        """
+        return within_limits(translation, rotation_deg, self.max_translation, self.max_rotation_deg)
 
     def effective_physics(self) -> PhysicsOptions:
         """The physics the test runs: ``physics``, with hard mode's lower friction applied.

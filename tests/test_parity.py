@@ -187,3 +187,47 @@ def test_a_scene_set_batch_runs_each_members_physics(allegro, example_groups):
     for a, t in zip(alone, together):
         assert np.array_equal(a.success, t.success)
         assert np.abs(a.disp - t.disp).max() < 1e-6, np.abs(a.disp - t.disp).max()
+
+
+def test_an_engine_call_compiles_only_its_own_programs(allegro, tennis_ball, two_grasps):
+    """MJX-Warp at a new batch size compiles its phase, loop and field programs and nothing
+    else: host arrays reach the device without one-op programs (an eager ``jnp.asarray`` or
+    ``reshape`` compiles one per shape and dtype, which was most of a GPU job's compiles), and
+    the same call again compiles nothing."""
+    if importlib.util.find_spec("warp") is None:
+        pytest.skip("warp-lang is not installed")
+    import jax
+
+    from dexfactory.randomize import nominal
+    from dexfactory.validate.disturbance import PushChecks
+    from dexfactory.protocol import ValidationProtocol
+
+    compiled = []
+
+    def record(event, duration, fun_name=None, **_):
+        if event == "/jax/core/compile/backend_compile_duration":
+            compiled.append(str(fun_name))
+
+    jax.monitoring.register_event_duration_secs_listener(record)
+    scene = assemble(allegro, tennis_ball, physics=ValidationProtocol().effective_physics())
+    backend = make_backend("mjx", impl="warp", min_bucket=1)
+    w = 3  # a batch size no other test runs
+    g = two_grasps.take([0, 1, 0])
+    state = State.initial(scene.model, scene.initial_qpos(g.pregrasp_q, root_pos=g.root_pos, root_quat=g.root_quat),
+                          ctrl=g.pregrasp_q, mocap_pos=g.root_pos[:, None, :], mocap_quat=g.root_quat[:, None, :])
+    rule = PushChecks.of(scene, ValidationProtocol())
+    push = Loop("push", 2, 5, rule, inputs={"force": np.tile([[0.0, 0.0, 1.0]], (w, 1)), "first": np.zeros(w, int)},
+                carry=rule.start(state))
+    sched = Schedule((Phase("grasp", 10, ctrl=g.grasp_q), Phase("push", 10, object_force=np.tile([[1.0, 0.0, 0.0]], (w, 1)))))
+    runs = []
+    try:
+        for _ in range(2):
+            backend.run(scene, sched, state, nominal(w))
+            backend.run(scene, Schedule((push,)), state, nominal(w))
+            runs.append(list(compiled))
+            compiled.clear()
+    finally:
+        jax.monitoring.unregister_event_duration_listener(record)
+    assert "jit(run)" in runs[0]  # a new batch size: the phase and loop programs compiled
+    assert set(runs[0]) <= {"jit(run)", "jit(_gather_worlds)", "jit(blank)", "jit(_object_xfrc)"}, runs[0]
+    assert runs[1] == []  # the same calls again: every program cached

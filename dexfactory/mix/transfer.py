@@ -287,7 +287,7 @@ def run_direction(rig, g: TrialGrasp, direction: np.ndarray, protocol, control_h
             if k > release_k and (k - release_k) % every == 0:
                 pos, quat = rig.object_pos(), rig.object_quat()
                 disp, rot = float(np.linalg.norm(pos - p0)), _rot_deg(q0, quat)
-                if disp > protocol.max_translation or rot > protocol.max_rotation_deg:
+                if not protocol.holds(disp, rot):
                     held = False
                 elif protocol.settle_stop and last is not None:
                     # the protocol's settle stop: an object at rest under constant load stays at rest

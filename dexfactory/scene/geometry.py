@@ -31,6 +31,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import ConvexHull
 
+from dexfactory.batching import to_device
 from dexfactory.scene.frames import quat_to_mat
 
 KIND_CODES = {"sphere": 0, "box": 1, "capsule": 2, "mesh": 3}
@@ -264,14 +265,12 @@ class PaddedObjects:
           dict ``kind`` (O, P), ``size`` (O, P, 3), ``pos`` (O, P, 3), ``R`` (O, P, 3, 3),
           ``planes`` (O, P, F, 4).
         """
-        import jax.numpy as jnp  # lazy: scene/ imports without JAX
-
         return {
-            "kind": jnp.asarray(self.kind),
-            "size": jnp.asarray(self.size, jnp.float32),
-            "pos": jnp.asarray(self.pos, jnp.float32),
-            "R": jnp.asarray(quat_to_mat(self.quat), jnp.float32),
-            "planes": jnp.asarray(self.planes, jnp.float32),
+            "kind": to_device(self.kind),
+            "size": to_device(self.size, np.float32),
+            "pos": to_device(self.pos, np.float32),
+            "R": to_device(quat_to_mat(self.quat), np.float32),
+            "planes": to_device(self.planes, np.float32),
         }
 
 

@@ -19,7 +19,7 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 
-from dexfactory.batching import bucket
+from dexfactory.batching import bucket, to_device
 from dexfactory.compile_cache import enable_compile_cache
 from dexfactory.errors import DexfactoryError
 from dexfactory.randomize import WorldParams
@@ -92,7 +92,7 @@ def scale_arrays_as_leaves(mx):
     model_cls, impl_cls = _leaf_model_types()
 
     def fields(obj, lifted):
-        return {f.name: (jnp.asarray(getattr(obj, f.name)) if f.name in lifted else getattr(obj, f.name))
+        return {f.name: (to_device(getattr(obj, f.name)) if f.name in lifted else getattr(obj, f.name))
                 for f in dataclasses.fields(obj)}
 
     impl = impl_cls(**fields(mx._impl, SCALE_ARRAYS_WARP))
@@ -261,12 +261,19 @@ class MjxBackend:
             # per world is smaller (a bottle: 51 box-mesh pairs of 63), and a world that
             # overflows it is run again roomy (twice the slots) like any other overflow.
             ccd = min(per_world, self._ccd_slots(model) * (2 if roomy else 1))
-            d = mjx.make_data(model, impl="warp", naconmax=per_world * w, naccdmax=ccd * w, njmax=njmax)
+            kw = dict(impl="warp", naconmax=per_world * w, naccdmax=ccd * w, njmax=njmax)
         else:
-            d = mjx.make_data(model, impl="jax")
-        leaves, tree = jax.tree.flatten(d)
-        axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
-        return jax.tree.unflatten(tree, _broadcast_worlds(leaves, w, tuple(a is not None for a in axes)))
+            kw = dict(impl="jax")
+
+        def blank():
+            d = mjx.make_data(model, **kw)
+            axes = jax.tree.leaves(data_axes(d), is_leaf=lambda a: a is None)
+            leaves, tree = jax.tree.flatten(d)
+            return jax.tree.unflatten(tree, [jnp.broadcast_to(x, (w,) + x.shape) if a is not None else x
+                                             for x, a in zip(leaves, axes)])
+
+        # One program per (model, W): MJX's make_data run eagerly compiles a few one-op programs.
+        return jax.jit(blank)()
 
     def run(
         self,
@@ -341,32 +348,31 @@ class MjxBackend:
         w = state.n_worlds
         mx = self._device_model(m)
         self._release_graphs((id(m), w, roomy))
-        # MJX lays some arrays out its own way (geom_aabb (ngeom, 2, 3), MuJoCo's (ngeom, 6)).
-        fields = {k: v.reshape((w,) + getattr(mx, k).shape) for k, v in _device_world_fields(scene, params).items()}
+        fields = _device_world_fields(scene, params, mx)
         if fields:
             mx = mx.tree_replace(fields)
         d = self._make_data(m, w, roomy)
-        d = d.replace(**{f: jnp.asarray(getattr(state, f).reshape((w,) + getattr(d, f).shape[1:])) for f in _STATE_FIELDS})
+        d = d.replace(**{f: to_device(getattr(state, f).reshape((w,) + getattr(d, f).shape[1:])) for f in _STATE_FIELDS})
 
         records: dict[str, list] = {f: [] for f in record}
-        ctrl = jnp.asarray(state.ctrl)
-        mocap = jnp.asarray(state.mocap_pos.reshape(w, m.nmocap, 3))
+        ctrl = to_device(state.ctrl)
+        mocap = to_device(state.mocap_pos.reshape(w, m.nmocap, 3))
         carry: dict = {}
         for phase in schedule.phases:
             if isinstance(phase, Loop):
                 run_loop = _loop_fn(self.impl, phase.rule, tuple(record), tuple(sorted(fields)))
                 d, ctrl, mocap, recs, carry = run_loop(
-                    mx, d, ctrl, mocap, {k: jnp.asarray(v) for k, v in phase.inputs.items()},
-                    {k: jnp.asarray(v) for k, v in phase.carry.items()}, jnp.int32(phase.iterations), jnp.int32(phase.steps))
+                    mx, d, ctrl, mocap, {k: to_device(v) for k, v in phase.inputs.items()},
+                    {k: to_device(v) for k, v in phase.carry.items()}, np.int32(phase.iterations), np.int32(phase.steps))
                 for f in record:
                     records[f].append(np.asarray(recs[f]))  # (W, 1, ...)
                 continue
-            target = ctrl if phase.ctrl is None else jnp.asarray(phase.ctrl)
-            mtarget = mocap if phase.mocap_pos is None else jnp.asarray(phase.mocap_pos)
+            target = ctrl if phase.ctrl is None else to_device(phase.ctrl)
+            mtarget = mocap if phase.mocap_pos is None else to_device(phase.mocap_pos)
             xfrc = _device_xfrc(scene, phase, w)
             run_phase = _phase_fn(self.impl, phase.n_records, tuple(record), tuple(sorted(fields)))
-            d, recs = run_phase(mx, d, (ctrl, mocap), (target, mtarget), xfrc, jnp.int32(phase.steps),
-                                jnp.int32(phase.chunk))
+            d, recs = run_phase(mx, d, (ctrl, mocap), (target, mtarget), xfrc, np.int32(phase.steps),
+                                np.int32(phase.chunk))
             for f in record:
                 records[f].append(np.asarray(recs[f]).swapaxes(0, 1))  # (W, R_phase, ...)
             ctrl, mocap = target, mtarget
@@ -386,8 +392,9 @@ class MjxBackend:
         )
 
 
-def _device_world_fields(scene, params: WorldParams | None) -> dict:
-    """``world_fields`` on the device, built from the distinct rows of ``params`` only.
+def _device_world_fields(scene, params: WorldParams | None, mx) -> dict:
+    """``world_fields`` on the device, built from the distinct rows of ``params`` only, each in
+    the layout of ``mx``'s field with one more axis for the worlds.
 
     Batches repeat rows (forked pushes, padding, nominal worlds): building the (W, ...)
     model fields on the host for 400K worlds took seconds a call, gathering them here
@@ -405,29 +412,32 @@ def _device_world_fields(scene, params: WorldParams | None) -> dict:
         _, first, inverse = np.unique(rows.ravel(), return_index=True, return_inverse=True)
     # The distinct rows padded to a bucket size, so the gather compiles a handful of shapes.
     first = np.concatenate([first, np.full(bucket(len(first), 8) - len(first), first[0])])
-    return _gather_worlds(world_fields(scene, params.take(first)), jnp.asarray(inverse.reshape(-1)))
+    tables = world_fields(scene, params.take(first))
+    # MJX lays some arrays out its own way (geom_aabb (ngeom, 2, 3), MuJoCo's (ngeom, 6)).
+    shapes = tuple((k, (len(inverse),) + tuple(getattr(mx, k).shape)) for k in sorted(tables))
+    return _gather_worlds(tables, to_device(inverse.reshape(-1)), shapes)
 
 
-@functools.partial(jax.jit, static_argnums=(1, 2))
-def _broadcast_worlds(leaves: list, w: int, batched: tuple) -> list:
-    """A blank Data's leaves for ``w`` worlds: one compile per (model, W), where eager
-    broadcasts compiled once per leaf shape (a third of a GPU job's compile time)."""
-    return [jnp.broadcast_to(x, (w,) + x.shape) if b else x for x, b in zip(leaves, batched)]
-
-
-@jax.jit
-def _gather_worlds(tables: dict, rows: jax.Array) -> dict:
-    """Per-world model fields gathered from the distinct rows, in one compiled function."""
-    return {k: v[rows] for k, v in tables.items()}
+@functools.partial(jax.jit, static_argnums=2)
+def _gather_worlds(tables: dict, rows: jax.Array, shapes: tuple) -> dict:
+    """Per-world model fields gathered from the distinct rows and laid out as ``shapes`` ((name,
+    shape) pairs), in one compiled function (eager reshapes would compile once per shape)."""
+    return {k: tables[k][rows].reshape(shape) for k, shape in shapes}
 
 
 def _device_xfrc(scene, phase: Phase, w: int):
     """``phase_xfrc`` built on the device when the phase only pushes the object: the (W, nbody,
     6) host array of a push interval is 70 MB at 74K worlds, for a (W, 3) force."""
     if phase.xfrc is not None or phase.object_force is None:
-        return jnp.asarray(phase_xfrc(scene, phase, w))
-    force = jnp.broadcast_to(jnp.asarray(phase.object_force, dtype=float), (w, 3))
-    return jnp.zeros((w, scene.model.nbody, 6)).at[:, scene.object_body, :3].set(force)
+        return to_device(phase_xfrc(scene, phase, w))
+    return _object_xfrc(to_device(np.asarray(phase.object_force, dtype=np.float32)), w, int(scene.model.nbody),
+                        int(scene.object_body))
+
+
+@functools.partial(jax.jit, static_argnums=(1, 2, 3))
+def _object_xfrc(force: jax.Array, w: int, nbody: int, body: int) -> jax.Array:
+    """(w, nbody, 6) applied wrenches: ``force`` ((3,) or (w, 3)) on ``body``, nothing else."""
+    return jnp.zeros((w, nbody, 6)).at[:, body, :3].set(jnp.broadcast_to(force, (w, 3)))
 
 
 def _take_phase(phase, rows: np.ndarray):

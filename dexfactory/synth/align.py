@@ -73,7 +73,7 @@ import numpy as np
 import optax
 import pydantic
 
-from dexfactory.batching import fixed_batches
+from dexfactory.batching import fixed_batches, to_device
 from dexfactory.errors import ConfigError
 from dexfactory.protocol import ValidationProtocol
 from dexfactory.scene.frames import axis_angle, invert_pose, mat_to_quat, quat_to_mat, rotation_between, rotvec_to_mat_jax
@@ -370,11 +370,11 @@ def _tree(template_arrays: TemplateArrays, object_arrays: PaddedObjects, loss_po
     H = template_arrays.collider_points.shape[1]
     stride = max(1, -(-H // loss_points))
     tpls = {
-        "loss_points": jnp.asarray(template_arrays.collider_points[:, ::stride], jnp.float32),
-        "contacts": jnp.asarray(template_arrays.contacts, jnp.float32),
-        "normals": jnp.asarray(template_arrays.normals, jnp.float32),
-        "mask": jnp.asarray(template_arrays.mask),
-        "collider_points": jnp.asarray(template_arrays.collider_points, jnp.float32),
+        "loss_points": to_device(template_arrays.collider_points[:, ::stride], np.float32),
+        "contacts": to_device(template_arrays.contacts, np.float32),
+        "normals": to_device(template_arrays.normals, np.float32),
+        "mask": to_device(template_arrays.mask),
+        "collider_points": to_device(template_arrays.collider_points, np.float32),
     }
     return tpls, object_arrays.jax_tree()
 
@@ -388,9 +388,9 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: PaddedOb
     """
     n = len(template_index)
     tpls, objs = _tree(template_arrays, object_arrays, config.loss_collider_points)
-    cfg = {"lr": jnp.float32(config.learning_rate), "unit": jnp.float32(config.translation_unit),
-           "wc": jnp.float32(config.contact_weight), "wn": jnp.float32(config.normal_weight),
-           "wp": jnp.float32(config.penetration_weight)}
+    cfg = {"lr": np.float32(config.learning_rate), "unit": np.float32(config.translation_unit),
+           "wc": np.float32(config.contact_weight), "wn": np.float32(config.normal_weight),
+           "wp": np.float32(config.penetration_weight)}
     lo = np.broadcast_to(np.asarray(scale_lo, np.float32), (n,))
     hi = np.broadcast_to(np.asarray(scale_hi, np.float32), (n,))
     # Chunk size: the configured one, every call padded to it (``pad_batches``); unpadded,
@@ -402,9 +402,9 @@ def optimise_candidates(template_arrays: TemplateArrays, object_arrays: PaddedOb
     outs = []
     for pad, keep in fixed_batches(n, B):
         res = _optimise_chunk(
-            jnp.asarray(R0[pad], jnp.float32), jnp.asarray(t0[pad], jnp.float32),
-            jnp.asarray(lo[pad]), jnp.asarray(hi[pad]),
-            jnp.asarray(np.asarray(template_index)[pad]), jnp.asarray(np.asarray(object_index)[pad]),
+            to_device(R0[pad], np.float32), to_device(t0[pad], np.float32),
+            to_device(lo[pad]), to_device(hi[pad]),
+            to_device(np.asarray(template_index)[pad]), to_device(np.asarray(object_index)[pad]),
             tpls, objs, cfg, config.steps, config.optimizer)
         outs.append([np.asarray(r)[:keep] for r in res])
     names = ("R", "t", "s", "contact_error", "normal_error", "penetration", "surface_points", "surface_normals")

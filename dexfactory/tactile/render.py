@@ -30,6 +30,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from dexfactory.batching import to_device
 from dexfactory.errors import AssetError, DexfactoryError
 from dexfactory.scene.frames import quat_to_mat_jax
 from dexfactory.scene.geometry import BIG, GridLines, line_interval
@@ -189,7 +190,7 @@ def _per_sensor(value, shape: tuple[int, ...], default, name: str) -> jax.Array:
         raise DexfactoryError(f"render_batch: {name} must broadcast to {shape}") from exc
     if not np.all(np.isfinite(value)) or np.any(value <= 0):
         raise DexfactoryError(f"render_batch: {name} must be positive and finite, got {value.tolist()}")
-    return jnp.asarray(value)
+    return to_device(value)
 
 
 def render_batch(
@@ -227,10 +228,10 @@ def render_batch(
       AssetError: ``object_arrays`` is not an :class:`PartsByKind`.
     """
     config = config or TactileConfig()
-    pad_pos = jnp.asarray(pad_pos, jnp.float32)
-    pad_quat = jnp.asarray(pad_quat, jnp.float32)
-    obj_pos = jnp.asarray(obj_pos, jnp.float32)
-    obj_quat = jnp.asarray(obj_quat, jnp.float32)
+    pad_pos = to_device(pad_pos, np.float32)
+    pad_quat = to_device(pad_quat, np.float32)
+    obj_pos = to_device(obj_pos, np.float32)
+    obj_quat = to_device(obj_quat, np.float32)
     if pad_pos.ndim != 3 or pad_pos.shape[-1] != 3 or pad_quat.shape != pad_pos.shape[:2] + (4,):
         raise DexfactoryError(
             f"render_batch: pad_pos must be (B,S,3) and pad_quat (B,S,4), got {pad_pos.shape} and {pad_quat.shape}"
@@ -245,9 +246,9 @@ def render_batch(
     n_sensors = pad_pos.shape[1]
     size = _per_sensor(pad_size, (n_sensors, 2), config.pad_size, "pad_size")
     thick = _per_sensor(thickness, (n_sensors,), config.thickness, "thickness")
-    arrays = jax.tree.map(jnp.asarray, object_arrays)
+    arrays = jax.tree.map(to_device, object_arrays)
     run = _compiled(config.width, config.height, object_arrays.batched)
-    scalars = (jnp.float32(config.contact_threshold), jnp.float32(config.stiffness), jnp.float32(config.surface_offset))
+    scalars = (np.float32(config.contact_threshold), np.float32(config.stiffness), np.float32(config.surface_offset))
     n_worlds = pad_pos.shape[0]
     chunk = max(1, MAX_TAXELS_PER_CALL // (n_sensors * config.width * config.height))
     if n_worlds <= chunk:

@@ -27,7 +27,7 @@ import numpy as np
 
 from dexfactory.data.record import Grasps  # the record's pose arrays; re-exported here for callers
 from dexfactory.randomize import RandomizationPreset, WorldParams, draw, load_preset, nominal
-from dexfactory.protocol import ValidationProtocol
+from dexfactory.protocol import ValidationProtocol, within_limits
 from dexfactory.scene.assemble import Scene, assemble
 from dexfactory.scene.frames import angle_between_deg, quat_angle_deg
 from dexfactory.scene.layout import find_set
@@ -149,7 +149,7 @@ class PushChecks:
         out["max_disp"] = xp.where(live, xp.maximum(carry["max_disp"], disp), carry["max_disp"])
         out["max_rot"] = xp.where(live, xp.maximum(carry["max_rot"], rot), carry["max_rot"])
         if self.stop_failed:
-            live = live & (disp < self.max_translation) & (rot < self.max_rotation_deg)
+            live = live & within_limits(disp, rot, self.max_translation, self.max_rotation_deg)
         if self.settle:
             remaining_s = (self.n_checks - 1 - c) * self.interval
             travel = xp.linalg.norm(pose[:, :3] - carry["pose"][:, :3], axis=1)
@@ -272,7 +272,7 @@ def run_disturbance(
         c += calls
         if stop_with_sibling.any():
             # A randomised replica is decided by its first failed push: its siblings stop too.
-            failed = ~((carry["max_disp"] < protocol.max_translation) & (carry["max_rot"] < protocol.max_rotation_deg))
+            failed = ~protocol.holds(carry["max_disp"], carry["max_rot"])
             decided = np.zeros(w, dtype=bool)
             decided[world[failed]] = True
             carry["live"] &= ~(decided & stop_with_sibling)[world]
@@ -422,7 +422,7 @@ def disturbance_test_many(
         all_params = all_params.with_members(np.concatenate(members))
         d, a, steps = run_disturbance(scene, all_grasps, all_params, backend, protocol,
                                       label_only=np.tile(np.arange(1 + k) > 0, sum(len(idx) for _, idx, _ in parts)))
-        ok_all = ((d < protocol.max_translation) & (a < protocol.max_rotation_deg)).all(axis=1)
+        ok_all = protocol.holds(d, a).all(axis=1)
         start = 0
         total = sum(n_worlds)
         for (i, idx, _), nw in zip(parts, n_worlds):

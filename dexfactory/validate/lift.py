@@ -145,6 +145,6 @@ def lift_test(
         # Object relative to the hand: it should have moved with the mocap root by `lift`.
         slip_i = np.linalg.norm(q_end[:, a : a + 3] - (obj_pos + np.array([0.0, 0.0, lift])), axis=1)
         rot_i = angle_between_deg(q_end[:, a + 3 : a + 7], obj_quat)
-        ok = (slip_i < protocol.max_translation) & (rot_i < protocol.max_rotation_deg) & ~r.diverged
+        ok = protocol.holds(slip_i, rot_i) & ~r.diverged
         success[idx], height[idx], slip[idx], rot[idx] = ok, rise, slip_i, rot_i
     return LiftResult(success=success, lift_height=height, slip=slip, rot_deg=rot)

@@ -152,14 +152,19 @@ def _to_forces(x, points, normals, mu, torsional):
 
 
 def _prep(points, normals, mask, centre):
-    points = jnp.asarray(points, dtype=jnp.float32)
-    normals = jnp.asarray(normals, dtype=jnp.float32)
-    if mask is None:
-        mask = jnp.ones(points.shape[:-1], dtype=points.dtype)
-    mask = jnp.asarray(mask, dtype=points.dtype)
+    # Host-side float32 (numpy): eager jnp ops here compiled one program per op and shape.
+    points = np.asarray(points, dtype=np.float32)
+    normals = np.asarray(normals, dtype=np.float32)
+    mask = np.ones(points.shape[:-1], dtype=np.float32) if mask is None else np.asarray(mask, dtype=np.float32)
     if centre is not None:
-        points = points - jnp.asarray(centre, dtype=points.dtype)[..., None, :]
+        points = points - np.asarray(centre, dtype=np.float32)[..., None, :]
     return points, normals, mask
+
+
+@jax.jit
+def _spread(p, msk):
+    """Per-grasp length scale by default: the farthest real contact from the centre."""
+    return jnp.maximum(jnp.max(jnp.linalg.norm(p, axis=-1) * msk, axis=-1), 1e-6)
 
 
 @partial(jax.jit, static_argnames=("soft", "iters"))
@@ -185,9 +190,9 @@ def _flat_batch(points, normals, mask, centre, length_scale):
     p = points.reshape(-1, k, 3)
     msk = mask.reshape(-1, k)
     if length_scale is None:
-        ls = jnp.maximum(jnp.max(jnp.linalg.norm(p, axis=-1) * msk, axis=-1), 1e-6)
+        ls = _spread(p, msk)
     else:
-        ls = jnp.broadcast_to(jnp.asarray(length_scale, dtype=p.dtype), batch_shape).reshape(-1)
+        ls = np.broadcast_to(np.asarray(length_scale, dtype=p.dtype), batch_shape).reshape(-1)
     return batch_shape, k, p, normals.reshape(-1, k, 3), msk, ls
 
 
@@ -215,8 +220,8 @@ def qp_residual(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, mask=None, ce
       (...) worst residuals in [0, 1], or (..., P) with ``per_push``.
     """
     batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
-    res = _qp_residual_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional), ls,
-                             jnp.asarray(pushes, dtype=p.dtype), torsional > 0, iters)
+    res = _qp_residual_batch(p, n, msk, np.float32(mu), np.float32(torsional), ls,
+                             np.asarray(pushes, dtype=p.dtype), torsional > 0, iters)
     res = np.asarray(res).reshape(*batch_shape, -1)
     return res if per_push else res.max(axis=-1)
 
@@ -257,8 +262,8 @@ def balanced_contact_forces(points, normals, *, mu=PROTOCOL_MU, torsional=0.0, n
       ``(forces (..., k, 3), moments (..., k), residual (...))``.
     """
     batch_shape, k, p, n, msk, ls = _flat_batch(points, normals, mask, centre, length_scale)
-    f, m, r = _balanced_batch(p, n, msk, jnp.float32(mu), jnp.float32(torsional),
-                              jnp.float32(normal_floor), ls, torsional > 0, iters)
+    f, m, r = _balanced_batch(p, n, msk, np.float32(mu), np.float32(torsional),
+                              np.float32(normal_floor), ls, torsional > 0, iters)
     return (np.asarray(f).reshape(*batch_shape, k, 3), np.asarray(m).reshape(*batch_shape, k),
             np.asarray(r).reshape(batch_shape))
 
