@@ -284,6 +284,29 @@ class Hand:
         fixed = {c.joint for c in self.config.couplings} | {h.name for h in self.config.held_joints}
         return tuple(i for i, n in enumerate(self.joint_names) if n not in fixed)
 
+    def free_joint_map(self) -> tuple[np.ndarray, np.ndarray]:
+        """The joint vector as an affine function of the free joints: ``q = E @ q[free] + offset``.
+
+        A free joint is itself, a coupled joint ``ratio`` times its leader plus ``offset``, a held
+        joint its value (a zero row of ``E``): what :meth:`constrain` makes of a pose, before its
+        clip to the joint limits. Without couplings or held joints ``E`` is the identity. The
+        columns have disjoint supports, so ``Eᵀ diag(kp) E`` is diagonal.
+
+        Returns:
+          ``E`` (dof, len(free_joints)) and ``offset`` (dof,).
+        """
+        free = list(self.free_joints)
+        index = {n: i for i, n in enumerate(self.joint_names)}
+        E = np.zeros((self.dof, len(free)))
+        E[free, np.arange(len(free))] = 1.0
+        offset = np.zeros(self.dof)
+        for c in self.config.couplings:
+            E[index[c.joint], free.index(index[c.follows])] = c.ratio
+            offset[index[c.joint]] = c.offset
+        for h in self.config.held_joints:
+            offset[index[h.name]] = h.value
+        return E, offset
+
     def model(self) -> mujoco.MjModel:
         """The compiled hand alone (root body fixed to the world).
 

@@ -173,13 +173,7 @@ def pose_map(hand) -> np.ndarray | None:
     """
     if not (hand.config.couplings or hand.config.held_joints):
         return None
-    free = list(hand.free_joints)
-    index = {n: i for i, n in enumerate(hand.joint_names)}
-    E = np.zeros((hand.dof, len(free)))
-    E[free, np.arange(len(free))] = 1.0
-    for c in hand.config.couplings:
-        E[index[c.joint], free.index(index[c.follows])] = c.ratio
-    return E
+    return hand.free_joint_map()[0]
 
 
 def scene_info(scene) -> _SceneInfo:

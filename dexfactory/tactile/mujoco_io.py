@@ -2,12 +2,14 @@
 
 The hand's ``hand.yaml`` says which bodies carry a pad and where (``tactile_sensors``); this
 module turns the bodies' world poses (``data.xpos``/``data.xquat``, valid after ``mj_forward``
-or ``mj_step``) into pad frames and renders them against the object body.
+or ``mj_step``) into pad frames and renders them against the object body. :func:`read_pads` is
+the same reading from MJX's ``xpos``/``xquat`` inside a jitted step (no host round trip).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -15,9 +17,10 @@ import numpy as np
 from dexfactory.batching import padded_batches
 from dexfactory.errors import AssetError
 from dexfactory.scene.assemble import place_hand
+from dexfactory.scene.frames import quat_mul, quat_to_mat
 from dexfactory.tactile.config import TactileConfig
 from dexfactory.tactile.geometry import PartsByKind, group_counts, object_arrays
-from dexfactory.tactile.render import TactileFrame, render_batch
+from dexfactory.tactile.render import TactileFrame, depth_world, render_batch, summarize
 
 
 @dataclass(frozen=True)
@@ -72,6 +75,85 @@ def _body_id(model: mujoco.MjModel, name: str, what: str) -> int:
     return body
 
 
+class Pads(NamedTuple):
+    """A hand's pads in one compiled model, as arrays (:func:`model_pads`): what :func:`pad_frames`
+    and :func:`read_pads` take, inside a jitted function too."""
+
+    body: np.ndarray  # (S,) int, the body carrying each pad
+    pos: np.ndarray  # (S, 3) pad centre, body frame
+    quat: np.ndarray  # (S, 4) wxyz, pad -> body
+    size: np.ndarray  # (S, 2) m
+    thickness: np.ndarray  # (S,) m
+
+
+def model_pads(model: mujoco.MjModel, sensors) -> Pads:
+    """The pads of ``sensors`` (:func:`sensor_specs`) located in ``model`` (a hand alone or a scene).
+
+    Args:
+      model: the compiled model.
+      sensors: ``SensorSpec`` list.
+
+    Returns:
+      :class:`Pads`, in ``sensors`` order.
+
+    Raises:
+      AssetError: a pad's body is not in the model.
+    """
+    return Pads(body=np.array([_body_id(model, s.body, f"tactile sensor {s.finger}") for s in sensors], np.int32),
+                pos=np.stack([s.pos for s in sensors]), quat=np.stack([s.quat for s in sensors]),
+                size=np.stack([s.size for s in sensors]), thickness=np.array([s.thickness for s in sensors]))
+
+
+def pad_frames(pads: Pads, xpos, xquat, xp=np):
+    """World pad frames from the bodies' world poses (MuJoCo's or MJX's ``xpos``/``xquat``).
+
+    Args:
+      pads: :class:`Pads` of the model the poses are of.
+      xpos: (nbody, 3) body positions.
+      xquat: (nbody, 4) wxyz body orientations.
+      xp: the array module (``numpy``, float64, or ``jax.numpy``, traceable).
+
+    Returns:
+      ``(pos (S, 3), quat (S, 4))``.
+    """
+    body_quat = xp.asarray(xquat)[pads.body]
+    rot = quat_to_mat(body_quat, xp)  # (S, 3, 3) body -> world
+    pos = xp.asarray(xpos)[pads.body] + (rot * xp.asarray(pads.pos)[:, None, :]).sum(-1)  # no matmul: full float32
+    return pos, quat_mul(body_quat, pads.quat, xp)
+
+
+def read_pads(pads: Pads, xpos, xquat, obj_pos, obj_quat, arrays: PartsByKind,
+              config: TactileConfig | None = None) -> TactileFrame:
+    """One world's tactile frame from body poses, in JAX: traceable, so it runs inside a jitted,
+    vmapped MJX step (the RL environment's tactile observation). The same model as
+    :func:`render_from_mujoco` (:func:`~dexfactory.tactile.render.depth_world`, then
+    :func:`~dexfactory.tactile.render.summarize`), without its host round trip.
+
+    Args:
+      pads: :class:`Pads` of the model.
+      xpos: (nbody, 3) body positions.
+      xquat: (nbody, 4) wxyz body orientations.
+      obj_pos: (3,) the object body's position.
+      obj_quat: (4,) its orientation.
+      arrays: the object's :class:`PartsByKind` (:func:`~dexfactory.tactile.geometry.object_arrays`).
+      config: grid, threshold, stiffness, surface offset (default ``TactileConfig()``).
+
+    Returns:
+      A :class:`TactileFrame` of S sensors (no batch axis), JAX arrays.
+    """
+    import jax
+    import jax.numpy as jnp
+
+    config = config or TactileConfig()
+    arrays = jax.tree.map(jnp.asarray, arrays)
+    pos, quat = pad_frames(pads, jnp.asarray(xpos, jnp.float32), jnp.asarray(xquat, jnp.float32), jnp)
+    size = jnp.asarray(pads.size, jnp.float32)
+    depth = depth_world(pos, quat, size, jnp.asarray(pads.thickness, jnp.float32), jnp.asarray(obj_pos, jnp.float32),
+                        jnp.asarray(obj_quat, jnp.float32), arrays, config.width, config.height,
+                        config.surface_offset)
+    return summarize(depth, size, config.contact_threshold, config.stiffness)
+
+
 def pad_poses(model: mujoco.MjModel, data: mujoco.MjData, sensors) -> tuple[np.ndarray, np.ndarray]:
     """World pad frames (S,3), (S,4) wxyz of ``sensors`` from the current ``data``.
 
@@ -83,14 +165,7 @@ def pad_poses(model: mujoco.MjModel, data: mujoco.MjData, sensors) -> tuple[np.n
     Returns:
       ``(pos (S, 3), quat (S, 4))``.
     """
-    pos = np.empty((len(sensors), 3))
-    quat = np.empty((len(sensors), 4))
-    for i, sensor in enumerate(sensors):
-        body = _body_id(model, sensor.body, f"tactile sensor {sensor.finger}")
-        rot = data.xmat[body].reshape(3, 3)
-        pos[i] = data.xpos[body] + rot @ sensor.pos
-        mujoco.mju_mulQuat(quat[i], data.xquat[body], sensor.quat)
-    return pos, quat
+    return pad_frames(model_pads(model, sensors), data.xpos, data.xquat)
 
 
 class _ArraysCache:
