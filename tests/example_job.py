@@ -8,15 +8,17 @@ from pathlib import Path
 import numpy as np
 
 
-def write_example_job(out: Path, hand: str = "allegro", grasp_types=(3, 11, 14), config: dict | None = None) -> Path:
+def write_example_job(out: Path, hand: str = "allegro", grasp_types=(3, 11, 14), config: dict | None = None,
+                      grasp_file: str | Path = "examples") -> Path:
     """Write the examples of ``hand`` as a one-shard job under ``out``; grasp types cycle through
     ``grasp_types`` so that splits and datasheets see several strata; ``config`` adds fields to
-    the job's config (another config hash)."""
+    the job's config (another config hash); ``grasp_file`` is the YAML grasp list to take them
+    from (default the bundled examples; ``tests/shadow_grasps.yaml`` holds Shadow's)."""
     from dexfactory.data.shards import ShardStore
     from dexfactory.scene.objects import get_object
     from dexfactory.validate.grasp_files import load_grasp_file, resolve_grasp_file
 
-    groups = [g for g in load_grasp_file(resolve_grasp_file("examples")) if g.hand == hand]
+    groups = [g for g in load_grasp_file(resolve_grasp_file(grasp_file)) if g.hand == hand]
     cols: dict[str, list] = {}
     for g in groups:
         obj = get_object(g.object)

@@ -22,7 +22,7 @@ ALLOWED = {
     "real": {"tactile", "sim", "scene", "randomize", "data"},
     "mix": {"real", "validate", "scene", "data"},
     "learn": {"mix", "real", "synth", "validate", "sim", "scene", "data"},
-    "rl": {"mix", "real", "validate", "sim", "scene", "randomize", "data"},
+    "rl": {"mix", "real", "validate", "tactile", "sim", "scene", "randomize", "data"},
 }
 
 

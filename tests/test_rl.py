@@ -308,3 +308,121 @@ def test_bad_config_names_the_field(tmp_path):
     bad.write_text("ppo:\n  num_envs: 3\n  batch_size: 8\n  num_minibatches: 4\n")
     with pytest.raises(ConfigError, match="ppo.*multiple of num_envs"):
         RLConfig.from_yaml(bad)
+
+
+SHADOW_GRASPS = Path(__file__).parent / "shadow_grasps.yaml"
+PAD_GRID = {"width": 8, "height": 6, "surface_offset": 0.001}  # the env-sized grid of the tactile observation
+
+
+def _with_tactile(config):
+    from dexfactory.rl.config import RLConfig
+
+    doc = config.model_dump()
+    doc["env"]["tactile"] = PAD_GRID
+    return RLConfig.model_validate(doc)
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_tactile_observation_reads_touching_tips_and_not_free_ones(job, tiny):
+    """The observation's tactile tail is the tactile module's pad force: > 0 for a pad pressed
+    into the ball (the grasp's squeeze pose), 0 for a pad far from it (the pregrasp, open hand),
+    the same numbers as the CPU renderer's (render_from_mujoco) on the same MuJoCo state."""
+    from types import SimpleNamespace
+
+    import mujoco
+
+    from dexfactory.rl.train import build_env
+    from dexfactory.tactile.config import TactileConfig
+    from dexfactory.tactile.mujoco_io import model_pads, pad_frames, render_from_mujoco, sensor_specs
+
+    env = build_env("allegro", None, _with_tactile(tiny), job, randomization="none")
+    n_pads = len(sensor_specs(env.hand))
+    assert env.n_tactile == n_pads and env.observation_size == 4 * env.hand.dof + 11 + n_pads
+    s = jax.jit(env.reset_to)(jax.random.PRNGKey(0), jnp.int32(0))
+    tail = np.asarray(s.obs)[-n_pads:]
+    np.testing.assert_allclose(tail, np.asarray(env.tactile(s.pipeline_state)), rtol=1e-5, atol=1e-6)
+
+    m = env.scene.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = np.asarray(env._qpos0[0])
+    radius = env.obj.parts[0].size[0] * env.resets.scale  # the tennis ball: one sphere
+    reach = env.config.tactile.surface_offset + 0.003  # past the gel surface and its 3 mm layer nothing is seen
+    pads = model_pads(m, sensor_specs(env.hand))
+    read = jax.jit(lambda xpos, xquat: env.tactile(SimpleNamespace(xpos=xpos, xquat=xquat)))
+    pressed, free = [], []
+    for q in (env.resets.grasps.pregrasp_q[0], env.resets.grasps.squeeze_q[0]):
+        d.qpos[env.scene.hand_qpos_adr] = q
+        mujoco.mj_forward(m, d)
+        force = np.asarray(read(d.xpos, d.xquat))
+        cpu = render_from_mujoco(m, d, env.hand, env.obj, env.resets.scale, TactileConfig(**PAD_GRID))
+        np.testing.assert_allclose(force, cpu.force, rtol=1e-4, atol=1e-6)
+        pos, _ = pad_frames(pads, d.xpos, d.xquat)
+        gap = np.linalg.norm(pos - d.xpos[env.scene.object_body], axis=1) - radius  # pad centre above the ball
+        pressed += list(force[gap < -2e-4])
+        free += list(force[gap > reach + 0.002])
+    assert pressed and min(pressed) > 0.0, pressed
+    assert free and max(free) == 0.0, free
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_shadow_env_acts_on_free_joints_and_resets_from_a_stored_pregrasp(tmp_path, tiny):
+    """Shadow: actions on its 18 free joints (+ wrist height), the coupled J1 targets follow J2,
+    the held wrist stays at 0, the physics state keeps all 24 joints; reset/step jit and vmap."""
+    from dexfactory.rl.train import build_env
+
+    job = write_example_job(tmp_path / "shadow-job", hand="shadow", grasp_file=SHADOW_GRASPS)
+    env = build_env("shadow", None, _with_tactile(tiny), job)
+    hand = env.hand
+    assert hand.dof == 24 and env.n_actuated == len(hand.free_joints) == 18 and env.action_size == 19
+    assert env.observation_size == 2 * 24 + 2 * 18 + 11 + 5
+    reset, step = jax.jit(jax.vmap(env.reset_to)), jax.jit(jax.vmap(env.step))
+    s0 = reset(jax.random.split(jax.random.PRNGKey(0), 2), jnp.array([0, 2], jnp.int32))
+    q = np.asarray(s0.pipeline_state.qpos)[:, env.scene.hand_qpos_adr]
+    np.testing.assert_allclose(q, env.resets.grasps.pregrasp_q[[0, 2]], atol=1e-6)
+    ids = env.scene.actuator_ids
+    np.testing.assert_allclose(np.asarray(s0.pipeline_state.ctrl)[:, ids], env.resets.grasps.pregrasp_q[[0, 2]],
+                               atol=1e-6)
+    s1 = step(s0, jnp.tile(jnp.linspace(-1.0, 1.0, env.action_size), (2, 1)))
+    assert np.isfinite(np.asarray(s1.obs)).all() and s1.obs.shape == (2, env.observation_size)
+    ctrl = np.asarray(s1.pipeline_state.ctrl)[:, ids]
+    name = {n: k for k, n in enumerate(hand.joint_names)}
+    for f in ("FF", "MF", "RF", "LF"):
+        np.testing.assert_allclose(ctrl[:, name[f"{f}J1"]], ctrl[:, name[f"{f}J2"]], atol=1e-7)
+    np.testing.assert_array_equal(ctrl[:, [name["WRJ2"], name["WRJ1"]]], 0.0)
+    free = list(hand.free_joints)
+    moved = ctrl[:, free] - env.resets.grasps.pregrasp_q[[0, 2]][:, free]
+    expect = np.linspace(-1.0, 1.0, env.action_size)[:18] * env.config.joint_delta
+    inside = (ctrl[:, free] > hand.safe_lower[free] + 1e-6) & (ctrl[:, free] < hand.safe_upper[free] - 1e-6)
+    np.testing.assert_allclose(moved[inside], np.broadcast_to(expect, moved.shape)[inside], atol=1e-5)
+    assert inside.sum() > 18  # most targets moved freely, by their own action entry
+
+
+@pytest.mark.mjx
+@pytest.mark.rl
+def test_cli_trains_a_tiny_shadow_policy(tmp_path):
+    """`dexfactory rl train --hand shadow` on a Shadow job: metric lines, a checkpoint whose
+    network acts on Shadow's 18 free joints + the wrist."""
+    import subprocess
+    import sys
+
+    import yaml
+
+    job = write_example_job(tmp_path / "shadow-job", hand="shadow", grasp_file=SHADOW_GRASPS)
+    cfg = yaml.safe_load(TINY.read_text())
+    cfg["ppo"].update(num_timesteps=640, num_checkpoints=1)  # 4 PPO updates, one brax iteration
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-c", "from dexfactory.cli import main; main()", "rl", "train", "--hand",
+                        "shadow", "--grasps", str(job), "--config", str(tmp_path / "tiny.yaml"), "--out", str(out),
+                        "--quiet"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    from dexfactory.rl.train import latest_checkpoint, load_run, read_metrics
+
+    assert load_run(out)["hand"] == "shadow"
+    lines = read_metrics(out)
+    assert len(lines) >= 2 and lines[-1]["step"] == 640 and all(np.isfinite(ln["sum_reward"]) for ln in lines)
+    step, path = latest_checkpoint(out)
+    net = json.loads((path / "ppo_network_config.json").read_text())
+    assert step == 640 and json.dumps(net).count("19") >= 1

@@ -8,6 +8,7 @@ from typing import Any
 import pydantic
 
 from dexfactory.protocol import PhysicsOptions
+from dexfactory.tactile.config import TactileConfig
 from dexfactory.yamlconfig import load_model
 
 
@@ -35,6 +36,10 @@ class EnvConfig(pydantic.BaseModel):
     w_success: float = pydantic.Field(5.0, description="reward once, on the step that completes the hold")
     w_eject: float = pydantic.Field(10.0, ge=0, description="penalty on the step the object is ejected")
     w_limit: float = pydantic.Field(1.0, ge=0, description="penalty x rad the raw targets were asked past the safe range")
+    tactile: TactileConfig | None = pydantic.Field(
+        None, description="per-fingertip tactile forces in the observation (the tactile module's pads, this grid, "
+        "threshold, stiffness, surface offset); None: none. An env step's size: e.g. {width: 8, height: 6, "
+        "surface_offset: 0.001} (rigid contacts press ~0.1 mm; the offset lets the pads read them)")
     randomization: str = pydantic.Field(
         "default", description="randomisation preset (name in randomization/ or a YAML path); 'none' for nominal physics")
     worlds: int = pydantic.Field(64, ge=1, description="distinct worlds drawn from the preset (seeded by the run's seed); "

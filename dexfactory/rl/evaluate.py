@@ -13,8 +13,10 @@ control steps twice:
   velocity limit), joint positions and velocities from the driver's readings (with the
   profile's encoder noise and command latency), the wrist moved by the arm
   (``SimRig.set_root_pose``). The object's pose comes from the rig, noise-free: a real station
-  needs an object tracker for this policy. The rig's physics is the validation protocol's at the
-  environment's time step, with the reality profile's friction, gains, damping and mass.
+  needs an object tracker for this policy; so are the pads' tactile forces where the policy
+  observes them (the environment's reading, on the rig's simulation). The rig's physics is the
+  validation protocol's at the environment's time step, with the reality profile's friction,
+  gains, damping and mass.
 
 Success on either side is the environment's (:func:`dexfactory.rl.grasp_lift.task_step`): the
 object held ``target_height`` above where it rested for ``hold_steps`` control steps in a row,
@@ -122,6 +124,19 @@ class StandIn:
                           tactile=False, table=True, timestep=self.config.physics_options().timestep)
         self.place = tabletop_placement(env.hand, env.obj, env.resets.grasps, env.resets.scale)
         self._root = self.rig.model.body(env.hand.config.root_body).id
+        self._tactile = None
+        if env.n_tactile:
+            self._tactile = self._tactile_reader()
+
+    def _tactile_reader(self):
+        """The environment's tactile reading (:func:`~dexfactory.tactile.mujoco_io.read_pads`) on the rig's model."""
+        import jax
+
+        from dexfactory.tactile.mujoco_io import model_pads, read_pads, sensor_specs
+
+        pads = model_pads(self.rig.model, sensor_specs(self.env.hand))
+        arrays, config = self.env.tactile_arrays, self.config.tactile
+        return jax.jit(lambda xpos, xquat, op, oq: read_pads(pads, xpos, xquat, op, oq, arrays, config).force)
 
     @property
     def name(self) -> str:
@@ -161,20 +176,25 @@ class StandIn:
         return self.observe()
 
     def observe(self) -> np.ndarray:
-        """The observation now: joint readings, the previous action, object pose (palm frame), wrist, prior."""
+        """The observation now: joint readings, the previous action, object pose (palm frame), wrist, prior
+        (and the pads' tactile forces, read from the rig's simulation, where the environment observes them)."""
         from dexfactory.rl.grasp_lift import observation
 
-        rig = self.rig
+        rig, free = self.rig, self.env.free_joints
         palm_pos, palm_rot = self._palm()
-        obj_rot = rig.data.xmat[rig.scene.object_body].reshape(3, 3)
+        b = rig.scene.object_body
+        obj_rot = rig.data.xmat[b].reshape(3, 3)
+        tactile = None
+        if self._tactile is not None:
+            tactile = self._tactile(rig.data.xpos, rig.data.xquat, rig.data.xpos[b], rig.data.xquat[b])
         return np.asarray(observation(self._q, self._qd, self._prev, palm_pos, palm_rot, rig.object_pos(), obj_rot,
-                                      self._lift, self.env.grasp_targets[self._g] - self._target))
+                                      self._lift, (self.env.grasp_targets[self._g] - self._target)[free], tactile))
 
     def step(self, action: np.ndarray, succeeded: float) -> dict:
         """One control step: targets through the safety layer, the wrist by the arm, one control period.
 
         Args:
-          action: (dof + 1,) the policy's action (clipped to [-1, 1]).
+          action: (n + 1,) the policy's action (clipped to [-1, 1]; n actuated joints).
           succeeded: 1 if this episode already succeeded.
 
         Returns:
@@ -185,11 +205,11 @@ class StandIn:
         from dexfactory.rl.grasp_lift import task_step
 
         env, c, rig = self.env, self.config, self.rig
-        dof = env.hand.dof
+        free, n = env.free_joints, env.n_actuated
         a = np.clip(np.asarray(action, float), -1.0, 1.0)
-        self._target = self._safe.send_targets(
-            np.clip(self._target + a[:dof] * c.joint_delta, env.hand.safe_lower, env.hand.safe_upper))
-        self._lift = float(np.clip(self._lift + a[dof] * c.lift_speed * env.dt, 0.0, c.max_lift))
+        moved = np.clip(self._target[free] + a[:n] * c.joint_delta, env.hand.safe_lower[free], env.hand.safe_upper[free])
+        self._target = self._safe.send_targets(env.expand_targets(moved, np))
+        self._lift = float(np.clip(self._lift + a[n] * c.lift_speed * env.dt, 0.0, c.max_lift))
         rig.set_root_pose(self._start + np.array([0.0, 0.0, self._lift]), self._quat)
         self._k += 1
         try:

@@ -2,18 +2,26 @@
 
 ``reset(rng) -> State`` puts the hand at a stored validated grasp's pregrasp pose over the
 object resting on the table (the lift test's placement: palm down, ``validate.lift``), and
-``step(state, action) -> State`` applies one 20 Hz action: joint-target deltas for every hand
-joint plus one wrist (mocap) height rate, then runs the physics steps of one control period.
+``step(state, action) -> State`` applies one 20 Hz action: joint-target deltas for every
+actuated hand joint (the hand's free joints: all of Allegro's and LEAP's, 18 of Shadow's 24;
+Shadow's coupled distal targets follow their middle joints' and its held wrist stays at its
+value, :meth:`~dexfactory.scene.hands.Hand.free_joint_map`) plus one wrist (mocap) height rate,
+then runs the physics steps of one control period. Physics state, rollouts and episodes keep the
+hand's full joint vector.
 The scene is the lift test's (``scene.assemble`` with a table) with the protocol's physics,
 gravity on (``EnvConfig.physics`` may override fields of :class:`~dexfactory.protocol.PhysicsOptions`).
 
-Observation (one flat float32 vector): hand joint positions and velocities, the previous
-action, the object position (palm frame) and orientation (first two columns of its rotation
-matrix in the palm frame), the wrist height above its start, and the stored grasp's joint
-targets minus the current targets (the grasp library as the prior).
+Observation (one flat float32 vector): hand joint positions and velocities (every joint), the
+previous action, the object position (palm frame) and orientation (first two columns of its
+rotation matrix in the palm frame), the wrist height above its start, the stored grasp's joint
+targets minus the current targets (actuated joints; the grasp library as the prior), and with
+``EnvConfig.tactile`` set, one tactile reading per fingertip pad (``hand.yaml``'s
+``tactile_sensors`` order): the tactile module's normal-force estimate (N) of the pad's depth
+map (:func:`dexfactory.tactile.mujoco_io.read_pads`, computed from the MJX data inside the step;
+0 for a pad the object does not reach).
 
 Reward per step: ``w_contact`` x fraction of fingers touching the object, minus ``w_prior`` x
-the mean distance (rad) of the joint targets from the stored grasp's, ``w_lift`` x the
+the mean distance (rad) of the actuated joints' targets from the stored grasp's, ``w_lift`` x the
 object's rise over the target height (clipped to [0, 1]), ``w_hold`` while at the target
 height, ``w_success`` once the hold lasted ``hold_steps``; penalties ``w_eject`` when the object
 leaves the palm (the episode ends) and ``w_limit`` x rad the raw joint targets asked past the
@@ -48,6 +56,8 @@ from dexfactory.errors import ConfigError
 from dexfactory.randomize import WorldParams
 from dexfactory.rl.config import EnvConfig
 from dexfactory.sim import world_fields
+from dexfactory.tactile.geometry import object_arrays
+from dexfactory.tactile.mujoco_io import model_pads, read_pads, sensor_specs
 from dexfactory.validate.lift import tabletop_placement, tabletop_scene
 
 
@@ -100,25 +110,30 @@ def _rot6(m: jax.Array) -> jax.Array:
     return m[:, :2].T.reshape(-1)
 
 
-def observation(q, qd, prev_action, palm_pos, palm_rot, obj_pos, obj_rot, lift, prior_delta) -> jax.Array:
+def observation(q, qd, prev_action, palm_pos, palm_rot, obj_pos, obj_rot, lift, prior_delta,
+                tactile=None) -> jax.Array:
     """The environment's observation vector from its parts (any physics that can measure them).
 
     Args:
       q, qd: (dof,) hand joint positions and velocities.
-      prev_action: (dof + 1,) the previous action.
+      prev_action: (n + 1,) the previous action (n actuated joints).
       palm_pos, palm_rot: the palm frame in the world, (3,) and (3, 3).
       obj_pos, obj_rot: the object body's pose in the world, (3,) and (3, 3).
       lift: m the wrist is above its start.
-      prior_delta: (dof,) the stored grasp's joint targets minus the current targets.
+      prior_delta: (n,) the stored grasp's targets minus the current targets, actuated joints.
+      tactile: (S,) per-pad tactile force (N), or None when the environment observes none.
 
     Returns:
-      (4 dof + 11,) float32.
+      (2 dof + 2 n + 11 [+ S],) float32.
     """
     palm_rot = jnp.asarray(palm_rot)
     rel_pos = palm_rot.T @ (jnp.asarray(obj_pos) - palm_pos)
     rel_rot = palm_rot.T @ jnp.asarray(obj_rot)
-    return jnp.concatenate([jnp.asarray(q), jnp.asarray(qd), jnp.asarray(prev_action), rel_pos, _rot6(rel_rot),
-                            jnp.reshape(lift, (1,)), jnp.asarray(prior_delta)]).astype(jnp.float32)
+    parts = [jnp.asarray(q), jnp.asarray(qd), jnp.asarray(prev_action), rel_pos, _rot6(rel_rot),
+             jnp.reshape(lift, (1,)), jnp.asarray(prior_delta)]
+    if tactile is not None:
+        parts.append(jnp.asarray(tactile))
+    return jnp.concatenate(parts).astype(jnp.float32)
 
 
 def task_step(config: EnvConfig, rise, palm_gain, hold, succeeded):
@@ -173,7 +188,13 @@ class GraspLiftEnv(Env):
         self._pregrasp = f32(g.pregrasp_q)
         self._grasp_q = f32(np.clip(g.grasp_q, hand.safe_lower, hand.safe_upper))
         self._rest_z = f32(place.obj_pos[:, 2])
-        self._lo, self._hi = f32(hand.safe_lower), f32(hand.safe_upper)
+        # Actions move the free joints; each joint's target is ratio x its leader's + offset.
+        E, offset = hand.free_joint_map()
+        self._free_np = np.asarray(hand.free_joints, np.int32)
+        src = np.argmax(np.abs(E), axis=1)  # held joints (zero rows): any column, ratio 0
+        self._coupling = (src, E[np.arange(hand.dof), src], offset)
+        self._free = jnp.asarray(self._free_np)
+        self._lo, self._hi = f32(hand.safe_lower[self._free_np]), f32(hand.safe_upper[self._free_np])
         self._qadr = jnp.asarray(sc.hand_qpos_adr)
         self._dadr = jnp.asarray(sc.hand_dof_adr)
         self._act = jnp.asarray(sc.actuator_ids)
@@ -204,16 +225,36 @@ class GraspLiftEnv(Env):
         self._fields = {k: jnp.asarray(v).reshape((n_w,) + getattr(self._mx, k).shape)
                         for k, v in world_fields(sc, worlds).items()}
         self._table_z = f32(np.zeros(1) if worlds is None else worlds.table_height)
+        self._tactile = self.config.tactile
+        if self._tactile is not None:
+            self._pads = model_pads(m, sensor_specs(hand))
+            self.tactile_arrays = object_arrays(obj, resets.scale)
 
     # -- the interface ----------------------------------------------------------------------
 
     @property
     def observation_size(self) -> int:
-        return 4 * self._dof + 1 + 3 + 6 + 1  # q, qd, previous action (dof + 1), object pose, wrist, prior
+        # q, qd, previous action (n + 1), object pose, wrist, prior (n), tactile (S)
+        return 2 * self._dof + 2 * self.n_actuated + 1 + 3 + 6 + 1 + self.n_tactile
 
     @property
     def action_size(self) -> int:
-        return self._dof + 1
+        return self.n_actuated + 1
+
+    @property
+    def n_actuated(self) -> int:
+        """Joints the actions move (the hand's free joints)."""
+        return int(self._free_np.shape[0])
+
+    @property
+    def free_joints(self) -> np.ndarray:
+        """(n,) indices of the actuated joints in the hand's joint vector."""
+        return self._free_np
+
+    @property
+    def n_tactile(self) -> int:
+        """Tactile pads in the observation (0 without ``EnvConfig.tactile``)."""
+        return 0 if self._tactile is None else int(self._pads.body.shape[0])
 
     @property
     def backend(self) -> str:
@@ -242,6 +283,37 @@ class GraspLiftEnv(Env):
     def grasp_targets(self) -> np.ndarray:
         """(G, dof) the reset set's grasp joint targets, clipped to the safe range (the prior)."""
         return np.asarray(self._grasp_q)
+
+    def expand_targets(self, free_targets, xp=jnp):
+        """Every joint's target from the actuated joints': couplings and held joints applied, in the safe range.
+
+        Args:
+          free_targets: (..., n) targets of :attr:`free_joints`.
+          xp: the array module (``jax.numpy``, traceable, or ``numpy``).
+
+        Returns:
+          (..., dof) targets (the actuated joints' unchanged when inside the safe range).
+        """
+        src, ratio, offset = self._coupling
+        q = ratio * xp.asarray(free_targets)[..., src] + offset
+        return xp.clip(q, self.hand.safe_lower, self.hand.safe_upper)
+
+    def tactile(self, d) -> jax.Array:
+        """(S,) per-pad tactile force (N) of a physics state: the tactile module's reading of the object.
+
+        Args:
+          d: the ``mjx.Data`` (kinematics current).
+
+        Returns:
+          Forces in ``hand.yaml``'s ``tactile_sensors`` order.
+
+        Raises:
+          ConfigError: the environment was built without ``EnvConfig.tactile``.
+        """
+        if self._tactile is None:
+            raise ConfigError("rl: this environment observes no tactile readings; set env.tactile in the config")
+        b = self._obj_body
+        return read_pads(self._pads, d.xpos, d.xquat, d.xpos[b], d.xquat[b], self.tactile_arrays, self._tactile).force
 
     def model(self, world: jax.Array):
         """The MJX model of one world (the nominal model when there are no drawn worlds)."""
@@ -305,8 +377,8 @@ class GraspLiftEnv(Env):
 
         Args:
           state: the current state.
-          action: (dof + 1,) in [-1, 1] (clipped): joint-target deltas in units of
-            ``joint_delta``, then the wrist height rate in units of ``lift_speed``.
+          action: (n + 1,) in [-1, 1] (clipped): target deltas of the n actuated joints in
+            units of ``joint_delta``, then the wrist height rate in units of ``lift_speed``.
 
         Returns:
           The next state (``done`` = ejected or non-finite physics).
@@ -321,12 +393,14 @@ class GraspLiftEnv(Env):
         # state and observation back in, not ``info``.
         fresh = d.time <= 0.0
         a = jnp.clip(action, -1.0, 1.0)
-        raw = d.ctrl[self._act] + a[: self._dof] * c.joint_delta
-        target = jnp.clip(raw, self._lo, self._hi)
-        abuse = jnp.sum(jnp.abs(raw - target))
+        n = self.n_actuated
+        raw = d.ctrl[self._act][self._free] + a[:n] * c.joint_delta
+        free_target = jnp.clip(raw, self._lo, self._hi)
+        abuse = jnp.sum(jnp.abs(raw - free_target))
+        target = self.expand_targets(free_target)
         start = self._start(i, w)
         lift = d.mocap_pos[self.scene.mocap_id, 2] - start[2]
-        lift = jnp.clip(lift + a[self._dof] * c.lift_speed * self._dt, 0.0, c.max_lift)
+        lift = jnp.clip(lift + a[n] * c.lift_speed * self._dt, 0.0, c.max_lift)
         mocap = start + jnp.array([0.0, 0.0, 1.0]) * lift
         d = d.replace(ctrl=d.ctrl.at[self._act].set(target), mocap_pos=d.mocap_pos.at[self.scene.mocap_id].set(mocap))
         mx = self.model(w)
@@ -338,7 +412,7 @@ class GraspLiftEnv(Env):
         at_target, hold, newly, ejected = task_step(c, rise, self._palm_distance(d) - info["palm_dist0"],
                                                     jnp.where(fresh, 0, info["hold"]), succeeded)
         finite = jnp.all(jnp.isfinite(d.qpos)) & jnp.all(jnp.isfinite(d.qvel))
-        prior = jnp.mean(jnp.abs(self._grasp_q[i] - target))
+        prior = jnp.mean(jnp.abs(self._grasp_q[i][self._free] - free_target))
         reward = (c.w_contact * touching - c.w_prior * prior + c.w_lift * jnp.clip(rise / c.target_height, 0.0, 1.0)
                   + c.w_hold * at_target + c.w_success * newly - c.w_eject * ejected - c.w_limit * abuse)
         reward = jnp.where(finite, reward, -c.w_eject)
@@ -373,5 +447,7 @@ class GraspLiftEnv(Env):
     def _obs(self, d, i, prev_action, w) -> jax.Array:
         p, r = self._palm(d)
         lift = d.mocap_pos[self.scene.mocap_id, 2] - self._start(i, w)[2]
+        prior = (self._grasp_q[i] - d.ctrl[self._act])[self._free]
+        tactile = None if self._tactile is None else self.tactile(d)
         return observation(d.qpos[self._qadr], d.qvel[self._dadr], prev_action, p, r, d.xpos[self._obj_body],
-                           d.xmat[self._obj_body], lift, self._grasp_q[i] - d.ctrl[self._act])
+                           d.xmat[self._obj_body], lift, prior, tactile)
