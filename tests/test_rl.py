@@ -308,6 +308,12 @@ def test_bad_config_names_the_field(tmp_path):
     bad.write_text("ppo:\n  num_envs: 3\n  batch_size: 8\n  num_minibatches: 4\n")
     with pytest.raises(ConfigError, match="ppo.*multiple of num_envs"):
         RLConfig.from_yaml(bad)
+    bad.write_text("env:\n  tactile: {widht: 8}\n")  # the tactile observation's grid is a TactileConfig
+    with pytest.raises(ConfigError, match="env.tactile.widht"):
+        RLConfig.from_yaml(bad)
+    good = tmp_path / "good.yaml"
+    good.write_text("env:\n  tactile: {width: 8, height: 6, surface_offset: 0.001}\n")
+    assert RLConfig.from_yaml(good).env.tactile.width == 8 and RLConfig().env.tactile is None  # off by default
 
 
 SHADOW_GRASPS = Path(__file__).parent / "shadow_grasps.yaml"
@@ -425,4 +431,4 @@ def test_cli_trains_a_tiny_shadow_policy(tmp_path):
     assert len(lines) >= 2 and lines[-1]["step"] == 640 and all(np.isfinite(ln["sum_reward"]) for ln in lines)
     step, path = latest_checkpoint(out)
     net = json.loads((path / "ppo_network_config.json").read_text())
-    assert step == 640 and json.dumps(net).count("19") >= 1
+    assert step == 640 and net["action_size"] == 18 + 1 and net["observation_size"] == 2 * 24 + 2 * 18 + 11

@@ -82,6 +82,27 @@ def test_constrain_couples_distal_joints_and_holds_the_wrist(shadow):
     np.testing.assert_array_equal(np.delete(c, [0, 1, 5, 9, 13, 18], axis=1), np.delete(q, [0, 1, 5, 9, 13, 18], axis=1))
 
 
+def test_free_joint_map_is_constrain_as_an_affine_map(shadow):
+    """q = E q[free] + offset reproduces constrain inside the limits: the RL environment's actions
+    move the 18 free joints and this map gives the 24 targets."""
+    E, offset = shadow.free_joint_map()
+    free = list(shadow.free_joints)
+    assert E.shape == (24, 18) and np.count_nonzero(E) == 22  # 18 free joints + 4 coupled J1
+    q = np.random.default_rng(2).uniform(shadow.lower, shadow.upper, (5, 24))
+    np.testing.assert_array_equal(q[:, free] @ E.T + offset, shadow.constrain(q))
+    from dataclasses import replace
+
+    from dexfactory.scene.hands import HeldJoint
+
+    held = replace(shadow, config=shadow.config.model_copy(update={"held_joints": [HeldJoint(name="WRJ1", value=0.1)]}))
+    E1, offset1 = held.free_joint_map()  # a held joint is its value, whatever the free joints do
+    assert E1.shape == (24, 19) and offset1[_index(shadow, "WRJ1")] == 0.1 and not E1[_index(shadow, "WRJ1")].any()
+    allegro = load_hand("allegro")
+    E, offset = allegro.free_joint_map()
+    np.testing.assert_array_equal(E, np.eye(allegro.dof))
+    assert not offset.any()
+
+
 def test_physics_couples_j1_to_j2_and_holds_the_wrist(shadow):
     model = shadow.model()
     model.opt.timestep = PROTOCOL_DT

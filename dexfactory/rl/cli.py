@@ -38,7 +38,7 @@ def _need_brax() -> None:
 @app.command("train")
 def train_cmd(
     out: Path = typer.Option(..., "--out", help="run directory (the same command resumes a killed run)"),
-    hand: str = typer.Option("allegro", help="hand whose grasps seed the resets"),
+    hand: str = typer.Option("allegro", help="hand whose grasps seed the resets (allegro, leap, shadow)"),
     types: str = typer.Option(None, help="'all', power|intermediate|precision, or Feix ids/names, comma-separated [all]"),
     config: Path = typer.Option(None, help="RLConfig YAML (env, ppo, seed, grasps; flags override it)"),
     grasps: Path = typer.Option(None, help="synthesis job directory (its validated grasps)"),
