@@ -196,11 +196,12 @@ def test_resume_after_a_kill_between_checkpoints(trained, tiny, tmp_path):
 @pytest.mark.rl
 def test_stand_in_observation_matches_the_env_at_reset(job, tiny):
     """The stand-in builds the policy's observation from its own readings; at reset (nominal
-    world, no encoder noise) it is the environment's, entry for entry."""
+    world, no encoder noise) it is the environment's, entry for entry, its tactile tail too."""
     from dexfactory.rl.evaluate import StandIn
     from dexfactory.rl.train import build_env
 
-    env = build_env("allegro", None, tiny, job, randomization="none")
+    env = build_env("allegro", None, _with_tactile(tiny), job, randomization="none")
+    assert env.n_tactile == 3  # thumb, index, middle pads
     station = StandIn(env, reality="ideal")
     try:
         for g in (0, 2):
