@@ -4,8 +4,9 @@
 # (default .bench/qs: a copy of runs/quickstart carried here, git-ignored), for TRAIN_S seconds of
 # training in all (default 1800, compiles included), over as many calls as that takes: each call
 # trains at most LIMIT seconds (default 540), then stops the run (SIGINT; the newest checkpoint
-# stays), and the next call resumes it from $RUN (default /tmp/rl-run; the machine must still be
-# the same warm one). The call after the budget is spent evaluates the newest checkpoint: EVAL_N
+# stays; a process still there 30 s later is killed: on a CPU one was, after its "interrupted"),
+# and the next call resumes it from $RUN (default /tmp/rl-run; the machine must still be the same
+# warm one). The call after the budget is spent evaluates the newest checkpoint: EVAL_N
 # episodes per type (default 20) in sim (MJX, the run's randomisation) and on the stand-in
 # (profile REALITY, default 'default'). Every call copies metrics.jsonl, curve.png (the learning
 # curve), run.json and, once evaluated, evaluate.md (the per-type sim vs stand-in table),
@@ -41,7 +42,7 @@ last = latest_checkpoint('$RUN'); sys.exit(0 if last and last[0] >= RLConfig.fro
 if [ "$left" -gt 60 ] && ! finished; then
   echo "training $left s ($used of $TRAIN_S s used), types $TYPES"
   t0=$(date +%s)
-  timeout -s INT -k 60 "$left" python3 -m dexfactory.cli rl train --hand "$HAND" --types "$TYPES" --grasps "$JOB" \
+  timeout -s INT -k 30 "$left" python3 -m dexfactory.cli rl train --hand "$HAND" --types "$TYPES" --grasps "$JOB" \
     --config "$CONFIG" --out "$RUN" --log-json > "$OUT/rl-$CALL.log" 2>&1
   echo "rc=$?"
   echo $((used + $(date +%s) - t0)) > "$RUN/train_seconds"
@@ -56,4 +57,7 @@ else
   cat "$OUT/evaluate.md" 2>/dev/null
 fi
 cp "$RUN"/metrics.jsonl "$RUN"/curve.png "$RUN"/run.json "$RUN"/train_seconds "$OUT/" 2>/dev/null
-tail -n 3 "$RUN/metrics.jsonl" 2>/dev/null
+python3 -c "
+from dexfactory.rl.train import read_metrics
+for ln in read_metrics('$RUN')[-3:]:
+    print({k: round(ln[k], 3) for k in ('step', 'time_s', 'sps', 'sum_reward', 'success', 'ejected')})"
