@@ -207,7 +207,8 @@ class StandIn:
         env, c, rig = self.env, self.config, self.rig
         free, n = env.free_joints, env.n_actuated
         a = np.clip(np.asarray(action, float), -1.0, 1.0)
-        moved = np.clip(self._target[free] + a[:n] * c.joint_delta, env.hand.safe_lower[free], env.hand.safe_upper[free])
+        lo, hi = env.hand.safe_lower[free], env.hand.safe_upper[free]
+        moved = np.clip(self._target[free] + a[:n] * c.joint_delta, lo, hi)
         self._target = self._safe.send_targets(env.expand_targets(moved, np))
         self._lift = float(np.clip(self._lift + a[n] * c.lift_speed * env.dt, 0.0, c.max_lift))
         rig.set_root_pose(self._start + np.array([0.0, 0.0, self._lift]), self._quat)
