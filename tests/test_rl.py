@@ -2,7 +2,8 @@
 
 The environment and the run use the CPU config shipped with the stage (``rl/configs/tiny-cpu.yaml``,
 the default randomisation preset) on the bundled example grasps written as a job
-(tests/example_job.py), Allegro on the tennis ball; LEAP's environment is built from LEAP's examples.
+(tests/example_job.py), Allegro on the tennis ball; LEAP's environment is built from LEAP's examples,
+Shadow's from three stored Shadow grasps (tests/shadow_grasps.yaml).
 """
 
 from __future__ import annotations
