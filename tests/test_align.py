@@ -165,6 +165,18 @@ def test_resampling_pass_adds_accepted_poses_only_where_the_first_pass_found_one
     assert 1 <= len(pairs) <= 2 and len({t for t, _ in pairs}) == len(pairs)
 
 
+def test_capped_resampling_spreads_a_templates_pairs_over_object_categories():
+    # Template 0 aligned most often on three bottles (objects 0-2), less on a box (3) and a ball
+    # (4); template 1 only on bottles. Capped at 3 pairs a template, the best pairs overall are
+    # three bottles; over categories, the best bottle, ball and box.
+    counts = {(0, 0): 5, (0, 1): 4, (0, 2): 3, (0, 3): 1, (0, 4): 2, (1, 1): 2, (1, 2): 2}
+    categories = ["bottle", "bottle", "bottle", "box", "ball"]
+    assert A.resample_pair_choice(counts, 3) == {(0, 0), (0, 1), (0, 2), (1, 1), (1, 2)}
+    assert A.resample_pair_choice(counts, 3, categories) == {(0, 0), (0, 4), (0, 3), (1, 1), (1, 2)}
+    # Past one pair per category, the second best of each: the cap still holds.
+    assert A.resample_pair_choice(counts, 4, categories) == {(0, 0), (0, 4), (0, 3), (0, 1), (1, 1), (1, 2)}
+
+
 def test_retry_picks_the_closest_pairs_of_templates_that_found_nothing():
     # Template 0 aligned on object 1; template 1 never did: its two closest objects are retried.
     tidx = np.array([0, 0, 1, 1, 1, 1, 1, 1])

@@ -291,6 +291,59 @@ def test_chunks_are_interleaved_over_grasp_types():
     assert {int(t) for c in out[:3] for t in types[c]} == {11, 13, 24}
 
 
+def test_a_types_candidate_cut_and_chunks_go_round_robin_over_categories_then_objects():
+    from dexfactory.synth.plan import balanced_subset, interleave_types, make_chunks, round_robin
+
+    # Type 11 has 12 candidates on two bottles (objects 0, 1), 2 on a ball (2), 1 on a box (3).
+    obj = np.array([0] * 6 + [1] * 6 + [2, 2, 3])
+    cat = np.array(["bottle"] * 12 + ["ball", "ball", "box"], dtype=object)
+    types = np.full(len(obj), 11)
+    assert round_robin([0, 1, 6, 7, 12, 14], [cat, obj]) == [0, 12, 14, 6, 1, 7]
+    for seed in range(5):
+        # Three picks: every category; five: every category's second too, the other bottle.
+        assert set(cat[balanced_subset(types, 3, np.random.default_rng(seed), [cat, obj])]) == {"bottle", "ball", "box"}
+        assert set(obj[balanced_subset(types, 5, np.random.default_rng(seed), [cat, obj])]) == {0, 1, 2, 3}
+    # Chunks of one (object, scale): a type's first three span its three categories.
+    chunks = make_chunks(obj, np.ones(len(obj)), max_chunk=3, types=types)
+    out = interleave_types(chunks, types, [cat, obj])
+    assert [set(cat[c]) for c in out[:3]] == [{"bottle"}, {"ball"}, {"box"}]
+    assert int(obj[out[3][0]]) == 1  # then the other bottle
+    assert [c.tolist() for c in interleave_types(chunks, types)] == [c.tolist() for c in chunks]
+
+
+def test_type_quota_holds_a_category_at_its_part_of_the_share_while_others_are_untried():
+    from types import SimpleNamespace
+
+    from dexfactory.synth.plan import Plan, category_part, quota_order
+
+    # Type 11 (share 4) on a bottle (chunks 0-2, every candidate validates) and a ball (chunks
+    # 3, 4, one of two validates). Its part per category is 2.
+    objects = [SimpleNamespace(id="bottle_a", category="bottle"), SimpleNamespace(id="ball_a", category="ball")]
+    tidx = np.zeros(10, int)
+    obj = np.array([0] * 6 + [1] * 4)
+    z = np.zeros(10)
+    plan = Plan(round=0, templates=[SimpleNamespace(feix_id=11)], object_index=obj, template_index=tidx, scale=z,
+                root_pos=z, root_quat=z, targets=z, target_normals=z, chunks=[np.arange(i, i + 2) for i in range(0, 10, 2)])
+    assert category_part(plan, objects, 4) == {11: 2} and category_part(plan, objects, 5) == {11: 3}
+    results = {0: 2, 1: 2, 2: 2, 3: 1, 4: 1}
+
+    def run(spread_over):
+        store = SimpleNamespace(manifest={"shards": []})
+        order = []
+        for c in quota_order(plan, store, 0, probe_per_type=2, share=4, max_candidates=8, objects=spread_over):
+            order.append(c)
+            store.manifest["shards"].append({"round": 0, "chunk": c, "stats": {
+                "object_id": objects[obj[plan.chunks[c][0]]].id,
+                "per_type": {"11": {"candidates": 2, "success": results[c]}}}})
+        return order
+
+    assert run(None) == [0, 1]          # the bottle takes the whole share
+    assert run(objects) == [0, 3, 4]    # the bottle waits at 2 while the ball has chunks
+    # A ball that fails: the bottle's waiting chunks run after it, up to the share.
+    results.update({3: 0, 4: 0})
+    assert run(objects) == [0, 3, 4, 1]
+
+
 def test_chunk_order_probes_every_type_then_follows_success_rates():
     from types import SimpleNamespace
 

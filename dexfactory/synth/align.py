@@ -32,7 +32,8 @@ diagonal are skipped (:func:`compatible_pairs`); the first pass runs ``n_seeds``
 retry pass (``retry_seeds``) re-seeds the closest pairs of templates that found nothing; a
 near-miss pass (``near_miss_seeds``) seeds around the closest poses of those still without one; a
 resampling pass (``resample_seeds``) seeds around accepted poses (of each template's
-``resample_pairs`` best pairs).
+``resample_pairs`` best pairs, taken round-robin over object categories with
+``resample_by_category``: :func:`resample_pair_choice`).
 
 Rejection (``AlignConfig``): max contact error > 1 mm, max normal error ``||n_obj + n_hand||``
 > 0.3, hand penetration (collider sample points inside the object) > ``max_penetration``, and the
@@ -107,6 +108,10 @@ class AlignConfig(pydantic.BaseModel):
     near_miss_seeds: int = pydantic.Field(0, ge=0, description="after the retry, for templates still without an accepted pose: this many seeds drawn around their closest poses")
     near_miss_score: float = pydantic.Field(1.5, gt=1, description="a closest pose counts when its worst error over threshold ratio is below this")
     resample_pairs: int = pydantic.Field(0, ge=0, description="second pass: at most this many pairs per template, those with the most accepted first-pass poses (0 = every pair with one)")
+    resample_by_category: bool = pydantic.Field(
+        True, description="with resample_pairs: a template's resampled pairs go round-robin over object categories "
+        "(the best pair of each category, then the second best, ...), so the candidates of one type are not all on "
+        "one category's objects (off: the best pairs overall, ties to the lowest object index)")
     resample_rotation_deg: float = pydantic.Field(20.0, ge=0, description="second pass: std of the seed rotation noise")
     resample_translation: float = pydantic.Field(0.005, ge=0, description="m, second pass: std of the seed translation noise")
     rotation_weight: float = pydantic.Field(0.5, ge=0, description="FPS pose metric: weight of rotation-matrix distance")
@@ -475,10 +480,43 @@ def _perturbed_poses(out: dict, pick: np.ndarray, config: AlignConfig, rng: np.r
     return R0, out["t"][pick] + rng.normal(scale=config.resample_translation, size=(k, 3))
 
 
+def resample_pair_choice(counts: dict[tuple[int, int], int], limit: int,
+                         categories: Sequence[str] | None = None) -> set[tuple[int, int]]:
+    """Which (template, object) pairs the resampling pass seeds when it is capped at ``limit``
+    pairs per template: the pairs with the most accepted first-pass poses (ties: the lower
+    object index), or, given ``categories``, round-robin over the objects' categories: every
+    category's best pair (the categories in the order of those pairs), then every category's
+    second best, ... A many-object job resamples only a few pairs per template and its
+    resampled poses far outnumber the first pass's, so without the round-robin the few pairs
+    that win (with one first-pass seed, the lowest object indices: one family of a generated
+    set) hold almost all of a type's candidates.
+
+    Args:
+      counts: accepted first-pass poses per (template index, object index).
+      limit: pairs per template at most.
+      categories: each object's category, by object index; None = rank the pairs overall.
+
+    Returns:
+      The chosen pairs.
+    """
+    keep: set[tuple[int, int]] = set()
+    for ti in sorted({t for t, _ in counts}):
+        ranked = sorted((p for p in counts if p[0] == ti), key=lambda p: (-counts[p], p[1]))
+        if categories is not None:
+            by_category: dict[str, list] = {}
+            for p in ranked:  # each category's pairs, best first; categories in order of their best
+                by_category.setdefault(categories[p[1]], []).append(p)
+            queues = list(by_category.values())
+            ranked = [q[d] for d in range(max(map(len, queues), default=0)) for q in queues if d < len(q)]
+        keep.update(ranked[:limit])
+    return keep
+
+
 def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.ndarray, config: AlignConfig,
-                    rng: PairRng):
+                    rng: PairRng, categories: Sequence[str] | None = None):
     """``config.resample_seeds`` new seeds per (template, object) with accepted poses (each
-    template's ``config.resample_pairs`` best pairs if set): an accepted pose turned by a random
+    template's ``config.resample_pairs`` pairs if set, :func:`resample_pair_choice` over
+    ``categories`` when ``config.resample_by_category``): an accepted pose turned by a random
     rotation (std ``resample_rotation_deg``) and shifted (std ``resample_translation``)."""
     R0s, t0s, ts, os_ = [], [], [], []
     k = config.resample_seeds
@@ -488,12 +526,8 @@ def _resample_seeds(out: dict, accepted: np.ndarray, tidx: np.ndarray, oidx: np.
     if config.resample_pairs:
         # Per template, the pairs that aligned most often: enough candidates for stage 2 at a
         # fraction of the cost of resampling every pair that aligned once.
-        ranked = sorted(counts, key=lambda p: (p[0], -counts[p], p[1]))
-        keep, per_t = set(), {}
-        for ti, oi in ranked:
-            if per_t.get(ti, 0) < config.resample_pairs:
-                keep.add((ti, oi))
-                per_t[ti] = per_t.get(ti, 0) + 1
+        keep = resample_pair_choice(counts, config.resample_pairs,
+                                    categories if config.resample_by_category else None)
         counts = {p: c for p, c in counts.items() if p in keep}
     for ti, oi in sorted(counts):
         rows = np.flatnonzero(accepted & (tidx == ti) & (oidx == oi))
@@ -638,7 +672,8 @@ def align(hand, templates, objects, *, n_seeds: int, seed: int, scale_range=(0.8
     if config.resample_seeds and accepted.any():
         # Second pass: a pair that aligned once tends to align again near that pose, while most
         # pairs never align at all; spend the extra seeds where the first pass found a basin.
-        R0b, t0b, tb, ob = _resample_seeds(out, accepted, tidx, oidx, config, partial(rng, "resample"))
+        R0b, t0b, tb, ob = _resample_seeds(out, accepted, tidx, oidx, config, partial(rng, "resample"),
+                                           [o.category for o in objects])
         out, tidx, oidx, accepted, qp = _extra_pass((out, tidx, oidx, accepted, qp), template_arrays, objects,
                                                     tb, ob, R0b, t0b, lo, hi, config, friction)
     mask = template_arrays.mask[tidx]

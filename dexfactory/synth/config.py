@@ -158,6 +158,12 @@ class SynthConfig(_Strict):
         8, ge=0, description="with type_quota, the job's growth rounds align at most this many grown templates in all: "
         "every one of the type with the fewest grasps first, then the next (stage 1 costs about as much per template as "
         "in round 0, so this bounds what growth adds to the job)")
+    spread_categories: bool = pydantic.Field(
+        True, description="spread each grasp type over its object categories: the round's candidate cut and its "
+        "chunk order take a type's candidates round-robin over categories (then objects), and with type_quota a "
+        "category holding its even part of the type's share (share / the type's categories in the plan) waits "
+        "until the type's other chunks have run. False: a type's candidates drawn at random, its chunks in object "
+        "order, and whichever category validates best may take its whole share")
     tactile: bool = True
     align: AlignConfig = AlignConfig(**QUICKSTART_ALIGN)
     refine: RefineConfig = RefineConfig()
@@ -209,9 +215,14 @@ class SynthConfig(_Strict):
         """
         # batch_candidates 0, templates None and type_quota off are how every job ran before
         # those fields existed: their hashes stay.
+        # Likewise spread_categories and align.resample_by_category off.
         exclude = ({"host_workers"} | ({"batch_candidates"} if self.batch_candidates == 0 else set())
                    | ({"templates"} if self.templates is None else set())
-                   | ({"type_quota", "quota_candidates", "quota_growth_templates"} if not self.type_quota else set()))
+                   | ({"type_quota", "quota_candidates", "quota_growth_templates"} if not self.type_quota else set())
+                   | ({"spread_categories"} if not self.spread_categories else set()))
+        exclude = {k: True for k in exclude}
+        if not self.align.resample_by_category:
+            exclude["align"] = {"resample_by_category"}
         return self.model_dump(mode="json", exclude=exclude)
 
 

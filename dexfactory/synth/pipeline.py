@@ -575,7 +575,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                                        "grown_templates": int(sum(1 for t in templates if t.generation > 0))}
                 if plan.align_templates is not None:
                     round_state[str(r)]["aligned_templates"] = plan.align_templates
-                order = (quota_order(plan, store, r, config.probe_per_type, share, cap) if share
+                order = (quota_order(plan, store, r, config.probe_per_type, share, cap,
+                                     ctx.objects if config.spread_categories else None) if share
                          else chunk_order(plan, store, r, config.probe_per_type))
                 stopped = run_chunks((r, c) for c in order)
                 if stopped:

@@ -17,7 +17,7 @@ import time
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -116,15 +116,33 @@ def plan_round(ctx: JobContext, round_index: int, templates: list, align_only: l
         cat = dict(object_index=np.zeros(0, int), template_index=np.zeros(0, int), scale=np.zeros(0),
                    root_pos=np.zeros((0, 3)), root_quat=np.zeros((0, 4)), targets=np.zeros((0, 1, 3)),
                    target_normals=np.zeros((0, 1, 3)))
+    spread = category_levels(ctx, cat["object_index"]) if cfg.spread_categories else None
     pick = balanced_subset(np.array([templates[t].feix_id for t in cat["template_index"]], dtype=int),
-                           cfg.candidates_per_round, np.random.default_rng(stage_seed(cfg.seed, round_index, "pick")))
+                           cfg.candidates_per_round, np.random.default_rng(stage_seed(cfg.seed, round_index, "pick")),
+                           spread)
     cat = {key: v[pick] for key, v in cat.items()}
     plan = Plan(round=round_index, templates=templates, **cat, align_seconds=time.perf_counter() - t0,
                 aligned=aligned, align_accepted=accepted, align_templates=None if align_only is None else len(chosen))
     types = np.array([templates[t].feix_id for t in plan.template_index], dtype=int)
     plan.chunks = interleave_types(make_chunks(plan.object_index, plan.scale, cfg.max_chunk,
-                                               types if cfg.chunk_by_type else None), types)
+                                               types if cfg.chunk_by_type else None), types,
+                                   category_levels(ctx, plan.object_index) if cfg.spread_categories else None)
     return plan
+
+
+def category_levels(ctx: JobContext, object_index: np.ndarray) -> list[np.ndarray]:
+    """The labels a plan spreads a type's candidates over (``spread_categories``): each
+    candidate's object category, then its object.
+
+    Args:
+      ctx: the job context (its objects).
+      object_index: (N,) object of each candidate.
+
+    Returns:
+      ``[categories (N,), object indices (N,)]``.
+    """
+    return [np.array([ctx.objects[int(o)].category for o in object_index], dtype=object),
+            np.asarray(object_index)]
 
 
 def repeats(plan: Plan, previous: Plan | None) -> bool:
@@ -259,13 +277,37 @@ def scale_grid(ctx: JobContext) -> np.ndarray:
     return np.unique(np.round(np.clip(k * step, lo, hi), 6))
 
 
-def balanced_subset(types: np.ndarray, budget: int, rng: np.random.Generator) -> np.ndarray:
-    """Indices of at most ``budget`` candidates, taken round-robin over grasp types (shuffled).
+def round_robin(indices: list[int], levels: list) -> list[int]:
+    """``indices`` reordered round-robin over the groups of ``levels[0]`` (each group's first, then
+    each group's second, ...; groups in the order of their first index), each group ordered the
+    same way by the levels after it, and the last level's groups kept in the order given.
+
+    Args:
+      indices: candidate indices, in the order ties keep.
+      levels: (N,) label arrays indexed by candidate (e.g. category, then object).
+
+    Returns:
+      The same indices, reordered.
+    """
+    if not levels or len(indices) < 2:
+        return list(indices)
+    groups: dict = {}
+    for i in indices:
+        groups.setdefault(levels[0][i], []).append(i)
+    queues = [round_robin(g, levels[1:]) for g in groups.values()]
+    return [q[d] for d in range(max(map(len, queues))) for q in queues if d < len(q)]
+
+
+def balanced_subset(types: np.ndarray, budget: int, rng: np.random.Generator, spread: list | None = None) -> np.ndarray:
+    """Indices of at most ``budget`` candidates, taken round-robin over grasp types (shuffled),
+    and within a type round-robin over the groups of ``spread`` (object category, then object),
+    so a type's part of the budget covers its categories before any one category's second pick.
 
     Args:
       types: (N,) Feix id of each candidate.
       budget: the most indices returned.
       rng: shuffles each type's candidates.
+      spread: (N,) label arrays, outermost first, or None (a type's candidates in shuffled order).
 
     Returns:
       Sorted candidate indices.
@@ -273,7 +315,7 @@ def balanced_subset(types: np.ndarray, budget: int, rng: np.random.Generator) ->
     by_type = defaultdict(list)
     for i in rng.permutation(len(types)):
         by_type[int(types[i])].append(int(i))
-    queues = [by_type[t] for t in sorted(by_type)]
+    queues = [round_robin(by_type[t], spread or []) for t in sorted(by_type)]
     out: list[int] = []
     depth = 0
     while len(out) < budget and any(depth < len(q) for q in queues):
@@ -308,25 +350,39 @@ def make_chunks(object_index: np.ndarray, scale: np.ndarray, max_chunk: int,
     return chunks
 
 
-def interleave_types(chunks: list[np.ndarray], types: np.ndarray) -> list[np.ndarray]:
+def interleave_types(chunks: list[np.ndarray], types: np.ndarray, spread: list | None = None) -> list[np.ndarray]:
     """``chunks`` reordered round-robin over grasp types: first every type's first chunk, then
     every type's second, ... The job stops once ``n`` grasps validated, so without this the
-    types whose objects come last in the (object, scale) order would never be tried.
+    types whose objects come last in the (object, scale) order would never be tried. With
+    ``spread`` and chunks of one type each, a type's chunks are themselves taken round-robin over
+    its objects' categories (then objects), so its first chunks (the probe) span its categories.
 
     Args:
       chunks: candidate index arrays.
       types: (N,) Feix id of each candidate.
+      spread: (N,) label arrays (:func:`category_levels`), or None (a type's chunks in the
+        (object, scale) order).
 
     Returns:
       The same chunks, reordered.
     """
-    seen: dict[int, int] = defaultdict(int)
     rank = []
-    for c in chunks:
-        present = np.unique(types[c]).tolist()
-        rank.append(min(seen[t] for t in present))
-        for t in present:
-            seen[t] += 1
+    if spread is not None and all(len(np.unique(types[c])) == 1 for c in chunks):
+        by_type: dict[int, list[int]] = defaultdict(list)
+        for i, c in enumerate(chunks):
+            by_type[int(types[c[0]])].append(i)
+        labels = [[lv[c[0]] for c in chunks] for lv in spread]  # a chunk is one object: its first row's
+        rank = [0] * len(chunks)
+        for members in by_type.values():
+            for r, i in enumerate(round_robin(members, labels)):
+                rank[i] = r
+    else:
+        seen: dict[int, int] = defaultdict(int)
+        for c in chunks:
+            present = np.unique(types[c]).tolist()
+            rank.append(min(seen[t] for t in present))
+            for t in present:
+                seen[t] += 1
     order = sorted(range(len(chunks)), key=lambda i: (rank[i], i))
     return [chunks[i] for i in order]
 
@@ -489,13 +545,37 @@ def type_counts(store: ShardStore, round_index: int | None = None) -> dict:
     return tally(shards, lambda s, t: t)
 
 
+def category_part(plan: Plan, objects: Sequence, share: int) -> dict[int, int]:
+    """Each grasp type's even part of its share per object category: ``ceil(share / k)``, k the
+    categories the type has candidates on in ``plan`` (a type on one category: its whole share).
+
+    Args:
+      plan: the round's plan.
+      objects: the job's objects (``plan.object_index`` indexes them; each has ``category``).
+      share: validated grasps per type (:func:`type_share`).
+
+    Returns:
+      ``{feix id: validated grasps per category}``.
+    """
+    cats: dict[int, set] = defaultdict(set)
+    for t, o in zip(plan.template_index.tolist(), plan.object_index.tolist()):
+        cats[int(plan.templates[t].feix_id)].add(objects[o].category)
+    return {t: -(-int(share) // len(c)) for t, c in cats.items()}
+
+
 def quota_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type: int, share: int,
-                max_candidates: int):
+                max_candidates: int, objects: Sequence | None = None):
     """:func:`chunk_order`'s chunks less those no type under its quota needs: a chunk is skipped
     once its type has ``share`` validated grasps in the job, or ``max_candidates`` candidates
     in this round (a type that validates too few of its candidates to reach its share in the
     round waits for the templates growth makes from its successes). Each choice uses the shards
     stored before it; counts only grow, so a resumed job skips what the first run skipped.
+
+    Given ``objects`` (``spread_categories``), a chunk whose (type, object category) already
+    holds the type's :func:`category_part` in the job waits: it runs, under the same quota
+    check, once every other chunk of the round has been offered, so the category a type
+    validates best on cannot take its whole share while its other categories have untried
+    candidates.
 
     Args:
       plan: the round's plan.
@@ -504,14 +584,34 @@ def quota_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
       probe_per_type: as :func:`chunk_order`.
       share: validated grasps per type (:func:`type_share`).
       max_candidates: candidates per type in this round at most.
+      objects: the job's objects (with ``id`` and ``category``; ``plan.object_index`` indexes
+        them), or None (no category parts).
 
     Returns:
       A generator of chunk indices.
     """
-    for c in chunk_order(plan, store, round_index, probe_per_type):
+    def types_of(c):
+        return {int(plan.templates[plan.template_index[i]].feix_id) for i in plan.chunks[c]}
+
+    def needed(c):
         job, this_round = type_counts(store), type_counts(store, round_index)
-        types = {int(plan.templates[plan.template_index[i]].feix_id) for i in plan.chunks[c]}
-        if any(job[t][1] < share and this_round[t][0] < max_candidates for t in types):
+        return any(job[t][1] < share and this_round[t][0] < max_candidates for t in types_of(c))
+
+    part = category_part(plan, objects, share) if objects is not None else None
+    category_of = {o.id: o.category for o in objects} if objects is not None else {}
+    waiting = []
+    for c in chunk_order(plan, store, round_index, probe_per_type):
+        if not needed(c):
+            continue
+        if part is not None:
+            held = tally(store.manifest["shards"], lambda s, t: (t, category_of.get(s["stats"].get("object_id"))))
+            category = objects[int(plan.object_index[plan.chunks[c][0]])].category
+            if all(held[(t, category)][1] >= part[t] for t in types_of(c)):
+                waiting.append(c)
+                continue
+        yield c
+    for c in waiting:
+        if needed(c):
             yield c
 
 
