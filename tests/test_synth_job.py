@@ -311,6 +311,30 @@ def test_a_types_candidate_cut_and_chunks_go_round_robin_over_categories_then_ob
     assert [c.tolist() for c in interleave_types(chunks, types)] == [c.tolist() for c in chunks]
 
 
+def test_the_probe_takes_a_chunk_of_every_category_a_type_has():
+    from types import SimpleNamespace
+
+    from dexfactory.synth.plan import Plan, chunk_order
+
+    # Type 11: chunks 0, 1 on a bottle (object 0), chunk 2 on a ball (1); type 24: chunk 3 on the
+    # bottle. A probe of 2 candidates a type fills with one chunk of each type.
+    tidx = np.array([0] * 6 + [1] * 2)
+    obj = np.array([0, 0, 0, 0, 1, 1, 0, 0])
+    z = np.zeros(8)
+    plan = Plan(round=0, templates=[SimpleNamespace(feix_id=11), SimpleNamespace(feix_id=24)], object_index=obj,
+                template_index=tidx, scale=z, root_pos=z, root_quat=z, targets=z, target_normals=z,
+                chunks=[np.arange(i, i + 2) for i in range(0, 8, 2)])
+
+    def first_two(categories):
+        store = SimpleNamespace(manifest={"shards": []})
+        gen = chunk_order(plan, store, 0, probe_per_type=2, categories=categories)
+        return [next(gen), next(gen), next(gen)]
+
+    # Without categories the ball comes after the bottle's second chunk (the second probe, for types with no success).
+    assert first_two(None) == [0, 3, 1]
+    assert first_two(["bottle", "ball"]) == [0, 2, 3]
+
+
 def test_type_quota_holds_a_category_at_its_part_of_the_share_while_others_are_untried():
     from types import SimpleNamespace
 

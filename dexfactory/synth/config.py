@@ -160,7 +160,8 @@ class SynthConfig(_Strict):
         "in round 0, so this bounds what growth adds to the job)")
     spread_categories: bool = pydantic.Field(
         True, description="spread each grasp type over its object categories: the round's candidate cut and its "
-        "chunk order take a type's candidates round-robin over categories (then objects), and with type_quota a "
+        "chunk order take a type's candidates round-robin over categories (then objects), its probe takes a chunk of "
+        "every category it has candidates on, and with type_quota a "
         "category holding its even part of the type's share (share / the type's categories in the plan) waits "
         "until the type's other chunks have run. False: a type's candidates drawn at random, its chunks in object "
         "order, and whichever category validates best may take its whole share")

@@ -577,7 +577,8 @@ def run_job(config: SynthConfig, out: str | Path, *, progress: Callable | None =
                     round_state[str(r)]["aligned_templates"] = plan.align_templates
                 order = (quota_order(plan, store, r, config.probe_per_type, share, cap,
                                      ctx.objects if config.spread_categories else None) if share
-                         else chunk_order(plan, store, r, config.probe_per_type))
+                         else chunk_order(plan, store, r, config.probe_per_type,
+                                          categories=[o.category for o in ctx.objects] if config.spread_categories else None))
                 stopped = run_chunks((r, c) for c in order)
                 if stopped:
                     break

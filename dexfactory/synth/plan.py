@@ -438,12 +438,15 @@ def chunk_object(ctx: JobContext, plan: Plan, chunk_index: int):
     return ctx.objects[int(plan.object_index[plan.chunks[chunk_index][0]])]
 
 
-def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type: int, prior: float = 16.0):
+def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type: int, prior: float = 16.0,
+                categories: Sequence[str] | None = None):
     """Chunk indices of a round in processing order (a generator: each choice waits for the
     chunks before it to be stored).
 
     1. Probe: the chunks, in their interleaved order, that give every grasp type its first
-       ``probe_per_type`` candidates (coverage).
+       ``probe_per_type`` candidates (coverage); given ``categories``, also each type's first
+       chunk on every object category it has candidates on (a chunk holds up to ``max_chunk``
+       candidates, so two categories' chunks can fill the probe).
     2. The next ``probe_per_type`` candidates of every type the probe validated none of (a type
        can be rare rather than absent).
     3. The rest one at a time, best estimated success rate first: the rate of the chunk's
@@ -460,6 +463,7 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
       round_index: the round.
       probe_per_type: candidates per type in each probe step.
       prior: the shrinkage weight (in candidates) of step 3.
+      categories: each object's category (``plan.object_index`` indexes it), or None.
 
     Returns:
       A generator of chunk indices.
@@ -468,12 +472,16 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
     objects = [int(plan.object_index[c[0]]) for c in plan.chunks]
     chosen: list[int] = []
 
-    def probe(candidates, wanted, limit, taken):
+    def probe(candidates, wanted, limit, taken, probed_categories=None):
         for c in candidates:
-            if any(t in wanted and taken[t] < limit for t in types[c]):
+            new_category = probed_categories is not None and any(
+                t in wanted and (t, categories[objects[c]]) not in probed_categories for t in types[c])
+            if new_category or any(t in wanted and taken[t] < limit for t in types[c]):
                 chosen.append(c)
                 for i in plan.chunks[c]:
                     taken[plan.templates[plan.template_index[i]].feix_id] += 1
+                if probed_categories is not None:
+                    probed_categories.update((t, categories[objects[c]]) for t in types[c])
                 yield c
 
     def counts():
@@ -483,7 +491,8 @@ def chunk_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
                 tally(shards, lambda s, t: (t, picked[s["chunk"]])))
 
     all_types = set().union(*types) if types else set()
-    yield from probe(range(len(plan.chunks)), all_types, probe_per_type, defaultdict(int))
+    yield from probe(range(len(plan.chunks)), all_types, probe_per_type, defaultdict(int),
+                     set() if categories is not None else None)
     by_type, _ = counts()
     failed = {t for t in all_types if by_type[t][1] == 0}
     probed = set(chosen)
@@ -600,7 +609,8 @@ def quota_order(plan: Plan, store: ShardStore, round_index: int, probe_per_type:
     part = category_part(plan, objects, share) if objects is not None else None
     category_of = {o.id: o.category for o in objects} if objects is not None else {}
     waiting = []
-    for c in chunk_order(plan, store, round_index, probe_per_type):
+    for c in chunk_order(plan, store, round_index, probe_per_type,
+                         categories=[o.category for o in objects] if objects is not None else None):
         if not needed(c):
             continue
         if part is not None:
