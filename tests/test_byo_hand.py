@@ -7,7 +7,6 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -17,8 +16,9 @@ import yaml
 from dexfactory.errors import ConfigError, DataError
 from dexfactory.resources import tree
 from dexfactory.scene.hands import load_hand
-from dexfactory.synth.templates import (GateWarning, HandGeometry, hand_template_dir, load_templates, read_template,
-                                        template_dir, template_gate)
+from dexfactory.synth import templates as templates_module
+from dexfactory.synth.templates import (HandGeometry, hand_template_dir, load_templates, read_template, template_dir,
+                                        template_gate, template_paths)
 from hand_copies import copy_hand, edit, gripper
 
 PINCHES_NEEDING_MORE_FINGERS = {6, 13, 14, 20, 27}   # their spec pinches with index and middle (and ring)
@@ -101,28 +101,48 @@ def test_a_bad_hand_written_template_stops_the_job_with_exit_2_and_one_message(t
     assert not (tmp_path / "job").exists()
 
 
-def test_shipped_templates_the_gate_flags_are_warned_not_fatal():
-    """The shipped templates the gate rejects (their contacts sit on medial or proximal links) load
-    with a GateWarning; templates make no longer writes them. Fixing one means editing its spec."""
-    flagged = {}
-    for name in ("allegro", "leap", "shadow"):
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always", GateWarning)
-            load_templates(load_hand(name))
-        flagged[name] = sorted(Path(str(w.message).split(": ")[0]).name for w in caught
-                               if issubclass(w.category, GateWarning))
-    assert flagged == {"allegro": [], "leap": ["06_prismatic_4_finger.yaml", "13_precision_sphere.yaml",
-                                               "27_quadpod.yaml"], "shadow": ["20_writing_tripod.yaml"]}
+SHIPPED_HANDS = sorted(p.name for p in (tree("scenes") / "templates").iterdir() if p.is_dir())
 
 
-def test_every_shipped_template_that_passes_the_gate_has_thumb_and_finger_pads():
-    hand = load_hand("allegro")
+@pytest.mark.parametrize("name", SHIPPED_HANDS)
+def test_every_shipped_template_passes_the_gate(name):
+    """Every shipped hand's templates hold their type's contacts (named groups touch, precision
+    types on the thumb's and another finger's distal pads), and turning each precision template's
+    contact normals around (the backs of the pads) is rejected."""
+    hand = load_hand(name)
     geo = HandGeometry(hand)
-    for tpl in load_templates(hand, "precision"):
-        assert template_gate(tpl, hand, geo) == []
+    paths = template_paths(name)
+    assert paths
+    for path in paths:
+        assert template_gate(read_template(path), hand, geo) == [], path.name
+    precision = load_templates(hand, "precision")
+    assert precision
+    for tpl in precision:
         back = tpl.model_copy(update={"contacts": [c.model_copy(update={"normal": tuple(-x for x in c.normal)})
                                                    for c in tpl.contacts]})
         assert any("back of" in p or "thumb" in p for p in template_gate(back, hand, geo)), tpl.slug
+
+
+def test_a_shipped_template_the_gate_rejects_is_an_error(tmp_path, monkeypatch):
+    """The package's own templates get no leniency: a shipped precision template whose finger
+    touches with its medial link stops the load (exit 2 in a job) naming file, type and finger."""
+    shipped = tmp_path / "leap"
+    shutil.copytree(template_dir("leap"), shipped)
+    path = shipped / "24_tip_pinch.yaml"
+    data = yaml.safe_load(path.read_text())
+    hand = load_hand("leap")
+    geo = HandGeometry(hand)
+    geo.set_q(np.asarray(data["q"]))
+    pad = next(c for c in data["contacts"] if c["body"] == "if_ds")
+    # the index contact moved onto its medial link: the sample of that collider's surface nearest the pad
+    points, geoms = geo.surface_points(with_geoms=True)
+    on_md = points[np.isin(geoms, geo.body_geoms("if_md"))]
+    pad.update(body="if_md", point=on_md[np.argmin(np.linalg.norm(on_md - pad["point"], axis=1))].tolist())
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    monkeypatch.setattr(templates_module, "template_dir", lambda hand_name: tmp_path / hand_name)
+    assert hand_template_dir(hand) == shipped.resolve()
+    with pytest.raises(ConfigError, match=r"24_tip_pinch.yaml: type 24 Tip Pinch: .*index touches with if_md"):
+        load_templates(hand, [24])
 
 
 # ---------------------------------------------------------------------------------------------- templates make

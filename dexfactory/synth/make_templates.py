@@ -1065,7 +1065,7 @@ def make_templates(hand_name: str, out: str | Path | None = None, types: Sequenc
     for spec in specs:
         tpl, thumb_err = build(hand, spec)
         try:  # the loader's checks (contacts on the colliders, limits, the reference object) ...
-            check_template(tpl, hand, str(out / file_name(tpl)), geo, gate="off")
+            check_template(tpl, hand, str(out / file_name(tpl)), geo, gate=False)
         except ConfigError as exc:
             on_reject(tpl, [str(exc)])
             continue

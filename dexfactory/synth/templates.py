@@ -23,8 +23,9 @@ File layout (``scenes/templates/allegro/03_medium_wrap.yaml``)::
 :func:`load_templates` checks every file against the hand: contact bodies must be hand bodies,
 each contact point within 3 mm of that body's collider surface at ``q``, the joints inside the
 hand's limits, the Feix id known and the name matching it, and no collider more than 3 mm inside
-the template's reference object. :func:`template_arrays` turns a list
-of templates into the padded arrays stage 1 (:mod:`dexfactory.synth.align`) consumes.
+the template's reference object, and the quality gate (:func:`template_gate`) passed, for the
+shipped templates as for a hand's own. :func:`template_arrays` turns a list of templates into the
+padded arrays stage 1 (:mod:`dexfactory.synth.align`) consumes.
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ import hashlib
 import json
 import os
 import tempfile
-import warnings
 from pathlib import Path
 from typing import Sequence
 
@@ -56,10 +56,6 @@ COLLIDER_GROUP = 3
 
 GATE_FIX = ("put the contacts on the distal pads (a hand-written template), or change the type's spec "
             "(template_specs.yaml beside the hand.yaml) and regenerate (dexfactory templates make)")
-
-
-class GateWarning(UserWarning):
-    """A shipped template the quality gate (:func:`template_gate`) would reject."""
 
 
 _PRIMITIVE_NAMES = {int(mujoco.mjtGeom.mjGEOM_SPHERE): "sphere", int(mujoco.mjtGeom.mjGEOM_CAPSULE): "capsule",
@@ -367,7 +363,7 @@ def template_gate(template: Template, hand, geometry: HandGeometry | None = None
 
 
 def check_template(template: Template, hand, source: str, geometry: HandGeometry | None = None,
-                   gate: str = "error") -> None:
+                   gate: bool = True) -> None:
     """Raise :class:`ConfigError` (naming ``source`` and the field) if ``template`` is unusable.
 
     Args:
@@ -375,8 +371,8 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
       hand: the hand it is for.
       source: what to name in the error (its file).
       geometry: the hand's :class:`HandGeometry`, reused across calls (None: built here).
-      gate: what :func:`template_gate`'s problems do: ``"error"`` raise, ``"warn"`` warn
-        (``GateWarning``), ``"off"`` nothing.
+      gate: also apply the quality gate (:func:`template_gate`); False only where the caller
+        applies it itself (``templates make`` names each problem of a rejected template).
 
     Raises:
       ConfigError: wrong hand, Feix id or name, q of the wrong length or outside the limits, an
@@ -434,12 +430,10 @@ def check_template(template: Template, hand, source: str, geometry: HandGeometry
                               f"at q (tolerance {CONTACT_TOLERANCE * 1e3:.0f} mm); move the primitive or the "
                               "hand in the type's spec (template_specs.yaml beside the hand.yaml, or "
                               "dexfactory/synth/make_templates.py) and regenerate (dexfactory templates make)")
-    if gate != "off":
+    if gate:
         problems = template_gate(template, hand, geo)
-        if problems and gate == "error":
+        if problems:
             raise ConfigError(f"{source}: " + f"\n{source}: ".join(problems))
-        for line in problems:
-            warnings.warn(f"{source}: {line}", GateWarning, stacklevel=2)
 
 
 def read_template(path: str | Path) -> Template:
@@ -480,9 +474,8 @@ def load_templates(hand, types: str | Sequence[int | str] = "all", *, directory:
                    generations: int | None = None) -> list[Template]:
     """Load and check the templates of ``hand`` (a ``Hand``), filtered by grasp ``types``.
 
-    Every file is checked against the hand and the quality gate (:func:`template_gate`): a
-    template of the hand's own directory that fails it is an error; one shipped with the package
-    is warned about (``GateWarning``), since tests/test_templates.py tracks those.
+    Every file is checked against the hand and the quality gate (:func:`template_gate`); a
+    template that fails either is an error, shipped with the package or not.
 
     Args:
       hand: the hand.
@@ -498,12 +491,11 @@ def load_templates(hand, types: str | Sequence[int | str] = "all", *, directory:
     """
     wanted = {t.id for t in taxonomy.parse_types(types)}
     base = hand_template_dir(hand, directory)
-    gate = "warn" if is_shipped_hand(hand) and base == template_dir(hand.name).resolve() else "error"
     geo = HandGeometry(hand)
     out = []
     for path in template_paths(hand.name, base):
         tpl = read_template(path)
-        check_template(tpl, hand, str(path), geo, gate=gate)
+        check_template(tpl, hand, str(path), geo)
         if tpl.feix_id in wanted and (generations is None or tpl.generation <= generations):
             out.append(tpl)
     return out
