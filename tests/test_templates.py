@@ -134,6 +134,26 @@ def test_compare_templates_names_what_moved():
     assert len(diffs) == 1 and "contacts.1" in diffs[0] and "point" in diffs[0]
 
 
+def test_a_contact_moved_within_its_patch_is_named_a_tie():
+    """templates check says when a difference is only a contact sliding along the reference primitive
+    (another sample of its contact patch), and not when the point leaves it or q moved."""
+    from dexfactory.synth.make_templates import patch_tie
+
+    tpl = load_templates(load_hand("leap"), types=[9])[0]   # a box pinched between two pads
+    c = tpl.contacts[0]
+    tangent = np.cross(c.normal, [0.0, 0.0, 1.0] if abs(c.normal[2]) < 0.9 else [1.0, 0.0, 0.0])
+    tangent /= np.linalg.norm(tangent)
+
+    def moved(offset, q=tpl.q):
+        point = tuple(np.asarray(c.point) + offset)
+        return tpl.model_copy(update={"q": q, "contacts": [c.model_copy(update={"point": point})] + tpl.contacts[1:]})
+
+    assert not patch_tie(tpl, tpl)
+    assert patch_tie(tpl, moved(2e-3 * tangent))
+    assert not patch_tie(tpl, moved(3e-3 * np.asarray(c.normal)))       # off the primitive
+    assert not patch_tie(tpl, moved(2e-3 * tangent, [x + 1e-3 for x in tpl.q]))
+
+
 def test_templates_make_command_writes_and_rejects_unknown_types(tmp_path):
     from typer.testing import CliRunner
 

@@ -1145,6 +1145,43 @@ def check_templates(hand_name: str, out: str | Path, types: Sequence[int] | None
 
     for path in make_templates(hand_name, out, types, on_reject=rejected):
         shipped = shipped_dir / path.name
-        report[path.name] = (compare_templates(read_template(path), read_template(shipped), tol) if shipped.exists()
-                             else [f"no shipped {shipped}"])
+        if not shipped.exists():
+            report[path.name] = [f"no shipped {shipped}"]
+            continue
+        made, kept = read_template(path), read_template(shipped)
+        diffs = compare_templates(made, kept, tol)
+        if diffs and patch_tie(made, kept, tol):
+            diffs.append(PATCH_TIE_NOTE)
+        report[path.name] = diffs
     return report
+
+
+PATCH_TIE_NOTE = ("only contact points (and their normals) moved, each to another point of the same body that touches the reference "
+                  "primitive: a tie between samples of a contact patch, which float noise in the solvers breaks "
+                  "(docs/architecture.md, templates)")
+
+
+def patch_tie(made: Template, shipped: Template, tol: float = 1e-5) -> bool:
+    """Whether ``shipped`` differs from ``made`` only where a contact patch's middle is a tie: the
+    same q, bodies and reference primitive (within ``tol``), and every moved contact point of the
+    shipped file still on that primitive's surface (within :data:`TOUCH`), i.e. another sample of
+    the same patch (:func:`_patch_centre`).
+
+    Args:
+      made: the regenerated template.
+      shipped: the shipped template of the same type.
+      tol: as :func:`compare_templates`.
+
+    Returns:
+      True if every difference is such a move.
+    """
+    ref = made.reference_object
+    if ref is None or shipped.reference_object is None or [c.body for c in made.contacts] != \
+            [c.body for c in shipped.contacts] or len(made.q) != len(shipped.q):
+        return False
+    if np.max(np.abs(np.subtract(made.q, shipped.q))) > tol or any(
+            line.startswith("reference_object") for line in compare_templates(made, shipped, tol)):
+        return False
+    moved = [b.point for a, b in zip(made.contacts, shipped.contacts)
+             if np.max(np.abs(np.subtract(a.point, b.point))) > tol]
+    return bool(moved) and bool(np.all(np.abs(ref.signed_distance(np.asarray(moved))) <= TOUCH))
