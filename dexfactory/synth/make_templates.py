@@ -227,9 +227,8 @@ HAND_SPECS = {
         11: {"pos": (0.03, 0.0, 0.036)},
         13: {"size": (0.029,), "place": "pad:middle", "preset": {"index": 0.4, "middle": 0.4, "ring": 0.4, "little": 0.4},
              "abduction": {"index": -0.25, "ring": 0.25, "little": 0.25}},
-        # Writing tripod: a pen along the index pad runs into the proximal link the knuckle bends 1 rad and
-        # the opened index kept only it and the thumb; tilted toward the thumb web it meets the index, middle
-        # and thumb distal pads.
+        # Writing tripod: a pen along the flexed index's distal pad cuts through its proximal link (released, only
+        # that link and the thumb touched); tilted toward the thumb web, as the Allegro's, it lies on three distal pads.
         20: {"pad_axis": (0.0, -0.47, 0.88)},
     },
     "leap": {
@@ -237,13 +236,11 @@ HAND_SPECS = {
         4: {"size": (0.0265, 0.09), "pos": (0.0, 0.0, 0.0265)},
         11: {"abduction": {"ring": -0.5}},
         14: {"preset": {"index": 0.35, "middle": 0.35, "ring": 0.55}, "abduction": {"index": 0.1, "middle": -0.1}},
-        # Prismatic 4 finger: the three identical parallel fingers flexed alike keep their pads coplanar, so the box
-        # lies on all three (with the middle alone preset, the index and ring curled unlike it and it lay on the
-        # proximal links).
+        # Prismatic 4 finger: three identical parallel fingers flexed alike keep their pads coplanar and the box lies
+        # on them (the shared spec presets only the middle; index and ring curled otherwise, it sank onto proximal links).
         6: {"preset": {"index": 0.25, "middle": 0.25, "ring": 0.25}},
-        # Precision sphere, quadpod: the fingers stand 45 mm apart, so straight index and ring touched the ball with
-        # the sides of their medial links; flexed as the middle and turned toward it, their distal pads meet the ball
-        # (pads 55 deg off its normal) beside the middle's.
+        # Precision sphere, quadpod: fingers 45 mm apart, only the middle preset: the ball sat on medial links and the
+        # straight index's and ring's sides; flexed alike, index and ring turned to the middle, three distal pads hold it
         13: {"preset": {"index": 0.22, "middle": 0.22, "ring": 0.22}, "abduction": {"index": 0.25, "ring": -0.25}},
         27: {"preset": {"index": 0.3, "middle": 0.3, "ring": 0.3}, "abduction": {"index": 0.3, "ring": -0.3}},
     },
