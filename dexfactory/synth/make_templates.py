@@ -227,12 +227,22 @@ HAND_SPECS = {
         11: {"pos": (0.03, 0.0, 0.036)},
         13: {"size": (0.029,), "place": "pad:middle", "preset": {"index": 0.4, "middle": 0.4, "ring": 0.4, "little": 0.4},
              "abduction": {"index": -0.25, "ring": 0.25, "little": 0.25}},
+        # Writing tripod: a pen along the flexed index's distal pad cuts through its proximal link (released, only
+        # that link and the thumb touched); tilted toward the thumb web, as the Allegro's, it lies on three distal pads.
+        20: {"pad_axis": (0.0, -0.47, 0.88)},
     },
     "leap": {
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.003)},
         4: {"size": (0.0265, 0.09), "pos": (0.0, 0.0, 0.0265)},
         11: {"abduction": {"ring": -0.5}},
         14: {"preset": {"index": 0.35, "middle": 0.35, "ring": 0.55}, "abduction": {"index": 0.1, "middle": -0.1}},
+        # Prismatic 4 finger: three identical parallel fingers flexed alike keep their pads coplanar and the box lies
+        # on them (the shared spec presets only the middle; index and ring curled otherwise, it sank onto proximal links).
+        6: {"preset": {"index": 0.25, "middle": 0.25, "ring": 0.25}},
+        # Precision sphere, quadpod: fingers 45 mm apart, only the middle preset: the ball sat on medial links and the
+        # straight index's and ring's sides; flexed alike, index and ring turned to the middle, three distal pads hold it
+        13: {"preset": {"index": 0.22, "middle": 0.22, "ring": 0.22}, "abduction": {"index": 0.25, "ring": -0.25}},
+        27: {"preset": {"index": 0.3, "middle": 0.3, "ring": 0.3}, "abduction": {"index": 0.3, "ring": -0.3}},
     },
 }
 
@@ -1052,7 +1062,7 @@ def make_templates(hand_name: str, out: str | Path | None = None, types: Sequenc
     for spec in specs:
         tpl, thumb_err = build(hand, spec)
         try:  # the loader's checks (contacts on the colliders, limits, the reference object) ...
-            check_template(tpl, hand, str(out / file_name(tpl)), geo, gate="off")
+            check_template(tpl, hand, str(out / file_name(tpl)), geo, gate=False)
         except ConfigError as exc:
             on_reject(tpl, [str(exc)])
             continue
@@ -1132,6 +1142,43 @@ def check_templates(hand_name: str, out: str | Path, types: Sequence[int] | None
 
     for path in make_templates(hand_name, out, types, on_reject=rejected):
         shipped = shipped_dir / path.name
-        report[path.name] = (compare_templates(read_template(path), read_template(shipped), tol) if shipped.exists()
-                             else [f"no shipped {shipped}"])
+        if not shipped.exists():
+            report[path.name] = [f"no shipped {shipped}"]
+            continue
+        made, kept = read_template(path), read_template(shipped)
+        diffs = compare_templates(made, kept, tol)
+        if diffs and patch_tie(made, kept, tol):
+            diffs.append(PATCH_TIE_NOTE)
+        report[path.name] = diffs
     return report
+
+
+PATCH_TIE_NOTE = ("only contact points (and their normals) moved, each to another point of the same body that touches the reference "
+                  "primitive: a tie between samples of a contact patch, which float noise in the solvers breaks "
+                  "(docs/architecture.md, templates)")
+
+
+def patch_tie(made: Template, shipped: Template, tol: float = 1e-5) -> bool:
+    """Whether ``shipped`` differs from ``made`` only where a contact patch's middle is a tie: the
+    same q, bodies and reference primitive (within ``tol``), and every moved contact point of the
+    shipped file still on that primitive's surface (within :data:`TOUCH`), i.e. another sample of
+    the same patch (:func:`_patch_centre`).
+
+    Args:
+      made: the regenerated template.
+      shipped: the shipped template of the same type.
+      tol: as :func:`compare_templates`.
+
+    Returns:
+      True if every difference is such a move.
+    """
+    ref = made.reference_object
+    if ref is None or shipped.reference_object is None or [c.body for c in made.contacts] != \
+            [c.body for c in shipped.contacts] or len(made.q) != len(shipped.q):
+        return False
+    if np.max(np.abs(np.subtract(made.q, shipped.q))) > tol or any(
+            line.startswith("reference_object") for line in compare_templates(made, shipped, tol)):
+        return False
+    moved = [b.point for a, b in zip(made.contacts, shipped.contacts)
+             if np.max(np.abs(np.subtract(a.point, b.point))) > tol]
+    return bool(moved) and bool(np.all(np.abs(ref.signed_distance(np.asarray(moved))) <= TOUCH))
