@@ -148,6 +148,19 @@ SPECS = [
 # handle, which the approach knocked away (17 of 42 refined moved over 1 cm), and its index and
 # thumb contacts were 66 deg off the slab normal, outside the friction cone; sized to the 2 cm
 # wooden cube (half 10.4 mm after the shrink) the pads face each other 28 deg off the normal.
+# Light tool (a tool handle, r 10.5 mm as the Shadow's): aimed at palm y -45 mm, the thumb, whose
+# base sits on the palm's radial edge 5 cm behind the index knuckle, touched the tilted handle with
+# its medial link 71-78 mm down the handle from the palm contact, while the ring's proximal link
+# touches it 66 mm up: a 137-144 mm contact span, longer than a hand tool's handle (stage 1 came no
+# closer than 3 mm on any household object but the marker at its 1.2 scale bound). Landing at
+# palm y -20 mm, it presses with its distal link 30 mm down the handle: a 117 mm span.
+# Index finger extension: resting against the palm's front edge, the middle and ring fingers at
+# their safe joint limits curl behind the marker (their distal links on its wrist side) and their
+# proximal links stay off its finger side, so every contact pushes it toward the fingers or into
+# the palm and nothing resists a push along the fingers (the template's own QP residual was 0.65;
+# stage 2 rejected every candidate on it). 1 cm toward the fingers, over the knuckle crease where a
+# handle lies under an extended index, the middle and ring proximal links close onto its finger
+# side (the index base touches it too, as the handle runs under the extended index).
 # LEAP: its palm pad in front of the finger bases is 6.5 mm lower than the palm frame, so the
 # small-diameter wrap's marker-sized capsule (r 9.5 mm, as on the Allegro) rests on that pad.
 # LEAP's fingers stand 45 mm apart, so a power-sphere ball (r 36 mm) centred on the middle
@@ -211,7 +224,8 @@ HAND_SPECS = {
         4: {"size": (0.0265, 0.09), "pos": (0.0, 0.0, 0.0265)},
         9: {"size": (0.01, 0.01, 0.012)},
         16: {"size": (0.01, 0.0012, 0.01)},
-        17: {"size": (0.011, 0.09), "pos": (0.0, 0.0, 0.011), "thumb_touch": True},
+        5: {"size": (0.0105, 0.09), "pos": (0.0, 0.0, 0.0105), "thumb_touch": True, "thumb_y": -0.02},
+        17: {"size": (0.0095, 0.09), "pos": (0.01, 0.0, 0.0095), "thumb_touch": True},
         20: {"size": (0.0067, 0.066), "pad_axis": (0.0, -0.47, 0.88), "pad_slide": -0.0465,
              "fingers": {"index": "tip", "middle": "curl", "ring": "curl"},
              "preset": {"index": 0.35, "middle": 0.745, "ring": 0.55}},
