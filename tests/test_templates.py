@@ -145,3 +145,26 @@ def test_templates_make_command_writes_and_rejects_unknown_types(tmp_path):
     assert [p.name for p in tmp_path.glob("*.yaml")] == ["24_tip_pinch.yaml"]
     r = runner.invoke(app, ["make", "allegro", "--out", str(tmp_path), "--types", "7"])
     assert r.exit_code == 2 and "7" in r.output
+
+
+def test_allegro_handle_templates_fit_a_handle_and_resist_every_push():
+    """The Allegro light tool's contacts fit on a hand-tool handle (the thumb landing 78 mm down
+    it made a 144 mm span no household handle had), and the index-extension wrap opposes its
+    distal links with proximal ones (resting against the palm edge, every contact pushed the
+    handle toward the fingers: QP residual 0.65)."""
+    from dexfactory.scene.frames import quat_to_mat
+    from dexfactory.validate import metrics
+
+    hand = load_hand("allegro")
+    by_id = {t.feix_id: t for t in load_templates(hand, generations=0)}
+    tool = by_id[5]
+    axis = quat_to_mat(np.asarray(tool.reference_object.quat))[:, 2]
+    along = (np.array([c.point for c in tool.contacts]) - tool.reference_object.pos) @ axis
+    assert np.ptp(along) < 0.125  # the household marker's length; a knife or screwdriver handle's
+    extension = by_id[17]
+    points = np.array([c.point for c in extension.contacts])
+    normals = np.array([c.normal for c in extension.contacts])
+    assert np.max(metrics.qp_residual(points, normals, per_push=True)) < 0.05
+    touching = {c.body for c in extension.contacts}
+    assert {"mf_proximal", "rf_proximal"} <= touching
+    assert not touching & {"ff_proximal", "ff_medial", "ff_distal"}  # the index stays extended
