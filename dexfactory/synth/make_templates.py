@@ -161,6 +161,11 @@ SPECS = [
 # stage 2 rejected every candidate on it). 1 cm toward the fingers, over the knuckle crease where a
 # handle lies under an extended index, the middle and ring proximal links close onto its finger
 # side (the index base touches it too, as the handle runs under the extended index).
+# Prismatic 2 finger: at the shared size the box shrank to 15 mm where the thumb touches, which
+# also fits a mug handle's 12 mm grip at the 1.2 scale bound; stage 1's first pass accepted mug
+# poses with the thumb pad inside the handle's 21 mm gap to the mug body, stage 2 rejected every
+# one, and with a pose accepted the template got no retry on other objects. Sized to a 2 cm
+# object (20 mm once shrunk), the pads pinch a marker, a 2 cm cube or a plate's rim.
 # LEAP: its palm pad in front of the finger bases is 6.5 mm lower than the palm frame, so the
 # small-diameter wrap's marker-sized capsule (r 9.5 mm, as on the Allegro) rests on that pad.
 # LEAP's fingers stand 45 mm apart, so a power-sphere ball (r 36 mm) centred on the middle
@@ -222,6 +227,7 @@ HAND_SPECS = {
         1: {"size": (0.039, 0.09), "pos": (0.01, 0.0, 0.047), "thumb_touch": True},
         2: {"size": (0.0095, 0.09), "pos": (0.0, 0.0, 0.0095)},
         4: {"size": (0.0265, 0.09), "pos": (0.0, 0.0, 0.0265)},
+        8: {"size": (0.012, 0.035, 0.0125)},
         9: {"size": (0.01, 0.01, 0.012)},
         16: {"size": (0.01, 0.0012, 0.01)},
         5: {"size": (0.0105, 0.09), "pos": (0.0, 0.0, 0.0105), "thumb_touch": True, "thumb_y": -0.02},
