@@ -168,3 +168,6 @@ def test_allegro_handle_templates_fit_a_handle_and_resist_every_push():
     touching = {c.body for c in extension.contacts}
     assert {"mf_proximal", "rf_proximal"} <= touching
     assert not touching & {"ff_proximal", "ff_medial", "ff_distal"}  # the index stays extended
+    # prismatic 2 finger: the pads pinch 2 cm; at 15 mm they also fit a mug handle's 12 mm grip
+    # at the 1.2 scale bound with the thumb in the handle's gap, where stage 2 rejected every pose
+    assert 2 * by_id[8].reference_object.size[2] > 1.2 * 0.012 + 0.003
