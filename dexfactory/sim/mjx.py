@@ -430,7 +430,7 @@ def _device_xfrc(scene, phase: Phase, w: int):
     6) host array of a push interval is 70 MB at 74K worlds, for a (W, 3) force."""
     if phase.xfrc is not None or phase.object_force is None:
         return to_device(phase_xfrc(scene, phase, w))
-    return _object_xfrc(to_device(np.asarray(phase.object_force, dtype=np.float32)), w, int(scene.model.nbody),
+    return _object_xfrc(to_device(phase.object_force, np.float32), w, int(scene.model.nbody),
                         int(scene.object_body))
 
 

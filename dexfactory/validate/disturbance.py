@@ -161,8 +161,10 @@ class PushChecks:
                      & (turned < self.settle_spin_deg * self.interval) & (spin < self.settle_spin_deg)
                      & (joints < self.settle_joint_speed)
                      & (travel <= carry["travel"] * (1.0 + 1e-3) + 1e-7)  # creep not speeding up
-                     & (out["max_disp"] + remaining_s * self.settle_speed < self.max_translation)
-                     & (out["max_rot"] + remaining_s * self.settle_spin_deg < self.max_rotation_deg))
+                     # creeping at these rates to the end of the push would still hold
+                     & within_limits(out["max_disp"] + remaining_s * self.settle_speed,
+                                     out["max_rot"] + remaining_s * self.settle_spin_deg,
+                                     self.max_translation, self.max_rotation_deg))
             out["count"] = xp.where(still, carry["count"] + 1, 0)
             out["pose"], out["travel"] = pose, travel
             live = live & (out["count"] < self.settle_checks)
